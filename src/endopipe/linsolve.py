@@ -1,0 +1,115 @@
+"""Sparse direct solvers behind one interface.
+
+`make_linear_solver(name)` returns an object with `solve(pattern, data, rhs) -> x`, where
+`data` is the CSR data of the full (Dirichlet-modified) tangent on `pattern`
+(`endopipe.assembly.SparsePattern`).  Solvers:
+
+- "pardiso": MKL PARDISO, real symmetric indefinite (mtype -2, Bunch-Kaufman pivoting with
+  perturbation) on the upper triangle of (K + K^T)/2.  The symbolic analysis (fill-reducing
+  ordering) is done once per pattern and reused; each Newton iteration only factorises and
+  solves.  The symmetrised beam tangent is exact at equilibrium (the corotational tangent's
+  skew part vanishes there), so Newton stays quadratic near the solution.
+- "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
+- "superlu": scipy's SuperLU on the full matrix (always available; slow beyond ~50k DOFs).
+
+The default is chosen by measurement (docs/solver.md, benchmarks/bench_linear_solvers.py).
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+
+class LinearSolverError(RuntimeError):
+    """The factorisation failed or returned a non-finite solution."""
+
+
+class SuperLUSolver:
+    name = "superlu"
+
+    def solve(self, pattern, data, rhs):
+        a = pattern.matrix(data).tocsc()
+        try:
+            x = spla.splu(a, permc_spec="COLAMD").solve(rhs)
+        except RuntimeError as exc:  # "Factor is exactly singular"
+            raise LinearSolverError(f"SuperLU: {exc}") from exc
+        return _checked(x, self.name)
+
+
+class PardisoSolver:
+    """MKL PARDISO through pypardiso's ctypes binding, with the analysis kept per pattern."""
+
+    def __init__(self, symmetric: bool = True):
+        import pypardiso  # noqa: F401  (import error -> caller falls back)
+
+        self.symmetric = symmetric
+        self.name = "pardiso" if symmetric else "pardiso-unsymmetric"
+        self._solver = pypardiso.PyPardisoSolver(mtype=-2 if symmetric else 11)
+        self._analysed_for = None
+
+    def _matrix(self, pattern, data):
+        if self.symmetric:
+            return pattern.symmetric_upper(data)
+        return pattern.matrix(data)
+
+    def solve(self, pattern, data, rhs):
+        a = self._matrix(pattern, data)
+        a.sort_indices()
+        s = self._solver
+        s._check_A(a)
+        b = np.asfortranarray(np.asarray(rhs, dtype=np.float64).reshape(-1, 1))
+        try:
+            if self._analysed_for is not pattern:
+                if self._analysed_for is not None:
+                    s.free_memory(everything=True)
+                s.set_phase(11)
+                s._call_pardiso(a, b)
+                self._analysed_for = pattern
+            s.set_phase(23)
+            x = s._call_pardiso(a, b).ravel()
+        except Exception as exc:  # PyPardisoError carries MKL's error code
+            self._analysed_for = None
+            raise LinearSolverError(f"PARDISO: {exc}") from exc
+        return _checked(x, self.name)
+
+    def __del__(self):
+        try:
+            if self._analysed_for is not None:
+                self._solver.free_memory(everything=True)
+        except Exception:
+            pass
+
+
+def _checked(x: np.ndarray, name: str) -> np.ndarray:
+    if not np.all(np.isfinite(x)):
+        raise LinearSolverError(f"{name} returned a non-finite solution (singular tangent?)")
+    return x
+
+
+AVAILABLE = ("pardiso", "pardiso-unsymmetric", "superlu")
+
+
+def make_linear_solver(name: str = "pardiso"):
+    """Solver by name; PARDISO falls back to SuperLU (with a warning) if MKL is missing."""
+    if name not in AVAILABLE:
+        raise ValueError(f"unknown linear solver {name!r}; choose one of {', '.join(AVAILABLE)}")
+    if name.startswith("pardiso"):
+        try:
+            return PardisoSolver(symmetric=(name == "pardiso"))
+        except (ImportError, OSError) as exc:
+            import warnings
+
+            warnings.warn(f"PARDISO unavailable ({exc}); using SuperLU, which is much slower", RuntimeWarning)
+            return SuperLUSolver()
+    return SuperLUSolver()
+
+
+def residual_check(pattern, data, x, rhs) -> float:
+    """Relative residual |A x - b| / |b| of the full matrix (debugging aid)."""
+    a = pattern.matrix(data)
+    nb = np.linalg.norm(rhs)
+    return float(np.linalg.norm(a @ x - rhs) / (nb if nb > 0 else 1.0))
+
+
+__all__ = ["make_linear_solver", "LinearSolverError", "AVAILABLE", "residual_check", "sp"]

@@ -1,0 +1,435 @@
+"""Total-Lagrangian Newton-Raphson with adaptive load stepping, line search and contact.
+
+A load history is a list of `LoadStep`s.  Within a step a load fraction lam runs from 0 to 1 in
+increments; every quantity of the step is ramped linearly in lam from its value at the end of
+the previous step to the step's own value:
+
+- `Dirichlet(dofs, values)`: prescribed total displacements (um) at the end of the step.  A DOF
+  prescribed now but free before ramps from its current displacement.  For rotational DOFs the
+  values are spatial rotation increments over the step (0 = clamped).  DOFs not listed are free.
+- `NodalForce(dofs, values)`: external nodal forces (pN); the external force vector at the end
+  of a step is exactly the sum of the step's `NodalForce`s (unlisted forces ramp to zero).
+- `prestrain_scale`: multiplies every prestrain eps0 (trusses); starts from 0 before the first
+  step, so a first step with the default 1.0 ramps the prestress in.
+- `RigidPlane`s: rigid plates normal to a coordinate axis, moving linearly over the step,
+  in contact with a set of candidate nodes through an active set (see `RigidPlane`).
+
+Residual R(u) = f_int(u) - f_ext.  Convergence of an iteration: |R_free| <= rtol F_ref + atol
+with F_ref = max(|R_constrained| + |f_ext|, |f_int|_abs) (reactions, loads, or the internal
+force scale of a self-equilibrated prestress), and |du| <= utol max(|u|, length_scale).
+Dirichlet conditions are imposed on the full matrix by zeroing rows/columns (the pattern never
+changes).  On divergence, an inadmissible state (inverted element, NaN) or a failed linear
+solve the increment is cut back (halved); after easy increments it grows.  A history that
+cannot be completed raises `SolverError` naming the step, the load fraction and the last
+residual, with the last converged state attached; nothing is returned that looks complete.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .assembly import SparsePattern, assemble_vector
+from .linsolve import LinearSolverError, make_linear_solver
+from .state import DofMap, State
+
+
+@dataclass
+class Dirichlet:
+    dofs: np.ndarray
+    values: np.ndarray | float = 0.0
+
+
+@dataclass
+class NodalForce:
+    dofs: np.ndarray
+    values: np.ndarray | float
+
+
+@dataclass
+class RigidPlane:
+    """Rigid plate {x : x[axis] = position} acting on `nodes` from one side.
+
+    `side` = +1: the body lies at x[axis] >= position (plate below); -1: x[axis] <= position.
+    The plate moves linearly from `start_um` to `end_um` over the step.  Contact is an active
+    set: a candidate node that penetrates becomes active, and then its `axis` displacement is
+    prescribed to follow the plate.  "frictionless": tangential motion free; the node is
+    released when the plate would have to pull it.  "bonded": once in contact, the node is tied
+    to the plate in all three directions and never released (pipette faces).  The active set
+    persists across steps for planes of the same `name`.
+    """
+
+    name: str
+    nodes: np.ndarray
+    axis: int
+    side: int
+    start_um: float
+    end_um: float
+    mode: str = "frictionless"
+
+    def __post_init__(self):
+        if self.axis not in (0, 1, 2):
+            raise ValueError(f"RigidPlane {self.name!r}: axis must be 0, 1 or 2, not {self.axis!r}")
+        if self.side not in (1, -1):
+            raise ValueError(f"RigidPlane {self.name!r}: side must be +1 or -1, not {self.side!r}")
+        if self.mode not in ("frictionless", "bonded"):
+            raise ValueError(f"RigidPlane {self.name!r}: mode must be 'frictionless' or 'bonded'")
+        self.nodes = np.asarray(self.nodes, dtype=np.int64)
+
+    def position(self, lam: float) -> float:
+        return self.start_um + lam * (self.end_um - self.start_um)
+
+
+@dataclass
+class LoadStep:
+    name: str
+    dirichlet: list = field(default_factory=list)
+    forces: list = field(default_factory=list)
+    contacts: list = field(default_factory=list)
+    prestrain_scale: float = 1.0
+    n_increments: int = 10
+    max_increment: float | None = None  # fraction of the step; default 2 / n_increments
+    min_increment: float = 1e-4
+
+
+@dataclass
+class SolverOptions:
+    rtol: float = 1e-6
+    atol_pN: float = 1e-9
+    utol: float = 1e-6
+    max_iterations: int = 25
+    max_line_search: int = 5
+    easy_iterations: int = 4  # converged in at most this many -> grow the increment
+    growth: float = 1.5
+    max_active_set_passes: int = 30
+    contact_tol_um: float = 1e-9
+    linear_solver: str = "pardiso"
+    length_scale_um: float = 1.0
+    keep_states: bool = False
+    log: object = None  # callable(str) for the solver log
+
+
+class SolverError(RuntimeError):
+    """A load history that could not be completed; carries the last converged state."""
+
+    def __init__(self, message: str, step: str, load_fraction: float, residual: float, result: "SolveResult"):
+        super().__init__(message)
+        self.step = step
+        self.load_fraction = load_fraction
+        self.residual = residual
+        self.result = result
+
+
+@dataclass
+class SolveResult:
+    state: State
+    increments: list
+    dofmap: DofMap
+    element_sets: list
+    load: dict
+    f_ext: np.ndarray
+    residual: np.ndarray  # f_int - f_ext at the last converged state (reactions on constrained DOFs)
+    contact_active: dict
+    states: list = field(default_factory=list)
+    wall_time_s: float = 0.0
+    complete: bool = False
+    timing: dict = field(default_factory=dict)
+
+    def reaction(self, dofs) -> np.ndarray:
+        """Support reactions (f_int - f_ext) at `dofs` in the final state (pN)."""
+        return self.residual[np.asarray(dofs, dtype=np.int64)]
+
+
+class _Evaluator:
+    """Sums the element sets' contributions on a fixed sparsity pattern."""
+
+    def __init__(self, element_sets, dofmap: DofMap):
+        self.element_sets = list(element_sets)
+        self.n = dofmap.n_dofs
+        self.dof_maps = [np.asarray(es.dofs, dtype=np.int64) for es in self.element_sets]
+        self.pattern = SparsePattern(self.dof_maps, self.n)
+        self.time_assembly_s = 0.0
+
+    def admissible(self, state: State) -> bool:
+        return all(es.admissible(state) for es in self.element_sets)
+
+    def evaluate(self, state: State, load: dict, with_tangent: bool = True):
+        t0 = time.perf_counter()
+        fes, kes = [], []
+        for es in self.element_sets:
+            fe, ke = es.evaluate(state, load)
+            fes.append(fe)
+            kes.append(ke)
+        f_int = assemble_vector(self.dof_maps, fes, self.n)
+        f_abs = assemble_vector(self.dof_maps, [np.abs(fe) for fe in fes], self.n)
+        data = self.pattern.assemble_matrix_data(kes) if with_tangent else None
+        self.time_assembly_s += time.perf_counter() - t0
+        return f_int, f_abs, data
+
+
+def _as_values(values, n: int) -> np.ndarray:
+    v = np.asarray(values, dtype=float)
+    return np.broadcast_to(v, (n,)).copy() if v.ndim == 0 else v.reshape(n).copy()
+
+
+def _current_dof_values(state: State, dofs: np.ndarray) -> np.ndarray:
+    n_t = state.u_um.size
+    out = np.zeros(dofs.size)
+    trans = dofs < n_t
+    out[trans] = state.u_um.reshape(-1)[dofs[trans]]
+    return out  # rotational DOFs: increments over the step start from 0
+
+
+def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: SolverOptions | None = None,
+          on_increment=None) -> SolveResult:
+    """Run the load history `steps`; see the module docstring.  `on_increment(record, state)`
+    is called after every converged increment (e.g. to write curves as they come)."""
+    opt = options or SolverOptions()
+    log = opt.log or (lambda msg: None)
+    wall0 = time.perf_counter()
+    ev = _Evaluator(element_sets, dofmap)
+    solver = make_linear_solver(opt.linear_solver)
+    n = dofmap.n_dofs
+    n_t = 3 * dofmap.n_nodes
+    state = state0.copy()
+    f_ext_prev = np.zeros(n)
+    prestrain_prev = 0.0
+    active: dict[str, dict] = {}  # plane name -> {node: tied tangential displacement (3,)}
+    increments: list = []
+    states: list = []
+    result = SolveResult(state, increments, dofmap, ev.element_sets, {"prestrain_scale": 0.0}, f_ext_prev,
+                         np.zeros(n), active, states)
+    time_linear = 0.0
+
+    for step_index, step in enumerate(steps):
+        # --- what this step ramps ----------------------------------------------------------
+        d_dofs, d_end = [], []
+        for bc in step.dirichlet:
+            dofs = np.asarray(bc.dofs, dtype=np.int64).reshape(-1)
+            d_dofs.append(dofs)
+            d_end.append(_as_values(bc.values, dofs.size))
+        d_dofs = np.concatenate(d_dofs) if d_dofs else np.zeros(0, dtype=np.int64)
+        d_end = np.concatenate(d_end) if d_end else np.zeros(0)
+        if np.unique(d_dofs).size != d_dofs.size:
+            raise ValueError(f"step {step.name!r}: a DOF is prescribed twice")
+        if d_dofs.size and (d_dofs.min() < 0 or d_dofs.max() >= n):
+            raise ValueError(f"step {step.name!r}: prescribed DOF index out of range 0..{n - 1}")
+        d_start = _current_dof_values(state, d_dofs)
+        if np.any(d_end[d_dofs >= n_t] != 0.0):
+            raise ValueError(f"step {step.name!r}: prescribed rotations must be 0 (clamped); "
+                             "apply a moment with NodalForce instead")
+        f_ext_end = np.zeros(n)
+        for fl in step.forces:
+            dofs = np.asarray(fl.dofs, dtype=np.int64).reshape(-1)
+            np.add.at(f_ext_end, dofs, _as_values(fl.values, dofs.size))
+        f_ext_start = f_ext_prev.copy()
+        ps_start, ps_end = prestrain_prev, float(step.prestrain_scale)
+        for plane in step.contacts:
+            active.setdefault(plane.name, {})
+
+        def targets(lam: float, st: State):
+            """Constrained DOFs and their prescribed displacement values at load fraction lam."""
+            dofs = [d_dofs]
+            vals = [d_start + lam * (d_end - d_start)]
+            taken = set(d_dofs.tolist())
+            for plane in step.contacts:
+                pos = plane.position(lam)
+                for node, tied in active[plane.name].items():
+                    ndofs = 3 * node + np.arange(3)
+                    nvals = np.empty(3)
+                    nvals[:] = tied if tied is not None else st.u_um[node]
+                    nvals[plane.axis] = pos - st.x0_um[node, plane.axis]
+                    sel = [k for k in range(3) if plane.mode == "bonded" or k == plane.axis]
+                    sel = [k for k in sel if int(ndofs[k]) not in taken]
+                    dofs.append(ndofs[sel])
+                    vals.append(nvals[sel])
+                    taken.update(int(ndofs[k]) for k in sel)
+            return np.concatenate(dofs).astype(np.int64), np.concatenate(vals)
+
+        def load_at(lam: float) -> dict:
+            return {"prestrain_scale": ps_start + lam * (ps_end - ps_start)}
+
+        # --- increments ---------------------------------------------------------------------
+        lam = 0.0
+        dlam = 1.0 / max(1, step.n_increments)
+        dlam_max = step.max_increment or min(1.0, 2.0 / max(1, step.n_increments))
+        cutbacks_total = 0
+        last_residual = np.nan
+        while lam < 1.0 - 1e-12:
+            dlam = min(dlam, 1.0 - lam)
+            lam_new = lam + dlam
+            t_inc = time.perf_counter()
+            outcome = _solve_increment(ev, solver, state, step, lam, lam_new, targets, load_at,
+                                       f_ext_start, f_ext_end, rot_mask_fn=lambda d: d >= n_t, active=active,
+                                       opt=opt, log=log)
+            time_linear += outcome.get("time_linear", 0.0)
+            last_residual = outcome.get("residual", np.nan)
+            if not outcome["ok"]:
+                cutbacks_total += 1
+                log(f"step {step.name!r} increment lam {lam:.5f} -> {lam_new:.5f} failed: {outcome['reason']}; cutting back")
+                for name, saved in outcome.get("active_backup", {}).items():
+                    active[name] = saved
+                dlam *= 0.5
+                if dlam < step.min_increment:
+                    result.state = state
+                    result.wall_time_s = time.perf_counter() - wall0
+                    msg = (f"step {step_index + 1} ({step.name!r}) did not converge at load fraction {lam_new:.4f} "
+                           f"(last converged {lam:.4f}) after {cutbacks_total} cut-backs; increment fell below "
+                           f"{step.min_increment:g}; last failure: {outcome['reason']}; last residual "
+                           f"{last_residual:.3e} pN. The last converged state is kept in the error.")
+                    log(msg)
+                    raise SolverError(msg, step.name, lam, last_residual, result)
+                continue
+            state = outcome["state"]
+            lam = lam_new
+            rec = {
+                "step": step.name, "step_index": step_index, "load_fraction": lam, "time": step_index + lam,
+                "iterations": outcome["iterations"], "residual_history_pN": outcome["history"],
+                "active_set_passes": outcome["passes"], "cutbacks": cutbacks_total,
+                "active_contacts": {k: len(v) for k, v in active.items()},
+                "wall_time_s": time.perf_counter() - t_inc,
+            }
+            result.residual = outcome["residual_vector"]
+            result.f_ext = outcome["f_ext"]
+            result.load = load_at(lam)
+            result.state = state
+            increments.append(rec)
+            if opt.keep_states:
+                states.append(state.copy())
+            log(f"step {step.name!r} lam {lam:.5f}: {rec['iterations']} iterations, residuals "
+                + " ".join(f"{r:.2e}" for r in rec["residual_history_pN"]))
+            if on_increment is not None:
+                on_increment(rec, state, result)
+            if outcome["iterations"] <= opt.easy_iterations:
+                dlam = min(dlam * opt.growth, dlam_max)
+        f_ext_prev = f_ext_end
+        prestrain_prev = ps_end
+    result.wall_time_s = time.perf_counter() - wall0
+    result.complete = True
+    result.timing = {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear, "total_s": result.wall_time_s}
+    return result
+
+
+def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_ext_start, f_ext_end,
+                     rot_mask_fn, active, opt, log):
+    """Newton iterations (inside an active-set loop) for one increment lam0 -> lam1."""
+    backup = {k: dict(v) for k, v in active.items()}
+    load = load_at(lam1)
+    f_ext = f_ext_start + lam1 * (f_ext_end - f_ext_start)
+    n = ev.n
+    state = state0
+    t_lin = 0.0
+    total_iters = 0
+    history = []
+    for pass_no in range(opt.max_active_set_passes):
+        c_dofs, c_vals = targets(lam1, state)
+        constrained = np.zeros(n, dtype=bool)
+        constrained[c_dofs] = True
+        # prescribed increments relative to the current state
+        current = _current_dof_values(state, c_dofs)
+        du_c = c_vals - current
+        du_c[rot_mask_fn(c_dofs)] = 0.0  # prescribed rotations are clamps (checked in solve)
+        converged = False
+        last_du_ok = False
+        for it in range(opt.max_iterations):
+            f_int, f_abs, data = ev.evaluate(state, load)
+            r = f_int - f_ext
+            if not np.all(np.isfinite(r)) or not np.all(np.isfinite(data)):
+                return {"ok": False, "reason": "non-finite residual or tangent", "active_backup": backup,
+                        "time_linear": t_lin}
+            r_free = np.where(constrained, 0.0, r)
+            f_ref = max(np.linalg.norm(np.where(constrained, r, 0.0)) + np.linalg.norm(f_ext), np.linalg.norm(f_abs))
+            tol = opt.rtol * f_ref + opt.atol_pN
+            res = float(np.linalg.norm(r_free))
+            history.append(res)
+            if it > 0 and res <= tol and last_du_ok:
+                converged = True
+                break
+            if it > 0 and res <= 1e-3 * tol:
+                converged = True
+                break
+            # K du = -r on free DOFs, du = du_c on constrained ones
+            diag = np.abs(data[ev.pattern.diagonal_position]).mean() or 1.0
+            rhs = -r_free
+            if np.any(du_c != 0.0):
+                prescribed = np.zeros(n)
+                prescribed[c_dofs] = du_c
+                rhs -= np.where(constrained, 0.0, ev.pattern.matrix(data) @ prescribed)
+            rhs[c_dofs] = diag * du_c
+            mod = ev.pattern.dirichlet_data(data, constrained, diag)
+            t0 = time.perf_counter()
+            try:
+                du = solver.solve(ev.pattern, mod, rhs)
+            except LinearSolverError as exc:
+                return {"ok": False, "reason": str(exc), "active_backup": backup, "time_linear": t_lin, "residual": res}
+            t_lin += time.perf_counter() - t0
+            du[c_dofs] = du_c
+            du_c = np.zeros_like(du_c)
+            # line search on the residual norm, also backing off inadmissible states
+            alpha, trial = 1.0, None
+            for _ls in range(opt.max_line_search + 1):
+                cand = state.updated(alpha * du)
+                if ev.admissible(cand):
+                    if _ls == opt.max_line_search or it == 0:
+                        trial = cand
+                        break
+                    f_try, _, _ = ev.evaluate(cand, load, with_tangent=False)
+                    r_try = np.linalg.norm(np.where(constrained, 0.0, f_try - f_ext))
+                    if np.isfinite(r_try) and r_try <= max(res, tol):
+                        trial = cand
+                        break
+                alpha *= 0.5
+            if trial is None:
+                return {"ok": False, "reason": "inadmissible state (inverted element or NaN) even after line search",
+                        "active_backup": backup, "time_linear": t_lin, "residual": res}
+            if alpha < 1.0 and any(du[c_dofs] != 0):
+                # a partial step must not leave prescribed DOFs off their targets
+                trial = trial.updated(np.where(constrained, (1.0 - alpha) * du, 0.0))
+                if not ev.admissible(trial):
+                    return {"ok": False, "reason": "inadmissible state while imposing prescribed displacements",
+                            "active_backup": backup, "time_linear": t_lin, "residual": res}
+            state = trial
+            total_iters += 1
+            u_norm = np.linalg.norm(state.u_um)
+            last_du_ok = np.linalg.norm(alpha * du) <= opt.utol * max(u_norm, opt.length_scale_um)
+        if not converged:
+            return {"ok": False, "reason": f"no convergence in {opt.max_iterations} iterations "
+                    f"(residual {history[-1]:.3e} pN)", "active_backup": backup, "time_linear": t_lin,
+                    "residual": history[-1]}
+        changed = _update_active_sets(step, lam1, state, r, active, opt)
+        if not changed:
+            return {"ok": True, "state": state, "iterations": total_iters, "history": history, "passes": pass_no + 1,
+                    "residual_vector": r, "f_ext": f_ext, "time_linear": t_lin, "residual": history[-1]}
+    return {"ok": False, "reason": f"contact active set did not settle in {opt.max_active_set_passes} passes",
+            "active_backup": backup, "time_linear": t_lin, "residual": history[-1] if history else np.nan}
+
+
+def _update_active_sets(step, lam, state, r, active, opt) -> bool:
+    """Activate penetrating nodes, release frictionless nodes the plate would pull. True if changed."""
+    changed = False
+    x = state.x_um
+    for plane in step.contacts:
+        act = active[plane.name]
+        pos = plane.position(lam)
+        gap = plane.side * (x[plane.nodes, plane.axis] - pos)
+        for node in plane.nodes[gap < -opt.contact_tol_um]:
+            if int(node) not in act:
+                act[int(node)] = state.u_um[node].copy() if plane.mode == "bonded" else None
+                changed = True
+        if plane.mode == "frictionless":
+            # reaction r = f_int - f_ext is the force the plate exerts on the body; compression
+            # means it points into the body (along +side)
+            for node in list(act):
+                if plane.side * r[3 * node + plane.axis] < -opt.atol_pN - 1e-9 * abs(r).max():
+                    del act[node]
+                    changed = True
+    return changed
+
+
+def plane_force(result: SolveResult, plane: RigidPlane) -> np.ndarray:
+    """Total force (3,) the plate exerts on the body (pN), from the reactions of its active nodes."""
+    nodes = np.array(sorted(result.contact_active.get(plane.name, {})), dtype=np.int64)
+    if nodes.size == 0:
+        return np.zeros(3)
+    return result.residual[(3 * nodes[:, None] + np.arange(3)).ravel()].reshape(-1, 3).sum(axis=0)

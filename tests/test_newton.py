@@ -1,0 +1,159 @@
+"""The Newton driver's load control, Dirichlet handling, contact and failure reporting.
+
+Uses a minimal element set (independent linear springs between DOF pairs, plus an optional
+cubic hardening) so that every expected number is a closed form.
+"""
+import numpy as np
+import pytest
+
+from endopipe.newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolverError, SolverOptions, plane_force, solve
+from endopipe.state import DofMap, State
+
+
+class Springs:
+    """Springs between translational DOF pairs: force k (d + c d^3), d = u_b - u_a."""
+
+    def __init__(self, pairs, k, cubic=0.0, max_stretch_um=np.inf, name="springs"):
+        self.name = name
+        self.dofs = np.asarray(pairs, dtype=np.int64)
+        self.k = float(k)
+        self.c = float(cubic)
+        self.max_stretch_um = max_stretch_um
+
+    def _d(self, state):
+        u = state.u_um.reshape(-1)
+        return u[self.dofs[:, 1]] - u[self.dofs[:, 0]]
+
+    def evaluate(self, state, load):
+        d = self._d(state)
+        f = self.k * (d + self.c * d**3)
+        kt = self.k * (1.0 + 3.0 * self.c * d**2)
+        fe = np.stack([-f, f], axis=1)
+        ke = kt[:, None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        return fe, ke
+
+    def energy(self, state, load):
+        d = self._d(state)
+        return float(np.sum(self.k * (d**2 / 2 + self.c * d**4 / 4)))
+
+    def admissible(self, state):
+        return bool(np.all(np.abs(self._d(state)) < self.max_stretch_um))
+
+    def outputs(self, state, load):
+        return {"stretch_um": self._d(state)}
+
+
+def grounded_chain(n_springs, k, cubic=0.0, **kw):
+    """Node i at x = i along x; springs i -> i+1 on the x DOFs, y and z DOFs on soft ground springs."""
+    n_nodes = n_springs + 1
+    pairs = [[3 * i, 3 * (i + 1)] for i in range(n_springs)]
+    # ground every y/z DOF to node 0's y/z (held fixed) so the matrix is regular
+    for i in range(1, n_nodes):
+        pairs += [[1, 3 * i + 1], [2, 3 * i + 2]]
+    x0 = np.column_stack([np.arange(n_nodes, dtype=float), np.zeros(n_nodes), np.zeros(n_nodes)])
+    dm = DofMap(n_nodes, [])
+    return Springs(pairs, k, cubic, **kw), dm, State.initial(x0, 0)
+
+
+def test_force_controlled_chain_matches_series_springs():
+    springs, dm, st = grounded_chain(4, k=10.0)
+    fixed = Dirichlet([0, 1, 2], 0.0)
+    step = LoadStep("pull", dirichlet=[fixed], forces=[NodalForce([12], 3.0)], n_increments=2)
+    res = solve([springs], dm, st, [step], SolverOptions(linear_solver="superlu"))
+    # four springs of k = 10 in series carry 3 pN: the end moves 4 * 3 / 10
+    assert res.state.u_um[4, 0] == pytest.approx(1.2, rel=1e-10)
+    assert res.reaction([0])[0] == pytest.approx(-3.0, rel=1e-10)
+    assert res.complete and len(res.increments) >= 2
+
+
+@pytest.mark.parametrize("linear_solver", ["superlu", "pardiso", "pardiso-unsymmetric"])
+def test_hardening_chain_under_prescribed_end(linear_solver):
+    k, c = 10.0, 0.5
+    springs, dm, st = grounded_chain(2, k=k, cubic=c)
+    step = LoadStep("stretch", dirichlet=[Dirichlet([0, 1, 2], 0.0), Dirichlet([6], 2.0)], n_increments=4)
+    res = solve([springs], dm, st, [step], SolverOptions(linear_solver=linear_solver))
+    # symmetric chain: each spring stretches 1 um; force k (1 + c)
+    assert res.state.u_um[1, 0] == pytest.approx(1.0, rel=1e-8)
+    assert res.reaction([6])[0] == pytest.approx(k * (1 + c), rel=1e-8)
+    # quadratic convergence: the last residual of each increment is far below the first
+    for rec in res.increments:
+        assert rec["iterations"] <= 8
+
+
+def test_steps_ramp_from_previous_state_and_forces_ramp_to_zero():
+    springs, dm, st = grounded_chain(1, k=5.0)
+    steps = [
+        LoadStep("push", dirichlet=[Dirichlet([0, 1, 2], 0.0)], forces=[NodalForce([3], 5.0)], n_increments=2),
+        LoadStep("release", dirichlet=[Dirichlet([0, 1, 2], 0.0)], forces=[], n_increments=2),
+    ]
+    seen = []
+    res = solve([springs], dm, st, steps, SolverOptions(linear_solver="superlu"),
+                on_increment=lambda rec, state, r: seen.append((rec["time"], state.u_um[1, 0])))
+    times, u = np.array(seen).T
+    assert np.all(np.diff(times) > 0)
+    assert u[np.argmin(np.abs(times - 1.0))] == pytest.approx(1.0)
+    assert res.state.u_um[1, 0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_frictionless_plate_contact_and_release():
+    # node 1 hangs on a spring (k) above node 0 (fixed) at z = 1; a plate comes down from z = 2
+    # to z = 0.5 (body below the plate: side -1), then goes back up to z = 3
+    k = 4.0
+    x0 = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    dm = DofMap(2, [])
+    springs = Springs([[2, 5], [0, 3], [1, 4]], k)
+    fix = Dirichlet([0, 1, 2], 0.0)
+    down = RigidPlane("plate", [1], axis=2, side=-1, start_um=2.0, end_um=0.5)
+    up = RigidPlane("plate", [1], axis=2, side=-1, start_um=0.5, end_um=3.0)
+    steps = [LoadStep("down", dirichlet=[fix], contacts=[down], n_increments=6),
+             LoadStep("up", dirichlet=[fix], contacts=[up], n_increments=5)]
+    forces = []
+    res = solve([springs], dm, State.initial(x0, 0), steps, SolverOptions(linear_solver="superlu"),
+                on_increment=lambda rec, state, r: forces.append((rec["time"], state.x_um[1, 2], plane_force(r, down)[2])))
+    forces = np.array(forces)
+    at_bottom = forces[np.argmin(np.abs(forces[:, 0] - 1.0))]
+    assert at_bottom[1] == pytest.approx(0.5, abs=1e-9)
+    # the plate pushes down on the body with k * 0.5
+    assert at_bottom[2] == pytest.approx(-k * 0.5, rel=1e-8)
+    # before touching (plate above z = 1) there is no force and no penetration
+    early = forces[forces[:, 0] < 1.0 / 3.0 - 1e-9]
+    assert np.all(early[:, 2] == 0.0)
+    # after going back up the node is released and the spring is unloaded
+    assert res.state.x_um[1, 2] == pytest.approx(1.0, abs=1e-9)
+    assert res.contact_active["plate"] == {}
+
+
+def test_bonded_plate_pulls_back():
+    k = 2.0
+    x0 = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    dm = DofMap(2, [])
+    springs = Springs([[2, 5], [0, 3], [1, 4]], k)
+    fix = Dirichlet([0, 1, 2], 0.0)
+    steps = [LoadStep("press", dirichlet=[fix], contacts=[RigidPlane("pip", [1], 2, -1, 1.2, 0.8, "bonded")], n_increments=4),
+             LoadStep("pull", dirichlet=[fix], contacts=[RigidPlane("pip", [1], 2, -1, 0.8, 1.5, "bonded")], n_increments=4)]
+    res = solve([springs], dm, State.initial(x0, 0), steps, SolverOptions(linear_solver="superlu"))
+    assert res.state.x_um[1, 2] == pytest.approx(1.5)
+    assert res.reaction([5])[0] == pytest.approx(k * 0.5)  # the plate pulls up on the body
+
+
+def test_failure_names_step_and_keeps_last_converged_state():
+    springs, dm, st = grounded_chain(1, k=1.0, max_stretch_um=0.55)
+    step = LoadStep("overstretch", dirichlet=[Dirichlet([0, 1, 2], 0.0), Dirichlet([3], 1.0)], n_increments=10)
+    with pytest.raises(SolverError) as err:
+        solve([springs], dm, st, [step], SolverOptions(linear_solver="superlu"))
+    e = err.value
+    assert e.step == "overstretch"
+    assert "overstretch" in str(e) and "load fraction" in str(e)
+    assert 0.5 <= e.load_fraction < 0.55
+    assert not e.result.complete
+    assert e.result.state.u_um[1, 0] == pytest.approx(e.load_fraction)
+
+
+def test_bad_load_history_is_rejected_before_work():
+    springs, dm, st = grounded_chain(1, k=1.0)
+    with pytest.raises(ValueError, match="prescribed twice"):
+        solve([springs], dm, st, [LoadStep("x", dirichlet=[Dirichlet([0], 0.0), Dirichlet([0], 1.0)])])
+    with pytest.raises(ValueError, match="out of range"):
+        solve([springs], dm, st, [LoadStep("x", dirichlet=[Dirichlet([99], 0.0)])])
+    with pytest.raises(ValueError, match="axis"):
+        RigidPlane("p", [0], axis=3, side=1, start_um=0, end_um=1)
