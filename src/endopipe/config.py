@@ -1,0 +1,300 @@
+"""Loading, default-filling and validation of the pipeline configuration.
+
+The schema (`endopipe/schemas/config.schema.yaml`, JSON Schema draft 2020-12) is the single
+source of keys, defaults and bounds; this module adds the checks a schema cannot express
+(the nucleus fits inside the cell, a tube's inner diameter is below its outer one).  Every
+problem is reported as one line ``<full.key.path>: <bad value> -- <what is allowed>``.
+"""
+from __future__ import annotations
+
+import copy
+import functools
+import math
+import re
+from importlib import resources
+from pathlib import Path
+
+import yaml
+
+SCHEMA_RESOURCE = "schemas/config.schema.yaml"
+
+# YAML 1.1 (PyYAML) reads "1e6" or "1.2e9" as text: accept YAML 1.2 numbers where the schema wants one.
+_FLOAT_RE = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+class ConfigError(ValueError):
+    """An invalid configuration; `problems` holds one line per problem."""
+
+    def __init__(self, problems: list[str], source: str | None = None):
+        self.problems = list(problems)
+        head = f"invalid configuration{f' in {source}' if source else ''} ({len(self.problems)} problem(s)):"
+        super().__init__("\n".join([head] + [f"  {p}" for p in self.problems]))
+
+
+@functools.lru_cache(maxsize=1)
+def _schema_cached() -> dict:
+    text = resources.files("endopipe").joinpath(SCHEMA_RESOURCE).read_text(encoding="utf-8")
+    return yaml.safe_load(text)
+
+
+def load_schema() -> dict:
+    """The configuration schema as a dict (a fresh copy)."""
+    return copy.deepcopy(_schema_cached())
+
+
+# ---------------------------------------------------------------------------- helpers
+def format_path(path) -> str:
+    """'geometry.suspended.cell_diameter_um' / 'models[1]' from a sequence of keys and indices."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "<top level>"
+
+
+def _show(value) -> str:
+    if value is None:
+        return "null (empty)"
+    text = repr(value) if isinstance(value, str) else yaml.safe_dump(value, default_flow_style=True).strip()
+    if text.endswith("\n..."):
+        text = text[:-4].strip()
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _num(x) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def _types(schema: dict) -> set[str]:
+    t = schema.get("type", ())
+    return {t} if isinstance(t, str) else set(t)
+
+
+def _fill_defaults(value, schema: dict):
+    """Return `value` with missing keys set from the schema's defaults, recursively."""
+    if "object" in _types(schema) and "properties" in schema:
+        if value is None:  # a section header with everything commented out
+            value = {}
+        if not isinstance(value, dict):
+            return value
+        for key, sub in schema["properties"].items():
+            if key not in value:
+                if "default" in sub:
+                    value[key] = copy.deepcopy(sub["default"])
+                elif "object" in _types(sub):
+                    value[key] = _fill_defaults({}, sub)
+            else:
+                value[key] = _fill_defaults(value[key], sub)
+        order = list(schema["properties"]) + [k for k in value if k not in schema["properties"]]
+        return {k: value[k] for k in order if k in value}
+    if _types(schema) & {"number", "integer"} and isinstance(value, str) and _FLOAT_RE.match(value.strip()):
+        number = float(value)
+        if "integer" in _types(schema) and number.is_integer():
+            return int(number)
+        return number
+    return value
+
+
+def _describe(error) -> list[str]:
+    """Turn one jsonschema error into message lines."""
+    path = list(error.absolute_path)
+    where = format_path(path)
+    value, schema, kind = error.instance, error.schema, error.validator
+    reason = schema.get("x-bound-reason")
+    tail = f" ({reason})" if reason else ""
+    if kind == "additionalProperties":
+        allowed = list(schema.get("properties", {}))
+        extra = sorted(k for k in value if k not in schema.get("properties", {}))
+        return [f"{format_path(path + [k])}: unknown key -- allowed keys here: {', '.join(allowed)}" for k in extra]
+    if kind == "type":
+        names = {"number": "a number", "integer": "an integer", "object": "a mapping of keys to values",
+                 "array": "a list", "string": "a text value", "boolean": "true or false"}
+        want = " or ".join(names.get(t, t) for t in sorted(_types(schema)))
+        return [f"{where}: {_show(value)} -- must be {want}"]
+    if kind == "enum":
+        return [f"{where}: {_show(value)} -- must be one of {', '.join(_show(v) for v in error.validator_value)}"]
+    bounds = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=", "exclusiveMaximum": "<"}
+    if kind in bounds:
+        return [f"{where}: {_show(value)} -- must be {bounds[kind]} {_num(error.validator_value)}{tail}"]
+    if kind == "uniqueItems":
+        return [f"{where}: {_show(value)} -- must list each entry at most once"]
+    if kind == "minItems":
+        return [f"{where}: {_show(value)} -- must list at least {error.validator_value} entr{'y' if error.validator_value == 1 else 'ies'}"]
+    if kind == "required":
+        return [f"{where}: {error.message}"]
+    return [f"{where}: {_show(value)} -- {error.message}"]
+
+
+def _sort_key(error):
+    return [str(p) for p in error.absolute_path]
+
+
+# ---------------------------------------------------------------------------- semantics
+def _semantic_problems(cfg: dict, bad_paths: set[str]) -> list[str]:
+    """Checks beyond the schema; sections with schema errors are skipped."""
+    problems: list[str] = []
+
+    def ok(*sections: str) -> bool:
+        return not any(p == s or p.startswith(s + ".") or s.startswith(p + ".") for s in sections for p in bad_paths)
+
+    geo = cfg.get("geometry", {})
+    if ok("geometry.suspended"):
+        g = geo["suspended"]
+        if g["nucleus_diameter_um"] >= g["cell_diameter_um"]:
+            problems.append(
+                f"geometry.suspended.nucleus_diameter_um: {_num(g['nucleus_diameter_um'])} -- must be < "
+                f"geometry.suspended.cell_diameter_um = {_num(g['cell_diameter_um'])} (the nucleus must fit inside the cell)")
+    if ok("geometry.adherent"):
+        problems += _adherent_problems(geo["adherent"])
+    if ok("geometry.flat"):
+        g = geo["flat"]
+        top = g["nucleus_bottom_gap_um"] + g["nucleus_height_um"]
+        if top >= g["thickness_um"]:
+            problems.append(
+                f"geometry.flat.nucleus_height_um: {_num(g['nucleus_height_um'])} -- nucleus_bottom_gap_um + "
+                f"nucleus_height_um = {top:g} must be < thickness_um = {_num(g['thickness_um'])} "
+                "(the nucleus must fit inside the cell)")
+        width = math.sqrt(3.0) * g["edge_um"]
+        if g["nucleus_horizontal_axis_um"] >= width:
+            problems.append(
+                f"geometry.flat.nucleus_horizontal_axis_um: {_num(g['nucleus_horizontal_axis_um'])} -- must be < "
+                f"2 x the hexagon's inradius = sqrt(3) x edge_um = {width:g} (the nucleus must fit inside the cell)")
+    if ok("geometry.flat", "geometry.dome"):
+        g, d = geo["flat"], geo["dome"]
+        inradius = 0.5 * math.sqrt(3.0) * g["edge_um"]
+        semi = 0.5 * g["nucleus_horizontal_axis_um"]
+        r = d["dome_radius_um"]
+        if not semi < r < inradius:
+            problems.append(
+                f"geometry.dome.dome_radius_um: {_num(r)} -- must be > the nucleus horizontal semi-axis "
+                f"({semi:g}, geometry.flat.nucleus_horizontal_axis_um / 2) and < the hexagon's inradius "
+                f"({inradius:g}, sqrt(3)/2 x geometry.flat.edge_um) so the raised region covers the nucleus "
+                "and stays inside the cell")
+    if ok("materials.microtubule"):
+        m = cfg["materials"]["microtubule"]
+        if m["inner_diameter_um"] >= m["outer_diameter_um"]:
+            problems.append(
+                f"materials.microtubule.inner_diameter_um: {_num(m['inner_diameter_um'])} -- must be < "
+                f"materials.microtubule.outer_diameter_um = {_num(m['outer_diameter_um'])}")
+    return problems
+
+
+def _adherent_problems(g: dict) -> list[str]:
+    a, h = 0.5 * g["base_diameter_um"], g["height_um"]
+    out = []
+    if h > a:
+        out.append(f"geometry.adherent.height_um: {_num(h)} -- must be <= half of base_diameter_um = {a:g} "
+                   "(the cell is a spherical cap, at most a hemisphere)")
+    big_r = (a * a + h * h) / (2.0 * h)
+    z_sphere = h - big_r
+    ha, hc, zc = 0.5 * g["nucleus_horizontal_axis_um"], 0.5 * g["nucleus_height_um"], g["nucleus_center_height_um"]
+    if zc - hc <= 0.0:
+        out.append(f"geometry.adherent.nucleus_center_height_um: {_num(zc)} -- must be > nucleus_height_um / 2 = "
+                   f"{hc:g} (the nucleus must lie above the substrate z = 0)")
+    # The nucleus is axisymmetric: sample its meridian ellipse and compare with the cap's sphere.
+    t = [math.pi * (k / 2000.0 - 0.5) for k in range(2001)]
+    reach = max(math.hypot(ha * math.cos(s), zc + hc * math.sin(s) - z_sphere) for s in t)
+    if reach >= big_r:
+        out.append(
+            f"geometry.adherent.nucleus_horizontal_axis_um: {_num(g['nucleus_horizontal_axis_um'])} -- the nucleus "
+            f"(horizontal axis {2 * ha:g}, height {2 * hc:g}, centre at z = {zc:g}) must fit inside the cap "
+            f"(base diameter {2 * a:g}, height {h:g}); it reaches {reach - big_r:.3g} um beyond the cell surface")
+    return out
+
+
+# ---------------------------------------------------------------------------- public API
+def validate_config(cfg, source: str | None = None) -> dict:
+    """A validated deep copy of `cfg` with every default filled in; raises `ConfigError`."""
+    import jsonschema
+
+    schema = _schema_cached()
+    cfg = {} if cfg is None else copy.deepcopy(cfg)
+    if not isinstance(cfg, dict):
+        raise ConfigError([f"<top level>: {_show(cfg)} -- must be a mapping of keys to values"], source)
+    cfg = _fill_defaults(cfg, schema)
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(cfg), key=_sort_key)
+    problems = [line for e in errors for line in _describe(e)]
+    # An unknown key does not spoil the known keys beside it.
+    bad = {format_path(e.absolute_path) for e in errors if e.validator != "additionalProperties"}
+    problems += _semantic_problems(cfg, bad)
+    if problems:
+        raise ConfigError(problems, source)
+    return cfg
+
+
+def parse_override(text: str) -> tuple[str, object]:
+    """Split 'key.path=value' (value read as YAML) as given to `--set`."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ConfigError([f"--set {text!r}: not of the form key.path=value (e.g. mesh.size_factor=2)"])
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError as exc:
+        raise ConfigError([f"{key}: {raw!r} -- not a valid YAML value ({exc.problem})"]) from None
+    return key, value
+
+
+def apply_overrides(cfg: dict, overrides: dict | None) -> dict:
+    """Set each dotted 'a.b.c' key of `overrides` in a copy of `cfg` (nested dicts are merged)."""
+    cfg = copy.deepcopy(cfg) if cfg else {}
+    for dotted, value in (overrides or {}).items():
+        parts = str(dotted).split(".")
+        node = cfg
+        for i, part in enumerate(parts[:-1]):
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
+            if not isinstance(child, dict):
+                raise ConfigError([f"{'.'.join(parts[:i + 1])}: {_show(child)} -- is a value, not a section; "
+                                   f"cannot set {dotted}"])
+            node = child
+        last = parts[-1]
+        if isinstance(value, dict) and isinstance(node.get(last), dict):
+            node[last] = _merge(node[last], value)
+        else:
+            node[last] = copy.deepcopy(value)
+    return cfg
+
+
+def _merge(base: dict, extra: dict) -> dict:
+    out = dict(base)
+    for k, v in extra.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else copy.deepcopy(v)
+    return out
+
+
+def load_config(path, overrides: dict | None = None) -> dict:
+    """Read a YAML config file, apply dotted-key `overrides`, fill defaults and validate."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError([f"config file {path}: cannot be read ({exc.strerror}); give an existing YAML file"]) from None
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError([f"config file {path}: not valid YAML -- {exc}"]) from None
+    if raw is not None and not isinstance(raw, dict):
+        raise ConfigError([f"<top level>: {_show(raw)} -- must be a mapping of keys to values"], str(path))
+    return validate_config(apply_overrides(raw or {}, overrides), source=str(path))
+
+
+def dump_config(cfg: dict) -> str:
+    """The config as YAML, in the schema's key order."""
+    return yaml.safe_dump(cfg, sort_keys=False, default_flow_style=False)
+
+
+def write_config(cfg: dict, path, header: str = "") -> None:
+    """Write `cfg` as YAML to `path`, leaving the file untouched when its text is unchanged."""
+    path = Path(path)
+    text = "".join(f"# {line}\n" for line in header.splitlines()) + dump_config(cfg)
+    if path.exists() and path.read_text(encoding="utf-8") == text:
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)

@@ -1,0 +1,46 @@
+"""The Snakemake workflow parses, lists only real rules and stops early on a bad config."""
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+RULES = {"topology", "mesh", "collect_frame", "all"}
+
+pytestmark = pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
+
+
+def snakemake(repo, *args):
+    """Dry run; --forceall lists every job even when results/ is up to date."""
+    return subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", "--dry-run", "--forceall", *args],
+                          cwd=repo, capture_output=True, text=True, timeout=300)
+
+
+def job_counts(stdout):
+    """{rule: count} from the dry run's job-stats table."""
+    table = stdout.split("Job stats:")[1].split("total")[0]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M)}
+
+
+def test_dry_run_of_the_default_config(repo):
+    res = snakemake(repo)
+    assert res.returncode == 0, res.stderr
+    counts = job_counts(res.stdout)
+    assert set(counts) <= RULES, f"unknown rules: {set(counts) - RULES}"
+    assert counts == {"topology": 4, "mesh": 4, "collect_frame": 1, "all": 1}
+
+
+def test_dry_run_of_a_subset(repo):
+    res = snakemake(repo, "--configfile", "config/ci.yaml", "--config", "models=[flat]")
+    assert res.returncode == 0, res.stderr
+    counts = job_counts(res.stdout)
+    assert counts["topology"] == 1 and counts["mesh"] == 1
+
+
+def test_bad_config_stops_before_any_job(repo):
+    res = snakemake(repo, "--config", "mesh={size_factor: 0}", "models=[suspended, cube]")
+    assert res.returncode != 0
+    text = res.stdout + res.stderr
+    assert "mesh.size_factor: 0" in text and "models[1]: 'cube'" in text
+    assert "Job stats" not in text

@@ -1,0 +1,53 @@
+rule mesh:
+    """Tetrahedral mesh of one model, conforming to the nucleus, with the cytoskeleton's end points as nodes."""
+    input:
+        topology="results/topology/{model}.json",
+    output:
+        vtu="results/meshes/{model}.vtu",
+        npz="results/meshes/{model}.npz",
+        quality="results/meshes/{model}_quality.json",
+    log:
+        "results/logs/mesh/{model}.log",
+    params:
+        version=VERSION,
+        config=RESOLVED_CONFIG,
+        sections=config_of("mesh"),
+    threads: 1
+    conda:
+        "../envs/endopipe.yaml"
+    resources:
+        runtime=60,
+        mem_mb=4000,
+    shell:
+        # One BLAS/OpenMP thread per job: with -j2 on two cores more threads only slow things down.
+        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe mesh --config {params.config} --model {wildcards.model}"
+        " --topology {input.topology} --out-vtu {output.vtu} --out-npz {output.npz}"
+        " --out-quality {output.quality} > {log} 2>&1"
+
+
+rule collect_frame:
+    """Tables over all models: mesh quality and cytoskeleton counts (ours beside the paper's)."""
+    input:
+        quality=expand("results/meshes/{model}_quality.json", model=MODELS),
+        topology=expand("results/topology/{model}.json", model=MODELS),
+    output:
+        quality=report(
+            "results/meshes/quality.csv", caption="../report/quality.rst", category="Meshes"
+        ),
+        counts=report(
+            "results/topology/counts.csv", caption="../report/counts.rst", category="Cytoskeleton"
+        ),
+    log:
+        "results/logs/collect_frame.log",
+    params:
+        version=VERSION,
+    threads: 1
+    conda:
+        "../envs/endopipe.yaml"
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    shell:
+        # One BLAS/OpenMP thread per job: with -j2 on two cores more threads only slow things down.
+        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe collect-frame --quality {input.quality} --topology {input.topology}"
+        " --out-quality-csv {output.quality} --out-counts-csv {output.counts} > {log} 2>&1"

@@ -1,0 +1,26 @@
+rule topology:
+    """Cytoskeleton of one model: FAs, centrosome, MTs, AFs/ABs, IFs (JSON + picture)."""
+    output:
+        json="results/topology/{model}.json",
+        png=report(
+            "results/topology/{model}.png",
+            caption="../report/topology.rst",
+            category="Cytoskeleton",
+            labels={"model": "{model}"},
+        ),
+    log:
+        "results/logs/topology/{model}.log",
+    params:
+        version=VERSION,
+        config=RESOLVED_CONFIG,
+        sections=config_of("topology", "materials"),
+    threads: 1
+    conda:
+        "../envs/endopipe.yaml"
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    shell:
+        # One BLAS/OpenMP thread per job: with -j2 on two cores more threads only slow things down.
+        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe topology --config {params.config} --model {wildcards.model}"
+        " --out-json {output.json} --out-png {output.png} > {log} 2>&1"

@@ -1,0 +1,1 @@
+../../src/endopipe/schemas/config.schema.yaml
