@@ -1,0 +1,97 @@
+"""Benchmark: the continuum-only suspended sphere compressed to 50% between rigid plates.
+
+Cytoplasm + nucleus (quadratic neo-Hookean tetrahedra, paper Table 2), no membrane and no
+cytoskeleton, frictionless rigid plates moving symmetrically from the poles to +-D/4.
+Rigid-body modes are removed by three statically determinate supports that the symmetric
+solution does not load (the node nearest the centre: x, y, z; the node nearest (R, 0, 0): y, z;
+the node nearest (0, R, 0): z); their reactions are printed as a check.
+
+Prints DOFs, increments, Newton iterations, time per iteration split into assembly and linear
+solve, total time and peak memory.  Usage:
+
+    python benchmarks/bench_sphere_compression.py [--size-factor 1.0] [--solver pardiso]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import sys
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from endopipe.config import load_config  # noqa: E402
+from endopipe.elements.solid import SolidElementSet  # noqa: E402
+from endopipe.mesh import build_mesh  # noqa: E402
+from endopipe.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve  # noqa: E402
+from endopipe.state import DofMap, State  # noqa: E402
+
+
+def sphere_compression_problem(cfg, size_factor: float, order: int):
+    cfg["mesh"]["size_factor"] = size_factor
+    cfg["mesh"]["order"] = order
+    t0 = time.perf_counter()
+    mesh = build_mesh("suspended", cfg, None)
+    t_mesh = time.perf_counter() - t0
+    x0 = mesh.points_um
+    dm = DofMap(len(x0), [])
+    sets = []
+    for rid, part in ((1, "cytoplasm"), (2, "nucleus")):
+        conn = mesh.tets[mesh.tet_region == rid]
+        m = cfg["materials"][part]
+        sets.append(SolidElementSet(part, conn, x0, dm.solid_element_dofs(conn), m["shear_modulus_Pa"], m["bulk_modulus_Pa"]))
+    radius = 0.5 * cfg["geometry"]["suspended"]["cell_diameter_um"]
+    outer = np.unique(mesh.surface_tris)
+
+    def nearest(p):
+        return int(np.argmin(np.linalg.norm(x0 - np.asarray(p), axis=1)))
+
+    c, a, b = nearest([0, 0, 0]), nearest([radius, 0, 0]), nearest([0, radius, 0])
+    supports = [Dirichlet(3 * c + np.arange(3), 0.0), Dirichlet([3 * a + 1, 3 * a + 2], 0.0), Dirichlet([3 * b + 2], 0.0)]
+    z_top, z_bot = x0[outer, 2].max(), x0[outer, 2].min()
+    top = RigidPlane("top", outer, axis=2, side=-1, start_um=z_top, end_um=0.5 * radius)
+    bottom = RigidPlane("bottom", outer, axis=2, side=+1, start_um=z_bot, end_um=-0.5 * radius)
+    steps = [LoadStep("compression", dirichlet=supports, contacts=[top, bottom], n_increments=20)]
+    return mesh, dm, State.initial(x0, 0), sets, steps, (top, bottom), (c, a, b), t_mesh
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--config", default="config/config.yaml")
+    ap.add_argument("--size-factor", type=float, default=1.0)
+    ap.add_argument("--order", type=int, default=2, choices=(1, 2))
+    ap.add_argument("--solver", default="pardiso")
+    args = ap.parse_args(argv)
+    cfg = load_config(args.config)
+    mesh, dm, st, sets, steps, planes, support_nodes, t_mesh = sphere_compression_problem(cfg, args.size_factor, args.order)
+    curve = []
+    res = solve(sets, dm, st, steps, SolverOptions(linear_solver=args.solver),
+                on_increment=lambda rec, s, r: curve.append((rec["load_fraction"], plane_force(r, planes[0])[2])))
+    n_iter = sum(r["iterations"] for r in res.increments)
+    t = res.timing
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    reac = np.abs(res.residual[np.concatenate([3 * n + np.arange(3) for n in support_nodes])]).max()
+    f_top = plane_force(res, planes[0])[2]
+    f_bot = plane_force(res, planes[1])[2]
+    print(f"mesh: {len(mesh.tets)} tet{mesh.tets.shape[1]} ({args.size_factor=}), {len(mesh.points_um)} nodes, "
+          f"meshing {t_mesh:.1f} s")
+    print(f"DOFs: {dm.n_dofs}   linear solver: {args.solver}")
+    print(f"increments: {len(res.increments)}   Newton iterations: {n_iter}")
+    print(f"time per iteration: assembly {t['assembly_s'] / n_iter:.3f} s, linear solve "
+          f"{t['linear_solve_s'] / n_iter:.3f} s, other {(t['total_s'] - t['assembly_s'] - t['linear_solve_s']) / n_iter:.3f} s")
+    print(f"assembly share of the iteration time: {t['assembly_s'] / t['total_s']:.2f}")
+    print(f"total solve time: {t['total_s']:.1f} s   peak memory (RSS): {peak_mb:.0f} MB")
+    print(f"plate forces at 50%: top {f_top:.2f} pN, bottom {f_bot:.2f} pN; max support reaction {reac:.2e} pN")
+    print("curve (fraction of plate travel, top plate force pN):")
+    for lam, f in curve:
+        print(f"  {lam:.4f} {f:10.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

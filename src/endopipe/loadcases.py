@@ -1,0 +1,325 @@
+"""The paper's load cases as load histories (paper Sections 2.2-2.4; SPEC "Load cases").
+
+Every case starts with the prestress step: the AF/AB prestrain is ramped in while only the
+supports act.  Supports remove the rigid-body modes and nothing else (statically determinate
+sets that the symmetric solution does not load) unless the paper fixes a face:
+
+- suspended: the node nearest the centre (x, y, z), the node nearest (R, 0, 0) (y, z) and the
+  node nearest (0, R, 0) (z) -- consistent with the cell's symmetry about z = 0, x = 0, y = 0
+  (the paper fixes the centre node only, which leaves the rotation about z free);
+- adherent: the base face fixed to the substrate (all three directions);
+- flat/dome: bottom face fixed (shear); for compression a determinate set on the bottom
+  (prestress), then the plates take over z and only the in-plane modes stay supported.
+
+Each case returns increments with a deformation measure and a force, so the runner can write
+the load-deformation curve at every converged step.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolveResult, SolverOptions, plane_force, solve
+
+CASES = {
+    "suspended": ("compression", "tension"),
+    "adherent": ("compression",),
+    "flat": ("compression", "shear"),
+    "dome": ("shear",),
+}
+
+
+@dataclass
+class CaseOutcome:
+    curve: list  # dicts: step, time, deformation, force_pN, ...
+    result: SolveResult
+    prestressed: SolveResult
+    summary: dict = field(default_factory=dict)
+    extra_results: dict = field(default_factory=dict)
+
+
+def _nearest(x0, point):
+    return int(np.argmin(np.linalg.norm(x0 - np.asarray(point, float), axis=1)))
+
+
+def _dofs(node, axes):
+    return [3 * int(node) + a for a in axes]
+
+
+def _mesh_nodes(model):
+    return np.arange(model.n_mesh_nodes)
+
+
+def prestress_step(cfg_case: dict, supports: list) -> LoadStep:
+    return LoadStep("prestress", dirichlet=supports, prestrain_scale=1.0,
+                    n_increments=int(cfg_case["prestress_increments"]))
+
+
+def run_case(model, case: str, cfg: dict, options: SolverOptions, on_increment=None,
+             shear_total_force_pN: float | None = None) -> CaseOutcome:
+    """Run `case` on the assembled `model` (endopipe.model.CellModel)."""
+    if case not in CASES.get(model.name, ()):
+        raise ValueError(f"model {model.name!r} has no case {case!r}; its cases: {', '.join(CASES[model.name])}")
+    runner = {
+        ("suspended", "compression"): _suspended_compression,
+        ("suspended", "tension"): _suspended_tension,
+        ("adherent", "compression"): _adherent_compression,
+        ("flat", "compression"): _slab_compression,
+        ("flat", "shear"): _slab_shear,
+        ("dome", "shear"): _slab_shear,
+    }[(model.name, case)]
+    return runner(model, cfg, options, on_increment, shear_total_force_pN)
+
+
+class _Recorder:
+    """Collects one curve row per converged increment through `measure(rec, state, result)`."""
+
+    def __init__(self, measure, on_increment):
+        self.rows = []
+        self.measure = measure
+        self.on_increment = on_increment
+
+    def __call__(self, rec, state, result):
+        row = {"step": rec["step"], "time": rec["time"], "load_fraction": rec["load_fraction"],
+               "iterations": rec["iterations"]}
+        row.update(self.measure(rec, state, result))
+        self.rows.append(row)
+        if self.on_increment is not None:
+            self.on_increment(row, rec, state, result)
+
+
+def _case_cfg(cfg, model_name, case):
+    return cfg["cases"][model_name][case]
+
+
+# --------------------------------------------------------------------------------------------
+def _sphere_supports(model):
+    x0 = model.state0.x0_um[: model.n_mesh_nodes]
+    radius = np.abs(x0).max()
+    c, a, b = _nearest(x0, [0, 0, 0]), _nearest(x0, [radius, 0, 0]), _nearest(x0, [0, radius, 0])
+    return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
+
+
+def _extent(state, nodes, axis):
+    z = state.x_um[nodes, axis]
+    return float(z.min()), float(z.max())
+
+
+def _suspended_compression(model, cfg, options, on_increment, _):
+    cc = _case_cfg(cfg, "suspended", "compression")
+    diameter = cfg["geometry"]["suspended"]["cell_diameter_um"]
+    supports = _sphere_supports(model)
+    outer = model.outer_nodes()
+    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+    zmin, zmax = _extent(pre.state, outer, 2)
+    half_gap_end = 0.5 * diameter * (1.0 - cc["compression"])
+    top = RigidPlane("top", outer, 2, -1, zmax, half_gap_end)
+    bottom = RigidPlane("bottom", outer, 2, +1, zmin, -half_gap_end)
+
+    def measure(r, s, res):
+        gap = top.position(r["load_fraction"]) - bottom.position(r["load_fraction"])
+        return {"deformation": 1.0 - gap / diameter, "plate_gap_um": gap,
+                "force_pN": -plane_force(res, top)[2], "force_bottom_pN": plane_force(res, bottom)[2]}
+
+    rec.measure = measure
+    step = LoadStep("compression", dirichlet=supports, contacts=[top, bottom], n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+    return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed diameter"})
+
+
+def _suspended_tension(model, cfg, options, on_increment, _):
+    """Pipette protocol (paper 2.2.2): bond by pressing ~20%, pull back to zero force (L0), stretch 50% of L0."""
+    cc = _case_cfg(cfg, "suspended", "tension")
+    diameter = cfg["geometry"]["suspended"]["cell_diameter_um"]
+    supports = _sphere_supports(model)
+    outer = model.outer_nodes()
+    rec = _Recorder(lambda r, s, res: {"deformation": np.nan, "force_pN": 0.0, "plate_gap_um": np.nan}, on_increment)
+    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+    zmin, zmax = _extent(pre.state, outer, 2)
+    press_half = 0.5 * diameter * (1.0 - cc["bond_compression"])
+    planes = {}
+
+    def pipettes(top_from, top_to):
+        t = RigidPlane("top", outer, 2, -1, top_from, top_to, "bonded")
+        b = RigidPlane("bottom", outer, 2, +1, -top_from if top_from is not None else zmin, -top_to, "bonded")
+        planes["top"], planes["bottom"] = t, b
+        return [t, b]
+
+    def measure(r, s, res):
+        t = planes["top"]
+        gap = 2.0 * t.position(r["load_fraction"])
+        return {"plate_gap_um": gap, "force_pN": plane_force(res, t)[2], "deformation": np.nan}
+
+    rec.measure = measure
+    press = LoadStep("bond", dirichlet=supports, contacts=[RigidPlane("top", outer, 2, -1, zmax, press_half, "bonded"),
+                                                             RigidPlane("bottom", outer, 2, +1, zmin, -press_half, "bonded")],
+                     n_increments=int(cc["bond_increments"]))
+    planes["top"] = press.contacts[0]
+    res = solve(model.element_sets, model.dofmap, model.state0, [press], options, rec, resume=pre)
+    # pull back until the pipette force changes sign (bonded: the force turns tensile)
+    half = press_half
+    l0 = None
+    for _attempt in range(int(cc["max_pullback_steps"])):
+        new_half = half + 0.5 * diameter * cc["pullback_step"]
+        step = LoadStep("pull_back", dirichlet=supports, contacts=pipettes(half, new_half),
+                        n_increments=int(cc["pullback_increments"]))
+        res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=res)
+        half = new_half
+        rows = [r for r in rec.rows if r["step"] in ("bond", "pull_back")]
+        forces = np.array([r["force_pN"] for r in rows])
+        gaps = np.array([r["plate_gap_um"] for r in rows])
+        cross = np.flatnonzero((forces[:-1] < 0) & (forces[1:] >= 0))
+        if cross.size:
+            i = cross[-1]
+            l0 = float(gaps[i] + (gaps[i + 1] - gaps[i]) * (-forces[i]) / (forces[i + 1] - forces[i]))
+            break
+    if l0 is None:
+        raise RuntimeError(f"suspended/tension: the pipette force did not become tensile within "
+                           f"{cc['max_pullback_steps']} pull-back steps of {cc['pullback_step']:g} D; "
+                           "increase cases.suspended.tension.max_pullback_steps")
+    stretch_half = 0.5 * l0 * (1.0 + cc["elongation"])
+    step = LoadStep("stretch", dirichlet=supports, contacts=pipettes(half, stretch_half),
+                    n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=res)
+    for r in rec.rows:
+        if np.isfinite(r.get("plate_gap_um", np.nan)):
+            r["deformation"] = r["plate_gap_um"] / l0 - 1.0
+    return CaseOutcome(rec.rows, res, pre, {"reference_length_L0_um": l0,
+                                            "deformation_measure": "pipette gap / L0 - 1 (L0: gap at zero force)"})
+
+
+def _adherent_compression(model, cfg, options, on_increment, _):
+    cc = _case_cfg(cfg, "adherent", "compression")
+    height = cfg["geometry"]["adherent"]["height_um"]
+    base = model.face_nodes("base")
+    supports = [Dirichlet((3 * base[:, None] + np.arange(3)).ravel())]
+    outer = model.outer_nodes()
+    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+    _, zmax = _extent(pre.state, outer, 2)
+    top = RigidPlane("top", outer, 2, -1, zmax, height * (1.0 - cc["compression"]))
+
+    def measure(r, s, res):
+        z = top.position(r["load_fraction"])
+        return {"deformation": 1.0 - z / height, "plate_height_um": z, "force_pN": -plane_force(res, top)[2]}
+
+    rec.measure = measure
+    step = LoadStep("compression", dirichlet=supports, contacts=[top], n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+    return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate height / undeformed height"})
+
+
+def _slab_in_plane_supports(model, with_z: bool):
+    x0 = model.state0.x0_um[: model.n_mesh_nodes]
+    edge = np.linalg.norm(x0[:, :2], axis=1).max()
+    a = _nearest(x0, [0, 0, 0])
+    b = _nearest(x0, [edge, 0, 0])
+    c = _nearest(x0, [edge * np.cos(2 * np.pi / 3), edge * np.sin(2 * np.pi / 3), 0])
+    if with_z:
+        return [Dirichlet(_dofs(a, (0, 1, 2))), Dirichlet(_dofs(b, (1, 2))), Dirichlet(_dofs(c, (2,)))]
+    return [Dirichlet(_dofs(a, (0, 1))), Dirichlet(_dofs(b, (1,)))]
+
+
+def _slab_compression(model, cfg, options, on_increment, _):
+    cc = _case_cfg(cfg, model.name, "compression")
+    t = cfg["geometry"]["flat"]["thickness_um"]
+    outer = model.outer_nodes()
+    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    pre = solve(model.element_sets, model.dofmap, model.state0,
+                [prestress_step(cc, _slab_in_plane_supports(model, True))], options, rec)
+    zmin, zmax = _extent(pre.state, outer, 2)
+    mid, half_end = 0.5 * t, 0.5 * t * (1.0 - cc["compression"])
+    top = RigidPlane("top", outer, 2, -1, zmax, mid + half_end)
+    bottom = RigidPlane("bottom", outer, 2, +1, zmin, mid - half_end)
+
+    def measure(r, s, res):
+        gap = top.position(r["load_fraction"]) - bottom.position(r["load_fraction"])
+        return {"deformation": 1.0 - gap / t, "plate_gap_um": gap,
+                "force_pN": -plane_force(res, top)[2], "force_bottom_pN": plane_force(res, bottom)[2]}
+
+    rec.measure = measure
+    step = LoadStep("compression", dirichlet=_slab_in_plane_supports(model, False), contacts=[top, bottom],
+                    n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+    return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed thickness"})
+
+
+def _top_face_node_weights_um2(model) -> np.ndarray:
+    """Integral of every node's surface shape function over the reference top face (um^2)."""
+    from .elements.quadrature import shape_functions, tri_rule
+
+    tris = model.face_tris("top")
+    x0 = model.state0.x0_um
+    kind = "tri6" if tris.shape[1] == 6 else "tri3"
+    pts, wts = tri_rule(2)
+    n_q, dn_q = shape_functions(kind, pts)  # (q, nen), (q, nen, 2)
+    xe = x0[tris]  # (e, nen, 3)
+    g = np.einsum("qal,eai->eqil", dn_q, xe)
+    da = np.linalg.norm(np.cross(g[..., 0], g[..., 1]), axis=-1) * wts  # (e, q)
+    weights = np.einsum("qa,eq->ea", n_q, da)
+    return np.bincount(tris.ravel(), weights=weights.ravel(), minlength=x0.shape[0])
+
+
+def top_face_area_um2(model) -> float:
+    return float(_top_face_node_weights_um2(model).sum())
+
+
+def top_face_traction_forces(model, total_force_pN: float, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Nodal forces of a uniform traction on the top face adding up to `total_force_pN` along `axis`.
+
+    Consistent lumping: node weights are the integrals of the surface shape functions over the
+    reference top face (for 6-node triangles the corners get 0 and the mid-edge nodes 1/3).
+    """
+    w = _top_face_node_weights_um2(model)
+    nodes = np.unique(model.face_tris("top"))
+    return 3 * nodes + axis, total_force_pN * w[nodes] / w.sum()
+
+
+def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
+    """Flat: top face displaced in x by a fraction of the height, then the reactions as forces.
+    Dome: the flat model's shear force as a uniform traction on the top face (paper 2.4.1, 3.5)."""
+    cc = _case_cfg(cfg, model.name, "shear")
+    t = cfg["geometry"]["flat"]["thickness_um"]
+    bottom = model.face_nodes("bottom")
+    top = model.face_nodes("top")
+    supports = [Dirichlet((3 * bottom[:, None] + np.arange(3)).ravel())]
+    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+
+    def shear_measure(r, s, res):
+        # x force carried through the top face: f_int = reaction + applied force there
+        ux = s.u_um[top, 0] - pre.state.u_um[top, 0]
+        return {"deformation": float(ux.mean() / t), "top_ux_mean_um": float(ux.mean()),
+                "force_pN": float((res.residual[3 * top] + res.f_ext[3 * top]).sum())}
+
+    summary = {"deformation_measure": "mean x displacement of the top face / undeformed thickness"}
+    extra = {}
+    if model.name == "flat":
+        rec.measure = shear_measure
+        disp = Dirichlet(3 * top, cc["top_displacement_fraction"] * t)
+        step = LoadStep("shear", dirichlet=supports + [disp], n_increments=int(cc["n_increments"]))
+        res_d = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+        reactions = res_d.residual[3 * top]
+        f_total = float(reactions.sum())
+        summary.update(shear_force_pN=f_total)
+        # the same load as forces: the top nodes' reactions applied as nodal forces
+        rec_f = _Recorder(shear_measure, None)
+        step_f = LoadStep("shear_force", dirichlet=supports, forces=[NodalForce(3 * top, reactions)],
+                          n_increments=int(cc["n_increments"]))
+        res_f = solve(model.element_sets, model.dofmap, model.state0, [step_f], options, rec_f, resume=pre)
+        du = res_f.state.u_um - res_d.state.u_um
+        summary["force_control_max_displacement_difference_um"] = float(np.abs(du).max())
+        summary["force_control_relative_difference"] = float(np.abs(du).max() / np.abs(res_d.state.u_um).max())
+        extra["force_controlled"] = res_f
+        extra["force_controlled_curve"] = rec_f.rows
+        return CaseOutcome(rec.rows, res_d, pre, summary, extra)
+    if shear_total_force_pN is None:
+        raise ValueError("dome/shear needs the flat model's shear force (flat/shear summary shear_force_pN)")
+    dofs, forces = top_face_traction_forces(model, shear_total_force_pN, axis=0)
+    rec.measure = shear_measure
+    step = LoadStep("shear", dirichlet=supports, forces=[NodalForce(dofs, forces)], n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+    summary.update(shear_force_pN=float(shear_total_force_pN))
+    return CaseOutcome(rec.rows, res, pre, summary)

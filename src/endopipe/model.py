@@ -1,0 +1,146 @@
+"""Assemble one cell model (mesh + cytoskeleton + materials + knockout variant) for the solver.
+
+Nodes: the mesh nodes first (their numbering is the mesh's), then the cytoskeleton nodes that
+are not mesh nodes (the centrosome and the MT inner nodes), in topology order.  MT nodes carry
+rotations (6 DOFs); an MT's FA end rotates freely (pinned), since only that MT acts on the FA
+node's rotational DOFs.  The centrosome is held by the 12 MTs only (paper, Section 2: "MTs touch
+nothing else").
+
+Element sets (names are used in outputs): "cytoplasm", "nucleus" (neo-Hookean tetrahedra),
+"membrane" (cell membrane, plus the actin cortex on the adherent model, as one layered
+membrane), "AF" / "AB" / "IF" (tension-only trusses), "MT" (corotational beams).
+
+Variants (paper Section 3.6): hybrid (everything), no_AF (no AFs or ABs), no_MT, no_IF,
+no_CSK (continuum and membrane only).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .state import DofMap, State
+
+VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
+REMOVED_FAMILIES = {
+    "hybrid": (),
+    "no_AF": ("AF", "AB"),
+    "no_MT": ("MT",),
+    "no_IF": ("IF",),
+    "no_CSK": ("AF", "AB", "MT", "IF"),
+}
+
+
+@dataclass
+class CellModel:
+    name: str
+    variant: str
+    dofmap: DofMap
+    state0: State
+    element_sets: list
+    mesh: dict
+    topology: dict | None
+    topology_node: np.ndarray  # global node of every topology node (-1 if none)
+    families: dict = field(default_factory=dict)  # family name -> element set
+
+    @property
+    def n_mesh_nodes(self) -> int:
+        return int(self.mesh["points_um"].shape[0])
+
+    def face_tris(self, face_name: str) -> np.ndarray:
+        """Outer-surface triangles of the face `face_name` (e.g. 'top', 'outer', 'base')."""
+        names = {v: int(k) for k, v in json.loads(str(self.mesh["face_names"])).items()}
+        if face_name not in names:
+            raise KeyError(f"model {self.name!r} has no face {face_name!r}; faces: {', '.join(names)}")
+        return self.mesh["surface_tris"][self.mesh["surface_tri_face"] == names[face_name]]
+
+    def face_nodes(self, face_name: str) -> np.ndarray:
+        """Mesh nodes on the outer-surface face `face_name`."""
+        return np.unique(self.face_tris(face_name))
+
+    def outer_nodes(self) -> np.ndarray:
+        return np.unique(self.mesh["surface_tris"])
+
+
+def load_mesh(npz_path) -> dict:
+    with np.load(npz_path, allow_pickle=False) as data:
+        return {k: data[k] for k in data.files}
+
+
+def load_topology(json_path) -> dict:
+    return json.loads(Path(json_path).read_text())
+
+
+def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, variant: str = "hybrid",
+                     quadrature_degree: int | None = None) -> CellModel:
+    """Element sets, DOF map and initial state of `model` in knockout `variant`."""
+    from .elements.beam import BeamElementSet
+    from .elements.membrane import MembraneElementSet
+    from .elements.solid import SolidElementSet
+    from .elements.truss import TrussElementSet
+
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
+    removed = set(REMOVED_FAMILIES[variant])
+    mat = cfg["materials"]
+    points = np.asarray(mesh["points_um"], float)
+    n_mesh = points.shape[0]
+
+    # --- nodes --------------------------------------------------------------------------------
+    topo_node = np.zeros(0, dtype=np.int64)
+    extra = np.zeros((0, 3))
+    families = {}
+    if topology is not None:
+        coords = np.asarray(topology["nodes"]["coordinates_um"], float)
+        anchor = np.asarray(mesh.get("anchor_nodes", np.full(len(coords), -1)), dtype=np.int64)
+        if anchor.size != len(coords):
+            raise ValueError(f"mesh anchor_nodes has {anchor.size} entries but the topology {len(coords)} nodes: "
+                             "the mesh was built from another topology; rebuild the mesh")
+        free = anchor < 0
+        topo_node = anchor.copy()
+        topo_node[free] = n_mesh + np.arange(int(free.sum()))
+        extra = coords[free]
+        embedded = ~free
+        if np.any(embedded) and np.max(np.abs(points[anchor[embedded]] - coords[embedded])) > 1e-6:
+            raise ValueError("mesh anchor nodes do not sit at the topology's points; rebuild the mesh")
+        families = {k: v for k, v in topology["families"].items() if k not in removed and len(v["elements"])}
+    x0 = np.vstack([points, extra])
+    n_nodes = x0.shape[0]
+    rot_nodes = np.zeros(0, dtype=np.int64)
+    if "MT" in families:
+        rot_nodes = np.unique(topo_node[np.asarray(families["MT"]["elements"], dtype=np.int64)])
+    dofmap = DofMap(n_nodes, rot_nodes)
+    state0 = State.initial(x0, dofmap.n_rot)
+
+    # --- continuum ----------------------------------------------------------------------------
+    sets = []
+    tets = np.asarray(mesh["tets"], dtype=np.int64)
+    region = np.asarray(mesh["tet_region"])
+    for rid, part in ((1, "cytoplasm"), (2, "nucleus")):
+        conn = tets[region == rid]
+        sets.append(SolidElementSet(part, conn, x0, dofmap.solid_element_dofs(conn),
+                                    mat[part]["shear_modulus_Pa"], mat[part]["bulk_modulus_Pa"],
+                                    quadrature_degree=quadrature_degree))
+    layers = [(mat["membrane"]["shear_modulus_Pa"], mat["membrane"]["thickness_um"])]
+    if model == "adherent":  # paper, Section 2.3: actin cortex added to the shell elements
+        layers.append((mat["cortex"]["shear_modulus_Pa"], mat["cortex"]["thickness_um"]))
+    tris = np.asarray(mesh["surface_tris"], dtype=np.int64)
+    sets.append(MembraneElementSet("membrane", tris, x0, dofmap.solid_element_dofs(tris), layers=layers))
+
+    # --- cytoskeleton -------------------------------------------------------------------------
+    family_sets = {}
+    for fam, spec in families.items():
+        conn = topo_node[np.asarray(spec["elements"], dtype=np.int64)]
+        sec = spec["section"]
+        if fam == "MT":
+            es = BeamElementSet("MT", conn, x0, dofmap.beam_element_dofs(conn), dofmap.rot_index_of_node[conn],
+                                sec["youngs_modulus_Pa"], sec["shear_modulus_Pa"], sec["area_um2"],
+                                sec["second_moment_um4"], sec["polar_moment_um4"])
+        else:
+            es = TrussElementSet(fam, conn, x0, dofmap.solid_element_dofs(conn), sec["EA_pN"], sec["prestrain"],
+                                 tension_only=True)
+        sets.append(es)
+        family_sets[fam] = es
+    return CellModel(model, variant, dofmap, state0, sets, mesh, topology, topo_node, family_sets)

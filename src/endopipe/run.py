@@ -1,0 +1,191 @@
+"""One simulation job: (model, case, variant) -> results/runs/{model}/{case}/{variant}/.
+
+Writes, in this order: `solver.log` (streamed), `curve.partial.csv` (rewritten after every
+converged increment), `prestressed.vtu`, then on success `filaments.csv`, `final.vtu`,
+`curve.csv` and last `summary.json`.  Every file is written to a temporary name and renamed, so
+an interrupted job never leaves a file that looks complete; a failed solve leaves
+`curve.partial.csv` and `failed.json` (model, case, variant, step, load fraction, residual)
+and no `summary.json`.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from .loadcases import run_case, top_face_area_um2
+from .model import build_cell_model, load_mesh, load_topology
+from .newton import SolverError, SolverOptions
+
+
+def _atomic_write_text(path: Path, text: str):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _atomic_csv(path: Path, df: pd.DataFrame):
+    tmp = path.with_name(path.name + ".tmp")
+    df.to_csv(tmp, index=False)
+    os.replace(tmp, path)
+
+
+def solver_options(cfg: dict, log) -> SolverOptions:
+    s = cfg["solver"]
+    return SolverOptions(rtol=s["residual_rtol"], utol=s["increment_rtol"], max_iterations=s["max_iterations"],
+                         linear_solver=s["linear_solver"], log=log)
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o))
+
+
+def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topology_json, out_dir,
+            shear_reference_json=None) -> dict:
+    """Run one job and write its outputs; returns the summary dict.  Raises on failure."""
+    from . import post
+    from .vtu import write_state_vtu
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in ("summary.json", "curve.csv", "failed.json"):
+        (out / stale).unlink(missing_ok=True)
+    log_file = open(out / "solver.log", "w", buffering=1)
+    t0 = time.perf_counter()
+
+    def log(msg: str):
+        log_file.write(f"[{time.perf_counter() - t0:8.2f} s] {msg}\n")
+
+    log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
+    model = build_cell_model(model_name, cfg, load_mesh(mesh_npz), load_topology(topology_json), variant)
+    log(f"{model.dofmap.n_nodes} nodes ({model.dofmap.n_rot} with rotations), {model.dofmap.n_dofs} DOFs; element sets: "
+        + ", ".join(f"{es.name} ({len(es.dofs)})" for es in model.element_sets))
+    shear_force = None
+    if shear_reference_json is not None:
+        shear_force = json.loads(Path(shear_reference_json).read_text())["quantities"]["shear_force_pN"]["value"]
+    rows_seen = []
+
+    def on_increment(row, rec, state, result):
+        rows_seen.append(row)
+        _atomic_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
+
+    options = solver_options(cfg, log)
+    try:
+        outcome = run_case(model, case, cfg, options, on_increment, shear_total_force_pN=shear_force)
+    except SolverError as err:
+        failure = {"model": model_name, "case": case, "variant": variant, "step": err.step,
+                   "load_fraction": err.load_fraction, "last_residual_pN": err.residual, "message": str(err)}
+        _atomic_write_text(out / "failed.json", json.dumps(failure, indent=2, default=_json_default))
+        log(f"FAILED: {err}")
+        log_file.close()
+        raise SolverError(f"{model_name}/{case}/{variant}: {err} Partial curve: {out / 'curve.partial.csv'}",
+                          err.step, err.load_fraction, err.residual, err.result) from err
+
+    pre, res = outcome.prestressed, outcome.result
+    write_state_vtu(out / "prestressed.vtu", model, pre.state, pre.load)
+    write_state_vtu(out / "final.vtu", model, res.state, res.load)
+    filaments = post.filament_table(model, res.state, res.load)
+    _atomic_csv(out / "filaments.csv", filaments)
+
+    quantities = {}
+
+    def put(name, value, unit, note=""):
+        quantities[name] = {"value": (float(value) if value is not None and np.isscalar(value) else value),
+                            "unit": unit, **({"note": note} if note else {})}
+
+    curve = _curve_frame(outcome.curve)
+    main_rows = curve[curve["step"].isin(["compression", "stretch", "shear"])]
+    last = main_rows.iloc[-1] if len(main_rows) else curve.iloc[-1]
+    put("max_deformation", last["deformation"], "1", outcome.summary.get("deformation_measure", ""))
+    put("reaction_force_at_max", last["force_pN"], "pN")
+    ns = post.nucleus_strains(model, res.state)
+    for key in ("nucleus_max_eps1", "nucleus_min_eps3", "nucleus_eps1_p99", "nucleus_eps3_p01"):
+        if key in ns:
+            put(key, ns[key], "1", "principal logarithmic strain")
+    if case == "shear":
+        cs = post.cytoplasm_shear_strain(model, res.state, plane=(0, 2))
+        for key, value in cs.items():
+            if np.isscalar(value):
+                put(key, value, "1", "engineering shear strain (angle change) in the x-z plane of the load")
+    for key, value in outcome.summary.items():
+        if isinstance(value, (int, float)):
+            put(key, value, "pN" if key.endswith("_pN") else ("um" if key.endswith("_um") else "1"))
+    if case == "tension":
+        l0 = outcome.summary["reference_length_L0_um"]
+        radius = 0.5 * cfg["geometry"]["suspended"]["cell_diameter_um"]
+        area = np.pi * radius**2
+        strain = float(last["deformation"])
+        put("reference_area_um2", area, "um^2", "largest undeformed cross-section pi R^2")
+        put("secant_modulus", last["force_pN"] / area / strain, "Pa", "sigma / eps with sigma = f / a at the last step")
+        put("reference_length_L0_um", l0, "um")
+    if case == "shear":
+        area = top_face_area_um2(model)
+        put("top_area_um2", area, "um^2")
+        put("shear_stress", quantities["shear_force_pN"]["value"] / area if "shear_force_pN" in quantities else np.nan, "Pa")
+    # prestressed state (issue: how much the prestrain alone moves the cell)
+    put("prestress_cell_volume_change", post.cell_volume_um3(model, pre.state) / post.cell_volume_um3(model, model.state0) - 1.0, "1")
+    put("prestress_cell_height_change_um", post.cell_height_um(model, pre.state) - post.cell_height_um(model, model.state0), "um")
+    fa_u = post.fa_displacements_um(model, pre.state)
+    if fa_u.size:
+        put("prestress_fa_displacement_max_um", fa_u.max(), "um")
+        put("prestress_fa_displacement_mean_um", fa_u.mean(), "um")
+    pre_fil = post.filament_table(model, pre.state, pre.load)
+    for fam in ("AF", "AB"):
+        sub = pre_fil[pre_fil["family"] == fam]
+        if len(sub):
+            put(f"prestress_{fam}_strain_mean", sub["strain"].mean(), "1", "engineering strain against the meshed length")
+            put(f"prestress_{fam}_force_mean_pN", sub["force_pN"].mean(), "pN")
+    for fam, sub in filaments.groupby("family"):
+        if fam != "MT":
+            put(f"{fam}_slack_count", int(sub["slack"].sum()), "1")
+            put(f"{fam}_max_force_pN", sub["force_pN"].max(), "pN")
+        else:
+            put("MT_max_axial_force_pN", sub["axial_force_pN"].abs().max(), "pN")
+            put("MT_max_bending_moment_pN_um", np.nanmax(sub[["bending_moment_a_pN_um", "bending_moment_b_pN_um"]].to_numpy()), "pN um")
+    n_iter = sum(int(r["iterations"]) for r in outcome.curve)
+    wall = time.perf_counter() - t0
+    put("wall_time_s", wall, "s")
+    put("newton_iterations", n_iter, "1")
+    put("increments", len(outcome.curve), "1")
+    summary = {"model": model_name, "case": case, "variant": variant, "endopipe_version": __version__,
+               "n_dofs": model.dofmap.n_dofs, "quantities": quantities}
+    _atomic_csv(out / "curve.csv", curve)
+    (out / "curve.partial.csv").unlink(missing_ok=True)
+    log(f"done in {wall:.1f} s, {n_iter} Newton iterations")
+    log_file.close()
+    _atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
+    return summary
+
+
+def _curve_frame(rows) -> pd.DataFrame:
+    df = pd.DataFrame(rows)
+    return df.rename(columns={"time": "pseudo_time", "deformation": "deformation_1"})
+
+
+def collect_summaries(summary_paths, out_csv):
+    """Tidy table model, case, variant, quantity, value, unit of every run (results/summary.csv)."""
+    rows = []
+    for p in summary_paths:
+        s = json.loads(Path(p).read_text())
+        for q, v in s["quantities"].items():
+            rows.append({"model": s["model"], "case": s["case"], "variant": s["variant"], "quantity": q,
+                         "value": v["value"], "unit": v["unit"]})
+    df = pd.DataFrame(rows, columns=["model", "case", "variant", "quantity", "value", "unit"])
+    hybrid = df[(df.variant == "hybrid") & (df.quantity == "reaction_force_at_max")].set_index(["model", "case"])["value"]
+    extra = []
+    for (m, c, v), grp in df[df.quantity == "reaction_force_at_max"].groupby(["model", "case", "variant"]):
+        if (m, c) in hybrid.index and hybrid[(m, c)] != 0:
+            extra.append({"model": m, "case": c, "variant": v, "quantity": "force_ratio_to_hybrid",
+                          "value": float(grp["value"].iloc[0] / hybrid[(m, c)]), "unit": "1"})
+    df = pd.concat([df, pd.DataFrame(extra)], ignore_index=True).sort_values(["model", "case", "variant", "quantity"])
+    _atomic_csv(Path(out_csv), df)
+    return df

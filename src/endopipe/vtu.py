@@ -1,0 +1,152 @@
+"""ParaView output of one state: a VTU file with every element family as its own cell set
+(SPEC, "Quantities each run must write": "the final state as a VTU file ... with cell sets and
+fields named").
+
+Points are the reference coordinates of all nodes: the mesh nodes first, then the cytoskeleton
+nodes that are not mesh nodes (centrosome, MT inner nodes), as in `CellModel.state0`.  Point
+data ``displacement_um`` (um): ParaView's "Warp By Vector" on it shows the deformed shape.
+
+Cell blocks and their ``region`` ids (threshold on ``region`` to pick a set):
+
+| region | set | cells |
+|---|---|---|
+| 1 | cytoplasm | tetra10 / tetra |
+| 2 | nucleus | tetra10 / tetra |
+| 3 | membrane (outer surface) | triangle6 / triangle |
+| 4, 5, 6, 7 | AF, AB, IF, MT | line |
+
+Cell data (VTU needs every array on every block; NaN where a field does not apply):
+``eps1_log_max`` / ``eps3_log_min`` (largest first / smallest third principal logarithmic
+strain over an element's quadrature points), ``J`` (current / reference element volume),
+``shear_strain_xz_abs_max`` (max |gamma_xz|, rad), ``force_pN`` (truss force; MT axial force),
+``strain`` (filament engineering strain), ``slack`` (1 slack, 0 taut truss),
+``bending_moment_max_pN_um`` (MT, larger of the two end moments).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from . import post
+from .strain import engineering_shear_strain, principal_log_strains
+
+REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF": 6, "MT": 7}
+CELL_FIELDS = ("eps1_log_max", "eps3_log_min", "J", "shear_strain_xz_abs_max", "force_pN", "strain", "slack",
+               "bending_moment_max_pN_um")
+_TET_TYPES = {10: "tetra10", 4: "tetra"}
+_TRI_TYPES = {6: "triangle6", 3: "triangle"}
+
+
+def _solid_block(es, state):
+    """Cell type, connectivity and fields of one continuum set."""
+    F = post.quadrature_F(es, state)
+    eps = principal_log_strains(F)
+    detF = np.linalg.det(F)
+    gamma = np.abs(engineering_shear_strain(F, 0, 2))
+    return _TET_TYPES[es.conn.shape[1]], es.conn, {
+        "eps1_log_max": eps[..., 2].max(axis=1),
+        "eps3_log_min": eps[..., 0].min(axis=1),
+        "J": (detF * es.dV_um3).sum(axis=1) / es.dV_um3.sum(axis=1),
+        "shear_strain_xz_abs_max": gamma.max(axis=1),
+    }
+
+
+def _blocks(model, state, load):
+    """[(set name, cell type, conn, {field: values})] in file order."""
+    blocks = []
+    for es in post.solid_sets(model):
+        if len(es.conn):
+            ctype, conn, data = _solid_block(es, state)
+            blocks.append((es.name, ctype, conn, data))
+    tris = np.asarray(model.mesh.get("surface_tris", np.zeros((0, 3))), dtype=np.int64)
+    if len(tris):
+        if tris.shape[1] not in _TRI_TYPES:
+            raise ValueError(f"surface_tris must have 3 or 6 nodes per triangle, got {tris.shape[1]}")
+        blocks.append(("membrane", _TRI_TYPES[tris.shape[1]], tris, {}))
+    table = post.filament_table(model, state, load)
+    for fam, g in table.groupby("family", sort=False):
+        conn = g[["node_a", "node_b"]].to_numpy(np.int64)
+        slack = g["slack"].astype("float64").to_numpy()  # <NA> (MT) -> NaN
+        moments = g[["bending_moment_a_pN_um", "bending_moment_b_pN_um"]].to_numpy(float)
+        bm = np.where(np.isfinite(moments).any(axis=1), np.nanmax(np.where(np.isfinite(moments), moments, -np.inf),
+                                                                   axis=1), np.nan)
+        blocks.append((fam, "line", conn, {
+            "force_pN": g["force_pN"].to_numpy(float),
+            "strain": g["strain"].to_numpy(float),
+            "slack": slack,
+            "bending_moment_max_pN_um": bm,
+        }))
+    return blocks
+
+
+def write_state_vtu(path, model, state, load=None, extra_cell_data=None) -> Path:
+    """Write `state` of `model` to the VTU file `path` (see the module docstring) and return it.
+
+    extra_cell_data: {field name: {set name: (n_cells,) values}} for further per-element
+    fields (set names "cytoplasm", "nucleus", "membrane", "AF", "AB", "IF", "MT"); blocks
+    not given get NaN.  The file appears complete or not at all (written to a temporary name
+    in the same folder, then renamed).
+    """
+    import meshio
+
+    path = Path(path)
+    x0 = np.asarray(state.x0_um, float)
+    u = np.asarray(state.u_um, float)
+    if x0.shape != u.shape or x0.ndim != 2 or x0.shape[1] != 3:
+        raise ValueError(f"write_state_vtu: state has x0_um {x0.shape} and u_um {u.shape}; both must be (n_nodes, 3)")
+    blocks = _blocks(model, state, load)
+    extra = dict(extra_cell_data or {})
+    names = {b[0] for b in blocks}
+    for field, per_set in extra.items():
+        if field in CELL_FIELDS or field == "region":
+            raise ValueError(f"write_state_vtu: extra cell field {field!r} clashes with a built-in field; rename it")
+        unknown = set(per_set) - names
+        if unknown:
+            raise ValueError(f"write_state_vtu: extra cell field {field!r} names sets {sorted(unknown)} "
+                             f"that are not in the file ({', '.join(sorted(names))})")
+    cells, cell_data = [], {"region": []}
+    for field in CELL_FIELDS + tuple(extra):
+        cell_data[field] = []
+    for name, ctype, conn, data in blocks:
+        n = len(conn)
+        cells.append((ctype, np.ascontiguousarray(conn, dtype=np.int64)))
+        cell_data["region"].append(np.full(n, REGION_IDS.get(name, 0), dtype=np.int32))
+        for field in CELL_FIELDS:
+            cell_data[field].append(np.asarray(data.get(field, np.full(n, np.nan)), float))
+        for field, per_set in extra.items():
+            values = np.asarray(per_set.get(name, np.full(n, np.nan)), float)
+            if values.shape != (n,):
+                raise ValueError(f"write_state_vtu: extra cell field {field!r} on set {name!r} has shape "
+                                 f"{values.shape}; the set has {n} cells")
+            cell_data[field].append(values)
+    mesh = meshio.Mesh(x0, cells, point_data={"displacement_um": u}, cell_data=cell_data)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
+    try:
+        meshio.write(tmp, mesh, file_format="vtu")
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def write_pvd(path, entries) -> Path:
+    """ParaView collection `path` of a state series: entries = [(time or load value, vtu path)].
+
+    The VTU paths are written relative to the collection's folder (so the folder can move).
+    """
+    path = Path(path)
+    lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "  <Collection>"]
+    for t, f in entries:
+        rel = os.path.relpath(Path(f), path.parent).replace(os.sep, "/")
+        lines.append(f'    <DataSet timestep="{float(t):.9g}" part="0" file={quoteattr(rel)}/>')
+    lines += ["  </Collection>", "</VTKFile>", ""]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
+    tmp.write_text("\n".join(lines), encoding="utf-8")
+    os.replace(tmp, path)
+    return path
