@@ -182,9 +182,13 @@ def _current_dof_values(state: State, dofs: np.ndarray) -> np.ndarray:
 
 
 def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: SolverOptions | None = None,
-          on_increment=None) -> SolveResult:
-    """Run the load history `steps`; see the module docstring.  `on_increment(record, state)`
-    is called after every converged increment (e.g. to write curves as they come)."""
+          on_increment=None, resume: SolveResult | None = None) -> SolveResult:
+    """Run the load history `steps`; see the module docstring.
+
+    `on_increment(record, state, result)` is called after every converged increment (e.g. to
+    write curves as they come).  `resume`: continue from an earlier result (its state, loads,
+    prestrain scale and contact active sets) instead of from `state0` at zero load.
+    """
     opt = options or SolverOptions()
     log = opt.log or (lambda msg: None)
     wall0 = time.perf_counter()
@@ -195,10 +199,18 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
     state = state0.copy()
     f_ext_prev = np.zeros(n)
     prestrain_prev = 0.0
-    active: dict[str, dict] = {}  # plane name -> {node: tied tangential displacement (3,)}
+    active: dict[str, dict] = {}  # plane name -> {node: tied displacement (3,) or None}
+    time_offset = 0
+    if resume is not None:
+        state = resume.state.copy()
+        f_ext_prev = resume.f_ext.copy()
+        prestrain_prev = float(resume.load.get("prestrain_scale", 0.0))
+        active = {k: {node: (None if v is None else v.copy()) for node, v in d.items()}
+                  for k, d in resume.contact_active.items()}
+        time_offset = int(round(resume.increments[-1]["time"])) if resume.increments else 0
     increments: list = []
     states: list = []
-    result = SolveResult(state, increments, dofmap, ev.element_sets, {"prestrain_scale": 0.0}, f_ext_prev,
+    result = SolveResult(state, increments, dofmap, ev.element_sets, {"prestrain_scale": prestrain_prev}, f_ext_prev,
                          np.zeros(n), active, states)
     time_linear = 0.0
 
@@ -226,7 +238,12 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         f_ext_start = f_ext_prev.copy()
         ps_start, ps_end = prestrain_prev, float(step.prestrain_scale)
         for plane in step.contacts:
-            active.setdefault(plane.name, {})
+            act = active.setdefault(plane.name, {})
+            # nodes touching the plate where the step starts are in contact from the first solve
+            gap = plane.side * (state.x_um[plane.nodes, plane.axis] - plane.position(0.0))
+            for node in plane.nodes[gap <= opt.contact_tol_um]:
+                if int(node) not in act:
+                    act[int(node)] = state.u_um[node].copy() if plane.mode == "bonded" else None
 
         def targets(lam: float, st: State):
             """Constrained DOFs and their prescribed displacement values at load fraction lam."""
@@ -284,7 +301,8 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
             state = outcome["state"]
             lam = lam_new
             rec = {
-                "step": step.name, "step_index": step_index, "load_fraction": lam, "time": step_index + lam,
+                "step": step.name, "step_index": time_offset + step_index, "load_fraction": lam,
+                "time": time_offset + step_index + lam,
                 "iterations": outcome["iterations"], "residual_history_pN": outcome["history"],
                 "active_set_passes": outcome["passes"], "cutbacks": cutbacks_total,
                 "active_contacts": {k: len(v) for k, v in active.items()},
