@@ -100,6 +100,7 @@ class SolverOptions:
     utol: float = 1e-6
     max_iterations: int = 25
     max_line_search: int = 5
+    line_search_slope: float = 0.8  # accept if |du . R(trial)| <= this x |du . R(current)|
     easy_iterations: int = 4  # converged in at most this many -> grow the increment
     growth: float = 1.5
     max_active_set_passes: int = 30
@@ -350,8 +351,10 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
         du_c[rot_mask_fn(c_dofs)] = 0.0  # prescribed rotations are clamps (checked in solve)
         converged = False
         last_du_ok = False
+        cached = None  # evaluation of the state accepted by the line search
         for it in range(opt.max_iterations):
-            f_int, f_abs, data = ev.evaluate(state, load)
+            f_int, f_abs, data = cached if cached is not None else ev.evaluate(state, load)
+            cached = None
             r = f_int - f_ext
             if not np.all(np.isfinite(r)) or not np.all(np.isfinite(data)):
                 return {"ok": False, "reason": "non-finite residual or tangent", "active_backup": backup,
@@ -384,18 +387,24 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             t_lin += time.perf_counter() - t0
             du[c_dofs] = du_c
             du_c = np.zeros_like(du_c)
-            # line search on the residual norm, also backing off inadmissible states
+            # line search, also backing off inadmissible states.  A step is accepted when it
+            # lowers the residual norm or the slope du . R (Crisfield's energy criterion: the
+            # residual norm of slender beams rises in the first iterate although Newton converges)
             alpha, trial = 1.0, None
+            du_free = np.where(constrained, 0.0, du)
+            slope0 = abs(float(du_free @ r_free))
             for _ls in range(opt.max_line_search + 1):
                 cand = state.updated(alpha * du)
                 if ev.admissible(cand):
                     if _ls == opt.max_line_search or it == 0:
                         trial = cand
                         break
-                    f_try, _, _ = ev.evaluate(cand, load, with_tangent=False)
-                    r_try = np.linalg.norm(np.where(constrained, 0.0, f_try - f_ext))
-                    if np.isfinite(r_try) and r_try <= max(res, tol):
-                        trial = cand
+                    evaluated = ev.evaluate(cand, load)
+                    r_vec = np.where(constrained, 0.0, evaluated[0] - f_ext)
+                    r_try = np.linalg.norm(r_vec)
+                    if np.isfinite(r_try) and (r_try <= max(res, tol)
+                                               or abs(float(du_free @ r_vec)) <= opt.line_search_slope * slope0):
+                        trial, cached = cand, evaluated
                         break
                 alpha *= 0.5
             if trial is None:
@@ -404,6 +413,7 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             if alpha < 1.0 and any(du[c_dofs] != 0):
                 # a partial step must not leave prescribed DOFs off their targets
                 trial = trial.updated(np.where(constrained, (1.0 - alpha) * du, 0.0))
+                cached = None
                 if not ev.admissible(trial):
                     return {"ok": False, "reason": "inadmissible state while imposing prescribed displacements",
                             "active_backup": backup, "time_linear": t_lin, "residual": res}

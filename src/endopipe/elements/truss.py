@@ -1,0 +1,165 @@
+"""Prestrained, tension-only trusses: actin filaments, intermediate filaments, actin bundles.
+
+Law (paper, eq. (3) and Table 2; SPEC "Cytoskeleton"): with L the meshed (reference) length,
+l the current length and e = (x_b - x_a) / l the current unit vector from node a to node b,
+
+    eps = (l - L) / L                      engineering strain against the meshed length
+    N   = EA (eps - s eps0)                axial force (pN), s = load["prestrain_scale"]
+    N   = 0  where N < 0 (slack)           if the set is tension only
+
+A negative eps0 is a prestress (N = -s eps0 EA at zero displacement); a positive eps0 is a
+wavy filament, slack until stretched by eps0.  Internal forces and consistent tangent
+(e.g. Crisfield, "Non-linear Finite Element Analysis of Solids and Structures", vol. 1,
+section 3.3; Bonet & Wood, "Nonlinear Continuum Mechanics for FE Analysis", section 7.4):
+
+    fe_a = -N e,  fe_b = +N e
+    k    = EA / L e e^T + N / l (I - e e^T),   ke = [[k, -k], [-k, k]]   (0 where slack)
+    energy = EA L / 2 max(eps - s eps0, 0)^2   (tension only; no max otherwise)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["TrussElementSet", "solid_circle_area_um2", "axial_stiffness_pN"]
+
+
+def solid_circle_area_um2(diameter_um):
+    """Area pi d^2 / 4 (um^2) of a solid circular filament of diameter d (um)."""
+    d = np.asarray(diameter_um, float)
+    if np.any(~np.isfinite(d)) or np.any(d <= 0.0):
+        raise ValueError(f"diameter_um must be positive and finite, got {diameter_um!r}")
+    return np.pi * d**2 / 4.0
+
+
+def axial_stiffness_pN(youngs_modulus_Pa, diameter_um):
+    """EA (pN) of a solid circular filament: E (Pa = pN/um^2) times pi d^2 / 4 (um^2).
+
+    SPEC numbers: AF E = 2.2e9 Pa, d = 4.5 nm -> 3.50e4 pN; IF 2.0e9 Pa, 10 nm -> 1.57e5 pN;
+    AB 0.34e6 Pa, 250 nm -> 1.67e4 pN.
+    """
+    e = np.asarray(youngs_modulus_Pa, float)
+    if np.any(~np.isfinite(e)) or np.any(e <= 0.0):
+        raise ValueError(f"youngs_modulus_Pa must be positive and finite, got {youngs_modulus_Pa!r}")
+    return e * solid_circle_area_um2(diameter_um)
+
+
+def _per_element(value, n, name):
+    arr = np.asarray(value, float)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or an array of shape ({n},) (one per element), got shape {arr.shape}")
+    if np.any(~np.isfinite(arr)):
+        raise ValueError(f"{name} has non-finite entries; give finite numbers for every element")
+    return arr
+
+
+class TrussElementSet:
+    """Two-node trusses of one filament family (3 translational DOFs a node).
+
+    Parameters
+    ----------
+    name : str
+    conn : (n, 2) int, node indices (a, b) of each truss
+    x0_um : (n_nodes, 3) float, global reference coordinates (um); L = |X_b - X_a|
+    dofs : (n, 6) int, global DOFs, `DofMap.solid_element_dofs(conn)`
+    EA_pN : scalar or (n,), axial stiffness E A (pN)
+    prestrain : scalar or (n,), eps0 (negative: prestress; positive: slack until stretched)
+    tension_only : bool, drop compression (N = 0 where eps < s eps0)
+    """
+
+    def __init__(self, name, conn, x0_um, dofs, EA_pN, prestrain, tension_only=True):
+        self.name = str(name)
+        conn = np.asarray(conn)
+        if conn.ndim != 2 or conn.shape[1] != 2:
+            raise ValueError(f"truss set {self.name!r}: conn must have shape (n, 2), got {conn.shape}")
+        if not np.issubdtype(conn.dtype, np.integer):
+            raise ValueError(f"truss set {self.name!r}: conn must hold integer node indices")
+        self.conn = conn.astype(np.int64)
+        x0 = np.asarray(x0_um, float)
+        if x0.ndim != 2 or x0.shape[1] != 3:
+            raise ValueError(f"truss set {self.name!r}: x0_um must be the (n_nodes, 3) reference coordinates, got {x0.shape}")
+        if self.conn.size and (self.conn.min() < 0 or self.conn.max() >= len(x0)):
+            raise ValueError(f"truss set {self.name!r}: conn refers to nodes outside 0..{len(x0) - 1}")
+        n = len(self.conn)
+        self.dofs = np.asarray(dofs, dtype=np.int64)
+        if self.dofs.shape != (n, 6):
+            raise ValueError(f"truss set {self.name!r}: dofs must have shape ({n}, 6); use DofMap.solid_element_dofs(conn)")
+        self.EA_pN = _per_element(EA_pN, n, "EA_pN")
+        if np.any(self.EA_pN <= 0.0):
+            raise ValueError(f"truss set {self.name!r}: EA_pN must be positive")
+        self.prestrain = _per_element(prestrain, n, "prestrain")
+        self.tension_only = bool(tension_only)
+        d = x0[self.conn[:, 1]] - x0[self.conn[:, 0]]
+        self.L_um = np.linalg.norm(d, axis=1)
+        if np.any(self.L_um <= 0.0):
+            bad = np.flatnonzero(self.L_um <= 0.0)[:5]
+            raise ValueError(f"truss set {self.name!r}: elements {bad.tolist()} have zero reference length; merge or drop them")
+
+    # kinematics and law -------------------------------------------------------------------
+    def _kinematics(self, state):
+        # reference chord plus relative displacement: keeps the digits of l - L when the
+        # coordinates are large next to the element
+        a, b = self.conn[:, 0], self.conn[:, 1]
+        d = (state.x0_um[b] - state.x0_um[a]) + (state.u_um[b] - state.u_um[a])
+        l = np.linalg.norm(d, axis=1)
+        e = d / np.where(l > 0.0, l, 1.0)[:, None]
+        return l, e
+
+    def _law(self, l, load):
+        s = _prestrain_scale(load)
+        strain = (l - self.L_um) / self.L_um
+        elastic = strain - s * self.prestrain
+        slack = (elastic < 0.0) if self.tension_only else np.zeros(l.shape, bool)
+        force = np.where(slack, 0.0, self.EA_pN * elastic)
+        return strain, elastic, slack, force
+
+    # protocol -------------------------------------------------------------------------------
+    def evaluate(self, state, load=None):
+        """(fe (n, 6) pN, ke (n, 6, 6) pN/um) at `state`; see the module docstring."""
+        l, e = self._kinematics(state)
+        _, _, slack, force = self._law(l, load)
+        f = force[:, None] * e
+        fe = np.concatenate([-f, f], axis=1)
+        eet = e[:, :, None] * e[:, None, :]
+        taut = ~slack
+        k_mat = np.where(taut, self.EA_pN / self.L_um, 0.0)[:, None, None] * eet
+        k_geo = (force / np.where(l > 0.0, l, 1.0))[:, None, None] * (np.eye(3) - eet)
+        k = k_mat + k_geo
+        ke = np.empty((len(l), 6, 6))
+        ke[:, :3, :3] = k
+        ke[:, 3:, 3:] = k
+        ke[:, :3, 3:] = -k
+        ke[:, 3:, :3] = -k
+        return fe, ke
+
+    def energy(self, state, load=None):
+        """Stored energy sum EA L / 2 (eps - s eps0)^2 over taut trusses (pN um)."""
+        l, _ = self._kinematics(state)
+        _, elastic, slack, _ = self._law(l, load)
+        return float(np.sum(np.where(slack, 0.0, 0.5 * self.EA_pN * self.L_um * elastic**2)))
+
+    def admissible(self, state):
+        """False if any truss has collapsed to zero length (its direction is undefined)."""
+        l, _ = self._kinematics(state)
+        return bool(np.all(l > 0.0))
+
+    def outputs(self, state, load=None):
+        """Per-truss axial force (pN), engineering strain, slack flag and current length (um)."""
+        l, _ = self._kinematics(state)
+        strain, _, slack, force = self._law(l, load)
+        return {
+            "force_pN": force,
+            "strain_eng": strain,
+            "slack": slack,
+            "length_um": l,
+        }
+
+
+def _prestrain_scale(load):
+    if load is None:
+        return 1.0
+    s = float(load.get("prestrain_scale", 1.0))
+    if not np.isfinite(s):
+        raise ValueError(f"load['prestrain_scale'] must be finite, got {s!r}")
+    return s
