@@ -6,3 +6,4 @@ models: [suspended, adherent, flat, dome]
 
 mesh:
   size_factor: 2.5   # element sizes 2.5x the default
+                     # (gap_elements becomes max(1, 2 / 2.5) = 1 across the slab gaps)

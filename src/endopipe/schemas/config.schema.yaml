@@ -345,6 +345,75 @@ properties:
         exclusiveMinimum: 0
         maximum: 100
         default: 1.0
+      curvature_elements:
+        description: Elements per 2 pi of the nucleus surface's smaller radius of curvature (1, dimensionless); caps the size on the nucleus of the sphere and cap models so curved mid-edge nodes cannot invert thin neighbours; not scaled by size_factor.
+        type: number
+        minimum: 4
+        maximum: 100
+        default: 12
+      suspended:
+        description: Element sizes of the suspended (sphere) model, before size_factor.
+        type: object
+        additionalProperties: false
+        properties:
+          cell_size_um:
+            description: Target edge length in the cytoplasm (um).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 0.5
+          nucleus_size_um:
+            description: Target edge length in the nucleus (um).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 0.4
+      adherent:
+        description: Element sizes of the adherent (cap) model, before size_factor.
+        type: object
+        additionalProperties: false
+        properties:
+          cell_size_um:
+            description: Target edge length in the cytoplasm (um).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 1.0
+          nucleus_size_um:
+            description: Target edge length in the nucleus (um).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 0.8
+      slab:
+        description: Element sizes of the flat and dome models, meshed in the z-stretched space z_s = z_stretch z (sizes in that space, i.e. in-plane sizes; through the thickness they are z_stretch times smaller), before size_factor.
+        type: object
+        additionalProperties: false
+        properties:
+          cell_size_um:
+            description: Target edge length in the cytoplasm (um), in-plane.
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 2.0
+          nucleus_size_um:
+            description: Target edge length in the nucleus (um), in-plane.
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 1.2
+          z_stretch:
+            description: Factor s of the stretched space z_s = s z in which the slab is meshed isotropically (1, dimensionless); the tetrahedra are s times finer through the thickness than in plane.
+            type: number
+            minimum: 1
+            maximum: 100
+            default: 20
+          gap_elements:
+            description: Elements across the gaps between the nucleus and the top and bottom faces at every plan radius (1, dimensionless), divided by size_factor (never below 1).
+            type: number
+            minimum: 1
+            maximum: 20
+            default: 2
   # ------------------------------------------------------------------ mesh (end)
 
   # ------------------------------------------------------------------ topology (begin)
@@ -355,9 +424,423 @@ properties:
     additionalProperties: false
     properties:
       af_nucleus_clearance_um:
-        description: Minimum clearance between an actin filament's straight segment and the nucleus surface (um); pairs of FAs closer than this are not joined.
+        description: >-
+          Minimum clearance between an actin filament's (or bundle's) straight segment and the nucleus
+          surface (um); pairs of FAs closer than this are not joined (0: only segments entering the
+          nucleus are left out).
         type: number
         minimum: 0
         maximum: 100
         default: 0.0
+      af_pairs:
+        description: >-
+          Which FA pairs may carry an AF (suspended, flat, dome): all_pairs = every pair clearing the
+          nucleus (the paper's text); layers_and_verticals = pairs within each hexagon of FAs plus the 6
+          vertical ones (a reading that gives the paper's 36, not stated in the text).
+        type: string
+        enum: [all_pairs, layers_and_verticals]
+        default: all_pairs
+      sphere_fa_latitude_deg:
+        description: >-
+          Suspended model: latitude theta (deg) of the two hexagons of FAs at -theta and +theta; the
+          default atan(1/2) = 26.565 deg makes in-ring and between-ring FA spacings equal. AF count: 54
+          for 5-20 deg, 60 for 25-35 deg, 48 for 40-60 deg.
+        type: number
+        minimum: 1
+        maximum: 80
+        default: 26.565051177077986
+      adherent_fa_height_fraction:
+        description: >-
+          Adherent model: height of the ring of 12 FAs on the cap, as a fraction of the cell height (1,
+          dimensionless); 0.2 puts it 1.6 um above the substrate, at 95% of the base radius (the cell
+          periphery).
+        type: number
+        minimum: 0.01
+        maximum: 0.99
+        default: 0.2
+      adherent_fa_azimuth_offset_deg:
+        description: >-
+          Adherent model: azimuth (deg) of the first FA of the ring (the others every 30 deg); 15 makes
+          FAs mirror pairs across the yz plane, so bundles run exactly along x.
+        type: number
+        minimum: 0
+        maximum: 360
+        default: 15.0
+      ab_max_angle_to_x_deg:
+        description: >-
+          Adherent model: largest angle (deg) between an actin bundle's chord and the x axis (the
+          'longitudinal direction'); FA pairs within it that clear the nucleus get an AB.
+        type: number
+        minimum: 0
+        maximum: 90
+        default: 10.0
+      centrosome_offset_um:
+        description: >-
+          Gap (um) between the nucleus surface and the centrosome, measured horizontally at the nucleus's
+          equatorial height; the centrosome must stay inside the cell.
+        type: number
+        minimum: 0.01
+        maximum: 100
+        default: 0.5
+      centrosome_azimuth_deg:
+        description: >-
+          Azimuth (deg) of the centrosome around the nucleus; 30 places it between two FA azimuths so that
+          no FA lies exactly behind the nucleus.
+        type: number
+        minimum: 0
+        maximum: 360
+        default: 30.0
+      mt_elements_per_filament:
+        description: >-
+          Number of straight beam elements per microtubule (1, count).
+        type: integer
+        minimum: 2
+        maximum: 100
+        default: 8
+      mt_turn_fraction:
+        description: >-
+          Fraction of an MT's length (1, dimensionless) over which it turns round the nucleus's vertical
+          axis; the rest runs radially into its FA (keeps MTs inside the hexagon near its corners).
+        type: number
+        minimum: 0.1
+        maximum: 1
+        default: 0.75
+      mt_min_sagitta_ratio:
+        description: >-
+          Smallest initial curvature of an MT: its sagitta (largest distance of its nodes from the
+          centrosome-FA chord) over the chord length (1, dimensionless); a horizontal bow is added where
+          the route round the nucleus is straighter.
+        type: number
+        minimum: 0
+        maximum: 0.3
+        default: 0.05
+      mt_nucleus_clearance_um:
+        description: >-
+          Smallest allowed distance (um) between any MT element and the nucleus; a violation is an error
+          naming the MT.
+        type: number
+        minimum: 0
+        maximum: 100
+        default: 0.05
+      if_per_fa:
+        description: >-
+          Number of intermediate filaments from each FA tangent to the nucleus (1, count); the paper: at
+          least two.
+        type: integer
+        minimum: 1
+        maximum: 12
+        default: 2
+      if_circle_phase_deg:
+        description: >-
+          Angle (deg) on the circle of tangent points (nucleus unit-sphere space) of the first IF anchor
+          of each FA, from the horizontal direction perpendicular to the FA's direction; the others follow
+          every 360/if_per_fa deg. 45 keeps anchors of FAs above one another apart on the thin nucleus.
+        type: number
+        minimum: 0
+        maximum: 360
+        default: 45.0
+      if_min_anchor_spacing_um:
+        description: >-
+          Smallest allowed distance (um) between two IF anchor nodes on the nucleus (they become mesh
+          nodes); a violation is an error.
+        type: number
+        minimum: 0
+        maximum: 100
+        default: 0.2
   # ------------------------------------------------------------------ topology (end)
+
+  # ------------------------------------------------------------------ cases and solver
+  cases:
+    description: Load cases per model (paper Sections 2.2-2.4; SPEC Load cases). Every case starts with the prestress step.
+    type: object
+    additionalProperties: false
+    properties:
+      suspended:
+        description: Suspended (spherical) cell.
+        type: object
+        additionalProperties: false
+        properties:
+          compression:
+            description: Compression between two frictionless rigid plates moving in symmetrically (Section 2.2.1).
+            type: object
+            additionalProperties: false
+            properties:
+              enabled:
+                description: Run this load case (bool).
+                type: boolean
+                default: true
+              variants:
+                description: 'Cytoskeleton knockout variants to run (paper Section 3.6): hybrid = everything, no_AF = no AFs or ABs, no_MT, no_IF, no_CSK = continuum and membrane only.'
+                type: array
+                items:
+                  type: string
+                  enum: &id001
+                  - hybrid
+                  - no_AF
+                  - no_MT
+                  - no_IF
+                  - no_CSK
+                uniqueItems: true
+                minItems: 1
+                default: *id001
+              prestress_increments:
+                description: Increments of the prestress step (AF/AB prestrain ramped in with zero load) (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 1000
+              n_increments:
+                description: Initial number of increments of the loading step; the step size then adapts (cut back on failure, grown after easy increments) (1).
+                type: integer
+                default: 20
+                minimum: 1
+                maximum: 10000
+              compression: &id002
+                description: 'Final compression: plate travel as a fraction of the undeformed height (1); the paper: 0.5.'
+                type: number
+                default: 0.5
+                exclusiveMinimum: 0
+                exclusiveMaximum: 1
+          tension:
+            description: 'Micropipette tension (Section 2.2.2): bond by pressing, pull back to zero force (L0), stretch.'
+            type: object
+            additionalProperties: false
+            properties:
+              enabled:
+                description: Run this load case (bool).
+                type: boolean
+                default: true
+              variants:
+                description: 'Cytoskeleton knockout variants to run (paper Section 3.6): hybrid = everything, no_AF = no AFs or ABs, no_MT, no_IF, no_CSK = continuum and membrane only.'
+                type: array
+                items:
+                  type: string
+                  enum: *id001
+                uniqueItems: true
+                minItems: 1
+                default: *id001
+              prestress_increments:
+                description: Increments of the prestress step (AF/AB prestrain ramped in with zero load) (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 1000
+              n_increments:
+                description: Initial number of increments of the loading step; the step size then adapts (cut back on failure, grown after easy increments) (1).
+                type: integer
+                default: 20
+                minimum: 1
+                maximum: 10000
+              bond_compression:
+                description: 'Pipette bonding step: compression of the cell between the bonded pipette faces, fraction of the diameter (1); the paper: about 0.2.'
+                type: number
+                default: 0.2
+                exclusiveMinimum: 0
+                exclusiveMaximum: 1
+              bond_increments:
+                description: Increments of the bonding step (1).
+                type: integer
+                default: 8
+                minimum: 1
+                maximum: 10000
+              pullback_step:
+                description: Pull-back is done in steps of this fraction of the diameter until the pipette force turns tensile; L0 is the gap at zero force, interpolated (1).
+                type: number
+                default: 0.05
+                exclusiveMinimum: 0
+                exclusiveMaximum: 1
+              pullback_increments:
+                description: Increments of each pull-back step (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 10000
+              max_pullback_steps:
+                description: Pull-back steps tried before giving up (1).
+                type: integer
+                default: 10
+                minimum: 1
+                maximum: 1000
+              elongation:
+                description: 'Final elongation of the reference length L0 (1); the paper: 0.5.'
+                type: number
+                default: 0.5
+                exclusiveMinimum: 0
+                exclusiveMaximum: 10
+      adherent:
+        description: Adherent (cap) cell.
+        type: object
+        additionalProperties: false
+        properties:
+          compression:
+            description: Base fixed to the substrate, frictionless rigid plate pressed on the top (Section 2.3.1).
+            type: object
+            additionalProperties: false
+            properties:
+              enabled:
+                description: Run this load case (bool).
+                type: boolean
+                default: true
+              variants:
+                description: 'Cytoskeleton knockout variants to run (paper Section 3.6): hybrid = everything, no_AF = no AFs or ABs, no_MT, no_IF, no_CSK = continuum and membrane only.'
+                type: array
+                items:
+                  type: string
+                  enum: *id001
+                uniqueItems: true
+                minItems: 1
+                default: *id001
+              prestress_increments:
+                description: Increments of the prestress step (AF/AB prestrain ramped in with zero load) (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 1000
+              n_increments:
+                description: Initial number of increments of the loading step; the step size then adapts (cut back on failure, grown after easy increments) (1).
+                type: integer
+                default: 20
+                minimum: 1
+                maximum: 10000
+              compression: *id002
+      flat:
+        description: Flat hexagonal cell.
+        type: object
+        additionalProperties: false
+        properties:
+          compression:
+            description: Top and bottom compressed symmetrically by frictionless rigid plates (Section 2.4.1).
+            type: object
+            additionalProperties: false
+            properties:
+              enabled:
+                description: Run this load case (bool).
+                type: boolean
+                default: true
+              variants:
+                description: 'Cytoskeleton knockout variants to run (paper Section 3.6): hybrid = everything, no_AF = no AFs or ABs, no_MT, no_IF, no_CSK = continuum and membrane only.'
+                type: array
+                items:
+                  type: string
+                  enum: *id001
+                uniqueItems: true
+                minItems: 1
+                default: *id001
+              prestress_increments:
+                description: Increments of the prestress step (AF/AB prestrain ramped in with zero load) (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 1000
+              n_increments:
+                description: Initial number of increments of the loading step; the step size then adapts (cut back on failure, grown after easy increments) (1).
+                type: integer
+                default: 20
+                minimum: 1
+                maximum: 10000
+              compression: *id002
+          shear:
+            description: Bottom fixed, top face displaced in x, then the same load as forces (Sections 2.4.1, 3.5).
+            type: object
+            additionalProperties: false
+            properties:
+              enabled:
+                description: Run this load case (bool).
+                type: boolean
+                default: true
+              variants:
+                description: 'Cytoskeleton knockout variants to run (paper Section 3.6): hybrid = everything, no_AF = no AFs or ABs, no_MT, no_IF, no_CSK = continuum and membrane only.'
+                type: array
+                items:
+                  type: string
+                  enum: *id001
+                uniqueItems: true
+                minItems: 1
+                default:
+                - hybrid
+              prestress_increments:
+                description: Increments of the prestress step (AF/AB prestrain ramped in with zero load) (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 1000
+              n_increments:
+                description: Initial number of increments of the loading step; the step size then adapts (cut back on failure, grown after easy increments) (1).
+                type: integer
+                default: 20
+                minimum: 1
+                maximum: 10000
+              top_displacement_fraction:
+                description: 'Prescribed x displacement of every top-face node, fraction of the undeformed thickness (1); the paper: 0.15. Its reactions are then applied as forces (force control).'
+                type: number
+                default: 0.15
+                exclusiveMinimum: 0
+                exclusiveMaximum: 10
+      dome:
+        description: Dome cell.
+        type: object
+        additionalProperties: false
+        properties:
+          shear:
+            description: The flat model's shear force (hybrid) as a uniform traction on the top face (Section 3.5).
+            type: object
+            additionalProperties: false
+            properties:
+              enabled:
+                description: Run this load case (bool).
+                type: boolean
+                default: true
+              variants:
+                description: 'Cytoskeleton knockout variants to run (paper Section 3.6): hybrid = everything, no_AF = no AFs or ABs, no_MT, no_IF, no_CSK = continuum and membrane only.'
+                type: array
+                items:
+                  type: string
+                  enum: *id001
+                uniqueItems: true
+                minItems: 1
+                default:
+                - hybrid
+              prestress_increments:
+                description: Increments of the prestress step (AF/AB prestrain ramped in with zero load) (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 1000
+              n_increments:
+                description: Initial number of increments of the loading step; the step size then adapts (cut back on failure, grown after easy increments) (1).
+                type: integer
+                default: 20
+                minimum: 1
+                maximum: 10000
+  solver:
+    description: Newton-Raphson solver settings (docs/solver.md).
+    type: object
+    additionalProperties: false
+    properties:
+      linear_solver:
+        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite; measured fastest), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
+        type: string
+        enum:
+        - pardiso
+        - pardiso-unsymmetric
+        - superlu
+        default: pardiso
+      residual_rtol:
+        description: 'Convergence: norm of the free residual relative to the reaction/load/internal-force scale (1).'
+        type: number
+        default: 1.0e-06
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+      increment_rtol:
+        description: 'Convergence: norm of the Newton correction relative to the displacement norm (1).'
+        type: number
+        default: 1.0e-06
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+      max_iterations:
+        description: Newton iterations per increment before a cut-back (1).
+        type: integer
+        default: 25
+        minimum: 1
+        maximum: 1000
+
