@@ -14,6 +14,7 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/topology.smk"
 include: "workflow/rules/mesh.smk"
+include: "workflow/rules/runs.smk"
 
 
 rule all:

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-RULES = {"topology", "mesh", "collect_frame", "all"}
+RULES = {"topology", "mesh", "collect_frame", "all", "solve", "collect_runs", "runs"}
 
 pytestmark = pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
 
@@ -29,6 +29,15 @@ def test_dry_run_of_the_default_config(repo):
     counts = job_counts(res.stdout)
     assert set(counts) <= RULES, f"unknown rules: {set(counts) - RULES}"
     assert counts == {"topology": 4, "mesh": 4, "collect_frame": 1, "all": 1}
+
+
+def test_dry_run_of_the_load_cases(repo):
+    """`runs` plans one solve job per enabled (model, case, variant): 5 + 5 + 5 + 5 + 1 + 1."""
+    res = snakemake(repo, "runs")
+    assert res.returncode == 0, res.stderr
+    counts = job_counts(res.stdout)
+    assert counts["solve"] == 22 and counts["collect_runs"] == 1 and counts["runs"] == 1
+    assert "results/runs/flat/shear/hybrid/summary.json" in res.stdout
 
 
 def test_dry_run_of_a_subset(repo):

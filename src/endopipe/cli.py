@@ -68,6 +68,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-quality-csv", required=True, metavar="FILE", help="quality table to write")
     p.add_argument("--out-counts-csv", required=True, metavar="FILE", help="cytoskeleton counts table to write")
     p.set_defaults(func=cmd_collect_frame)
+
+    p = sub.add_parser("solve", help="run one load case of one model in one knockout variant",
+                       description="Run one (model, case, variant) job: prestress, then the load case; writes "
+                                   "curve.csv, summary.json, filaments.csv, final.vtu, prestressed.vtu and solver.log.")
+    _add_config_args(p)
+    _add_model_arg(p)
+    p.add_argument("--case", required=True, choices=("compression", "tension", "shear"), help="load case")
+    p.add_argument("--variant", required=True, choices=("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK"),
+                   help="cytoskeleton knockout variant")
+    p.add_argument("--mesh", required=True, metavar="NPZ", help="mesh arrays written by `endopipe mesh`")
+    p.add_argument("--topology", required=True, metavar="TOPO_JSON", help="topology JSON written by `endopipe topology`")
+    p.add_argument("--out-dir", required=True, metavar="DIR", help="run folder to write")
+    p.add_argument("--shear-reference", metavar="SUMMARY_JSON",
+                   help="dome shear only: the flat model's shear summary.json whose shear force is applied")
+    p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser("collect-runs", help="tidy table of every run's quantities (results/summary.csv)",
+                       description="Collect run summary.json files into one CSV: model, case, variant, quantity, value, unit.")
+    p.add_argument("--summaries", nargs="+", required=True, metavar="SUMMARY_JSON")
+    p.add_argument("--out-csv", required=True, metavar="FILE")
+    p.set_defaults(func=cmd_collect_runs)
     return parser
 
 
@@ -111,6 +132,32 @@ def cmd_collect_frame(args) -> int:
     from endopipe.frame_summary import collect_frame
 
     collect_frame(args.quality, args.topology, args.out_quality_csv, args.out_counts_csv)
+    return 0
+
+
+def cmd_solve(args) -> int:
+    cfg = _config(args)
+    from endopipe.loadcases import CASES
+
+    if args.case not in CASES[args.model]:
+        raise UsageError(f"model {args.model!r} has no case {args.case!r}; its cases: {', '.join(CASES[args.model])}")
+    if (args.model == "dome") != (args.shear_reference is not None):
+        raise UsageError("--shear-reference is required for dome/shear and allowed only there")
+    from endopipe.newton import SolverError
+    from endopipe.run import run_job
+
+    try:
+        run_job(args.model, args.case, args.variant, cfg, args.mesh, args.topology, args.out_dir, args.shear_reference)
+    except SolverError as exc:
+        print(f"endopipe solve: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_collect_runs(args) -> int:
+    from endopipe.run import collect_summaries
+
+    collect_summaries(args.summaries, args.out_csv)
     return 0
 
 

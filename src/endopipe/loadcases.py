@@ -94,10 +94,14 @@ def _case_cfg(cfg, model_name, case):
 
 
 # --------------------------------------------------------------------------------------------
-def _sphere_supports(model):
+def _sphere_supports(model, with_z: bool = True):
+    """Determinate supports; without z once the plates hold z and the tilts (so that the
+    supports carry no part of the plate force, and top and bottom forces balance)."""
     x0 = model.state0.x0_um[: model.n_mesh_nodes]
     radius = np.abs(x0).max()
     c, a, b = _nearest(x0, [0, 0, 0]), _nearest(x0, [radius, 0, 0]), _nearest(x0, [0, radius, 0])
+    if not with_z:
+        return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,)))]
     return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
 
 
@@ -124,7 +128,8 @@ def _suspended_compression(model, cfg, options, on_increment, _):
                 "force_pN": -plane_force(res, top)[2], "force_bottom_pN": plane_force(res, bottom)[2]}
 
     rec.measure = measure
-    step = LoadStep("compression", dirichlet=supports, contacts=[top, bottom], n_increments=int(cc["n_increments"]))
+    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False), contacts=[top, bottom],
+                    n_increments=int(cc["n_increments"]))
     res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
     return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed diameter"})
 
@@ -153,6 +158,7 @@ def _suspended_tension(model, cfg, options, on_increment, _):
         return {"plate_gap_um": gap, "force_pN": plane_force(res, t)[2], "deformation": np.nan}
 
     rec.measure = measure
+    supports = _sphere_supports(model, with_z=False)
     press = LoadStep("bond", dirichlet=supports, contacts=[RigidPlane("top", outer, 2, -1, zmax, press_half, "bonded"),
                                                              RigidPlane("bottom", outer, 2, +1, zmin, -press_half, "bonded")],
                      n_increments=int(cc["bond_increments"]))

@@ -105,6 +105,7 @@ class SolverOptions:
     growth: float = 1.5
     max_active_set_passes: int = 30
     contact_tol_um: float = 1e-9
+    contact_reactivation_um: float = 1e-4
     linear_solver: str = "pardiso"
     length_scale_um: float = 1.0
     keep_states: bool = False
@@ -341,6 +342,7 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
     t_lin = 0.0
     total_iters = 0
     history = []
+    contact_history: dict = {}
     for pass_no in range(opt.max_active_set_passes):
         c_dofs, c_vals = targets(lam1, state)
         constrained = np.zeros(n, dtype=bool)
@@ -423,9 +425,9 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             last_du_ok = np.linalg.norm(alpha * du) <= opt.utol * max(u_norm, opt.length_scale_um)
         if not converged:
             return {"ok": False, "reason": f"no convergence in {opt.max_iterations} iterations "
-                    f"(residual {history[-1]:.3e} pN)", "active_backup": backup, "time_linear": t_lin,
+                    f"(residual {history[-1]:.3e} pN, tolerance {tol:.3e} pN)", "active_backup": backup, "time_linear": t_lin,
                     "residual": history[-1]}
-        changed = _update_active_sets(step, lam1, state, r, active, opt)
+        changed = _update_active_sets(step, lam1, state, r, active, opt, contact_history)
         if not changed:
             return {"ok": True, "state": state, "iterations": total_iters, "history": history, "passes": pass_no + 1,
                     "residual_vector": r, "f_ext": f_ext, "time_linear": t_lin, "residual": history[-1]}
@@ -433,24 +435,40 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             "active_backup": backup, "time_linear": t_lin, "residual": history[-1] if history else np.nan}
 
 
-def _update_active_sets(step, lam, state, r, active, opt) -> bool:
-    """Activate penetrating nodes, release frictionless nodes the plate would pull. True if changed."""
+def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
+    """Activate penetrating nodes, release frictionless nodes the plate would pull. True if changed.
+
+    Anti-cycling within one increment (`history`: (plane, node) -> "activated"/"released"):
+    a node activated in this increment is not released again in it, and a node released in
+    it is re-activated only if it penetrates by more than `contact_reactivation_um`.  What is
+    left (a tiny adhesive force or penetration) is below the load step's resolution; the
+    next increment starts from a clean slate.
+    """
     changed = False
     x = state.x_um
     for plane in step.contacts:
         act = active[plane.name]
         pos = plane.position(lam)
         gap = plane.side * (x[plane.nodes, plane.axis] - pos)
-        for node in plane.nodes[gap < -opt.contact_tol_um]:
-            if int(node) not in act:
-                act[int(node)] = state.u_um[node].copy() if plane.mode == "bonded" else None
-                changed = True
+        for node, g in zip(plane.nodes[gap < -opt.contact_tol_um], gap[gap < -opt.contact_tol_um]):
+            node = int(node)
+            if node in act:
+                continue
+            if history.get((plane.name, node)) == "released" and g > -opt.contact_reactivation_um:
+                continue
+            act[node] = state.u_um[node].copy() if plane.mode == "bonded" else None
+            history[(plane.name, node)] = "activated"
+            changed = True
         if plane.mode == "frictionless":
             # reaction r = f_int - f_ext is the force the plate exerts on the body; compression
             # means it points into the body (along +side)
+            scale = opt.atol_pN + 1e-9 * np.abs(r).max()
             for node in list(act):
-                if plane.side * r[3 * node + plane.axis] < -opt.atol_pN - 1e-9 * abs(r).max():
+                if history.get((plane.name, node)) == "activated":
+                    continue
+                if plane.side * r[3 * node + plane.axis] < -scale:
                     del act[node]
+                    history[(plane.name, node)] = "released"
                     changed = True
     return changed
 

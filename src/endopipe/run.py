@@ -103,8 +103,9 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
                             "unit": unit, **({"note": note} if note else {})}
 
     curve = _curve_frame(outcome.curve)
-    main_rows = curve[curve["step"].isin(["compression", "stretch", "shear"])]
-    last = main_rows.iloc[-1] if len(main_rows) else curve.iloc[-1]
+    raw = pd.DataFrame(outcome.curve)
+    main_rows = raw[raw["step"].isin(["compression", "stretch", "shear"])]
+    last = main_rows.iloc[-1] if len(main_rows) else raw.iloc[-1]
     put("max_deformation", last["deformation"], "1", outcome.summary.get("deformation_measure", ""))
     put("reaction_force_at_max", last["force_pN"], "pN")
     ns = post.nucleus_strains(model, res.state)

@@ -22,6 +22,8 @@ RESOLVED_CONFIG = "results/config.resolved.yaml"
 
 wildcard_constraints:
     model="|".join(["suspended", "adherent", "flat", "dome"]),
+    case="compression|tension|shear",
+    variant="hybrid|no_AF|no_MT|no_IF|no_CSK",
 
 
 def config_of(*sections):
@@ -40,14 +42,38 @@ def config_of(*sections):
     return params
 
 
+# load cases of each model (as endopipe.loadcases.CASES, without importing numpy here)
+CASES = {"suspended": ["compression", "tension"], "adherent": ["compression"],
+         "flat": ["compression", "shear"], "dome": ["shear"]}
+
+
+def run_summaries():
+    """summary.json of every enabled (model, case, variant) job of the config."""
+    out = []
+    for model in MODELS:
+        for case in CASES[model]:
+            spec = CFG["cases"][model][case]
+            if spec["enabled"]:
+                out += [f"results/runs/{model}/{case}/{variant}/summary.json" for variant in spec["variants"]]
+    return out
+
+
+def shear_reference(wildcards):
+    """dome/shear applies the flat model's (hybrid) shear force."""
+    if wildcards.model == "dome":
+        return {"shear_reference": "results/runs/flat/shear/hybrid/summary.json"}
+    return {}
+
+
 def all_targets():
     """Every final output for the models in config["models"]."""
-    return [
+    targets = [
         *expand("results/topology/{model}.{ext}", model=MODELS, ext=["json", "png"]),
         *expand("results/meshes/{model}{suffix}", model=MODELS, suffix=[".vtu", ".npz", "_quality.json"]),
         "results/meshes/quality.csv",
         "results/topology/counts.csv",
     ]
+    return targets
 
 
 onstart:

@@ -1,0 +1,59 @@
+"""A load-case job end to end on a very coarse mesh, and a failing job's outputs."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from endopipe.config import load_config
+from endopipe.mesh import write_mesh
+from endopipe.newton import SolverError
+from endopipe.run import collect_summaries, run_job
+from endopipe.topology import write_topology
+
+
+@pytest.fixture(scope="module")
+def coarse_sphere(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sphere")
+    cfg = load_config("config/ci.yaml", {"mesh.size_factor": 4.0, "mesh.order": 1})
+    cfg["cases"]["suspended"]["compression"].update(compression=0.2, n_increments=4, prestress_increments=1)
+    write_topology("suspended", cfg, d / "t.json", d / "t.png")
+    write_mesh("suspended", cfg, d / "t.json", d / "m.vtu", d / "m.npz", d / "q.json")
+    return cfg, d
+
+
+def test_continuum_compression_job_writes_every_output(coarse_sphere):
+    cfg, d = coarse_sphere
+    out = d / "run_no_CSK"
+    summary = run_job("suspended", "compression", "no_CSK", cfg, d / "m.npz", d / "t.json", out)
+    for name in ("summary.json", "curve.csv", "filaments.csv", "final.vtu", "prestressed.vtu", "solver.log"):
+        assert (out / name).exists(), name
+    assert not (out / "curve.partial.csv").exists()
+    q = summary["quantities"]
+    assert q["max_deformation"]["value"] == pytest.approx(0.2)
+    assert q["reaction_force_at_max"]["value"] > 0
+    # compression squeezes the nucleus: eps3 < 0 < eps1
+    assert q["nucleus_min_eps3"]["value"] < 0 < q["nucleus_max_eps1"]["value"]
+    curve = pd.read_csv(out / "curve.csv")
+    assert len(curve) == q["increments"]["value"]  # one row per converged increment
+    assert np.all(np.diff(curve["pseudo_time"]) > 0)
+    assert len(pd.read_csv(out / "filaments.csv")) == 0  # no cytoskeleton
+    # symmetric compression: equal and opposite plate forces
+    main = curve[curve["step"] == "compression"]
+    assert np.allclose(main["force_pN"], main["force_bottom_pN"], rtol=1e-6, atol=1e-6)
+    table = collect_summaries([out / "summary.json"], d / "summary.csv")
+    assert set(table.columns) == {"model", "case", "variant", "quantity", "value", "unit"}
+    assert table.query("quantity == 'force_ratio_to_hybrid'").empty  # no hybrid run to compare with
+
+
+def test_failed_job_leaves_a_partial_curve_and_no_summary(coarse_sphere):
+    cfg, d = coarse_sphere
+    bad = json.loads(json.dumps(cfg))
+    bad["solver"]["max_iterations"] = 1  # no increment can converge in one iteration
+    out = d / "run_fail"
+    with pytest.raises(SolverError) as err:
+        run_job("suspended", "compression", "no_CSK", bad, d / "m.npz", d / "t.json", out)
+    assert "suspended/compression/no_CSK" in str(err.value) and "load fraction" in str(err.value)
+    assert not (out / "summary.json").exists()
+    failure = json.loads((out / "failed.json").read_text())
+    assert failure["step"] == "prestress" or failure["step"] == "compression"
