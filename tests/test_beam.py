@@ -300,8 +300,10 @@ def test_admissible_and_bad_input():
 # solver-level closed forms
 def _options(newton):
     """Default line search (it also accepts steps that lower the slope du . R: on slender beams
-    the residual norm of the first iterate rises although Newton converges quadratically)."""
-    return newton.SolverOptions(rtol=1e-7)
+    the residual norm of the first iterate rises although Newton converges quadratically).
+    etol = 0: these closed forms are checked to 1e-10 L, so every increment must also pass the
+    displacement criterion, not the looser energy one meant for floppy buckled networks."""
+    return newton.SolverOptions(rtol=1e-7, etol=0.0)
 
 
 def _cantilever(n_el, L, E, G, sec):

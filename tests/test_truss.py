@@ -233,3 +233,33 @@ def test_prestressed_star_with_hanging_load_matches_statics():
     # vertical reactions carry the load: sum = P (rel 1e-6)
     rz = res.reaction(dm.translation_dofs(np.arange(1, 5))[:, 2])
     assert rz.sum() == pytest.approx(P, rel=1e-6)
+
+
+@pytest.mark.parametrize("elastic", [-1e-3, 2e-4, 7e-4, 3e-3])
+def test_smoothed_slack_law_tangent_energy_and_error_bound(elastic):
+    """The C1-rounded slack point: tangent vs central differences, force vs the energy's
+    derivative, and |N - N_exact| <= EA delta / 2 (delta = 1e-3 here, wider than the default)."""
+    ea, eps0, delta, length = 3.5e4, -0.24, 1e-3, 2.0
+    x0 = np.array([[0.0, 0.0, 0.0], [length, 0.0, 0.0]])
+    dm = DofMap(2, np.zeros(0, dtype=np.int64))
+    conn = np.array([[0, 1]])
+    es = TrussElementSet("AF", conn, x0, dm.solid_element_dofs(conn), ea, eps0, slack_smoothing_strain=delta)
+    exact = TrussElementSet("AF", conn, x0, dm.solid_element_dofs(conn), ea, eps0)
+    stretch = length * (eps0 + elastic)  # elastic strain x = eps - eps0
+    u = np.array([[0.0, 0.0, 0.0], [stretch, 0.05, -0.02]])
+    u[1, 0] = (np.sqrt((length + stretch) ** 2 - 0.05**2 - 0.02**2)) - length  # |chord| = L (1 + eps)
+    st = displaced(x0, u)
+    fe, ke = es.evaluate(st, {})
+    assert np.allclose(ke[0], fd_tangent(es, st, {}, h=1e-8)[0], atol=1e-6 * ea / length)
+    h = 1e-7
+    for k in range(3):
+        up, um = u.copy(), u.copy()
+        up[1, k] += h
+        um[1, k] -= h
+        dW = (es.energy(displaced(x0, up), {}) - es.energy(displaced(x0, um), {})) / (2 * h)
+        assert dW == pytest.approx(fe[0, 3 + k], abs=1e-6 * ea)
+    n_smooth = np.linalg.norm(fe[0, 3:])
+    n_exact = np.linalg.norm(exact.evaluate(st, {})[0][0, 3:])
+    assert abs(n_smooth - n_exact) <= 0.5 * ea * delta + 1e-9
+    if elastic >= delta:  # beyond the band the force is the exact one shifted by EA delta / 2
+        assert n_smooth == pytest.approx(n_exact - 0.5 * ea * delta, rel=1e-9)

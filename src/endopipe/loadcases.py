@@ -95,13 +95,20 @@ def _case_cfg(cfg, model_name, case):
 
 # --------------------------------------------------------------------------------------------
 def _sphere_supports(model, with_z: bool = True):
-    """Determinate supports; without z once the plates hold z and the tilts (so that the
-    supports carry no part of the plate force, and top and bottom forces balance)."""
+    """Supports of the sphere.
+
+    with_z (prestress): a determinate set, the centre node (x, y, z), the node nearest
+    (R, 0, 0) (y, z) and the node nearest (0, R, 0) (z).  Between plates (with_z False) the
+    plates hold z, and no support may carry z (top and bottom forces then balance): the
+    centre node (x, y), the (R, 0, 0) node (y) and the top pole node (x, y), which removes the
+    tilts while the plates touch only the poles (frictionless contact alone leaves them free).
+    """
     x0 = model.state0.x0_um[: model.n_mesh_nodes]
     radius = np.abs(x0).max()
     c, a, b = _nearest(x0, [0, 0, 0]), _nearest(x0, [radius, 0, 0]), _nearest(x0, [0, radius, 0])
     if not with_z:
-        return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,)))]
+        pole = _nearest(x0, [0, 0, radius])
+        return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,))), Dirichlet(_dofs(pole, (0, 1)))]
     return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
 
 

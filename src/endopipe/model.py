@@ -42,7 +42,7 @@ class CellModel:
     element_sets: list
     mesh: dict
     topology: dict | None
-    topology_node: np.ndarray  # global node of every topology node (-1 if none)
+    topology_node: np.ndarray  # global node of every topology node (-1 if not in this variant)
     families: dict = field(default_factory=dict)  # family name -> element set
 
     @property
@@ -98,14 +98,19 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
         if anchor.size != len(coords):
             raise ValueError(f"mesh anchor_nodes has {anchor.size} entries but the topology {len(coords)} nodes: "
                              "the mesh was built from another topology; rebuild the mesh")
-        free = anchor < 0
-        topo_node = anchor.copy()
-        topo_node[free] = n_mesh + np.arange(int(free.sum()))
-        extra = coords[free]
-        embedded = ~free
+        embedded = anchor >= 0
         if np.any(embedded) and np.max(np.abs(points[anchor[embedded]] - coords[embedded])) > 1e-6:
             raise ValueError("mesh anchor nodes do not sit at the topology's points; rebuild the mesh")
         families = {k: v for k, v in topology["families"].items() if k not in removed and len(v["elements"])}
+        # nodes that are not mesh nodes (centrosome, MT inner nodes) exist only if a kept
+        # family uses them: a node without elements would make the tangent singular
+        used = np.zeros(len(coords), dtype=bool)
+        for spec in families.values():
+            used[np.asarray(spec["elements"], dtype=np.int64).ravel()] = True
+        added = ~embedded & used
+        topo_node = anchor.copy()
+        topo_node[added] = n_mesh + np.arange(int(added.sum()))
+        extra = coords[added]
     x0 = np.vstack([points, extra])
     n_nodes = x0.shape[0]
     rot_nodes = np.zeros(0, dtype=np.int64)
@@ -140,7 +145,8 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
                                 sec["second_moment_um4"], sec["polar_moment_um4"])
         else:
             es = TrussElementSet(fam, conn, x0, dofmap.solid_element_dofs(conn), sec["EA_pN"], sec["prestrain"],
-                                 tension_only=True)
+                                 tension_only=True,
+                                 slack_smoothing_strain=cfg["solver"]["truss_slack_smoothing_strain"])
         sets.append(es)
         family_sets[fam] = es
     return CellModel(model, variant, dofmap, state0, sets, mesh, topology, topo_node, family_sets)

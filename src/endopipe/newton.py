@@ -16,7 +16,9 @@ the previous step to the step's own value:
 
 Residual R(u) = f_int(u) - f_ext.  Convergence of an iteration: |R_free| <= rtol F_ref + atol
 with F_ref = max(|R_constrained| + |f_ext|, |f_int|_abs) (reactions, loads, or the internal
-force scale of a self-equilibrated prestress), and |du| <= utol max(|u|, length_scale).
+force scale of a self-equilibrated prestress), and either |du| <= utol max(|u|, length_scale)
+or the work of the correction |du . R| <= etol times the increment's largest (a buckled
+microtubule's nearly neutral modes move a lot under vanishing forces).
 Dirichlet conditions are imposed on the full matrix by zeroing rows/columns (the pattern never
 changes).  On divergence, an inadmissible state (inverted element, NaN) or a failed linear
 solve the increment is cut back (halved); after easy increments it grows.  A history that
@@ -98,6 +100,7 @@ class SolverOptions:
     rtol: float = 1e-6
     atol_pN: float = 1e-9
     utol: float = 1e-6
+    etol: float = 1e-6  # energy criterion |du . R| <= etol x the increment's largest, for floppy modes
     max_iterations: int = 25
     max_line_search: int = 5
     line_search_slope: float = 0.8  # accept if |du . R(trial)| <= this x |du . R(current)|
@@ -353,6 +356,7 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
         du_c[rot_mask_fn(c_dofs)] = 0.0  # prescribed rotations are clamps (checked in solve)
         converged = False
         last_du_ok = False
+        first_work, last_work = 0.0, np.inf  # |du . R| of the first and the last correction
         cached = None  # evaluation of the state accepted by the line search
         for it in range(opt.max_iterations):
             f_int, f_abs, data = cached if cached is not None else ev.evaluate(state, load)
@@ -366,7 +370,7 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             tol = opt.rtol * f_ref + opt.atol_pN
             res = float(np.linalg.norm(r_free))
             history.append(res)
-            if it > 0 and res <= tol and last_du_ok:
+            if it > 0 and res <= tol and (last_du_ok or last_work <= opt.etol * first_work):
                 converged = True
                 break
             if it > 0 and res <= 1e-3 * tol:
@@ -395,6 +399,8 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             alpha, trial = 1.0, None
             du_free = np.where(constrained, 0.0, du)
             slope0 = abs(float(du_free @ r_free))
+            last_work = slope0
+            first_work = max(first_work, slope0)
             for _ls in range(opt.max_line_search + 1):
                 cand = state.updated(alpha * du)
                 if ev.admissible(cand):
@@ -423,10 +429,24 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             total_iters += 1
             u_norm = np.linalg.norm(state.u_um)
             last_du_ok = np.linalg.norm(alpha * du) <= opt.utol * max(u_norm, opt.length_scale_um)
+            # nodes that penetrate a plate join the active set at once (inside Newton), so a
+            # pass does not have to converge with them off the plate first
+            if step.contacts and _activate_penetrating(step, lam1, state, active, opt, contact_history):
+                c_dofs, c_vals = targets(lam1, state)
+                constrained = np.zeros(n, dtype=bool)
+                constrained[c_dofs] = True
+                du_c = c_vals - _current_dof_values(state, c_dofs)
+                du_c[rot_mask_fn(c_dofs)] = 0.0
+                last_du_ok = False
         if not converged:
+            worst = int(np.argmax(np.abs(du)))
+            where = (f"node {worst // 3} ({'xyz'[worst % 3]})" if worst < 3 * state.x0_um.shape[0]
+                     else f"rotation DOF {worst}")
             return {"ok": False, "reason": f"no convergence in {opt.max_iterations} iterations "
-                    f"(residual {history[-1]:.3e} pN, tolerance {tol:.3e} pN)", "active_backup": backup, "time_linear": t_lin,
-                    "residual": history[-1]}
+                    f"(residual {history[-1]:.3e} pN, tolerance {tol:.3e} pN; last correction "
+                    f"{np.linalg.norm(du):.2e} um, largest at {where}; worst residual at "
+                    f"node {int(np.argmax(np.abs(r_free))) // 3})", "active_backup": backup,
+                    "time_linear": t_lin, "residual": history[-1]}
         changed = _update_active_sets(step, lam1, state, r, active, opt, contact_history)
         if not changed:
             return {"ok": True, "state": state, "iterations": total_iters, "history": history, "passes": pass_no + 1,
@@ -435,22 +455,19 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             "active_backup": backup, "time_linear": t_lin, "residual": history[-1] if history else np.nan}
 
 
-def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
-    """Activate penetrating nodes, release frictionless nodes the plate would pull. True if changed.
+def _activate_penetrating(step, lam, state, active, opt, history) -> bool:
+    """Put nodes that penetrate a plate into its active set; True if any was added.
 
-    Anti-cycling within one increment (`history`: (plane, node) -> "activated"/"released"):
-    a node activated in this increment is not released again in it, and a node released in
-    it is re-activated only if it penetrates by more than `contact_reactivation_um`.  What is
-    left (a tiny adhesive force or penetration) is below the load step's resolution; the
-    next increment starts from a clean slate.
+    A node released earlier in this increment is re-activated only if it penetrates by more
+    than `contact_reactivation_um` (anti-cycling, see `_update_active_sets`).
     """
     changed = False
     x = state.x_um
     for plane in step.contacts:
         act = active[plane.name]
-        pos = plane.position(lam)
-        gap = plane.side * (x[plane.nodes, plane.axis] - pos)
-        for node, g in zip(plane.nodes[gap < -opt.contact_tol_um], gap[gap < -opt.contact_tol_um]):
+        gap = plane.side * (x[plane.nodes, plane.axis] - plane.position(lam))
+        hit = gap < -opt.contact_tol_um
+        for node, g in zip(plane.nodes[hit], gap[hit]):
             node = int(node)
             if node in act:
                 continue
@@ -459,17 +476,34 @@ def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
             act[node] = state.u_um[node].copy() if plane.mode == "bonded" else None
             history[(plane.name, node)] = "activated"
             changed = True
-        if plane.mode == "frictionless":
-            # reaction r = f_int - f_ext is the force the plate exerts on the body; compression
-            # means it points into the body (along +side)
-            scale = opt.atol_pN + 1e-9 * np.abs(r).max()
-            for node in list(act):
-                if history.get((plane.name, node)) == "activated":
-                    continue
-                if plane.side * r[3 * node + plane.axis] < -scale:
-                    del act[node]
-                    history[(plane.name, node)] = "released"
-                    changed = True
+    return changed
+
+
+def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
+    """After a converged pass: activate penetrating nodes, release frictionless nodes the plate
+    would pull.  True if the active set changed.
+
+    Anti-cycling within one increment (`history`: (plane, node) -> "activated"/"released"):
+    a node activated in this increment is not released again in it, and a node released in
+    it is re-activated only if it penetrates by more than `contact_reactivation_um`.  What is
+    left (a tiny adhesive force or penetration) is below the load step's resolution; the
+    next increment starts from a clean slate.
+    """
+    changed = _activate_penetrating(step, lam, state, active, opt, history)
+    for plane in step.contacts:
+        if plane.mode != "frictionless":
+            continue
+        act = active[plane.name]
+        # reaction r = f_int - f_ext is the force the plate exerts on the body; compression
+        # means it points into the body (along +side)
+        scale = opt.atol_pN + 1e-9 * np.abs(r).max()
+        for node in list(act):
+            if history.get((plane.name, node)) == "activated":
+                continue
+            if plane.side * r[3 * node + plane.axis] < -scale:
+                del act[node]
+                history[(plane.name, node)] = "released"
+                changed = True
     return changed
 
 

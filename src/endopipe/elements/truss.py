@@ -66,9 +66,14 @@ class TrussElementSet:
     EA_pN : scalar or (n,), axial stiffness E A (pN)
     prestrain : scalar or (n,), eps0 (negative: prestress; positive: slack until stretched)
     tension_only : bool, drop compression (N = 0 where eps < s eps0)
+    slack_smoothing_strain : float delta >= 0; 0 is the exact tension-only law.  With delta > 0
+        the kink at the slack point is rounded (C1) over an elastic strain band of width
+        delta: N = EA x^2 / (2 delta) for 0 < x < delta, N = EA (x - delta / 2) beyond
+        (x = eps - s eps0).  The force then differs from the exact law by at most EA delta / 2;
+        Newton no longer chatters on trusses sitting at their slack point.
     """
 
-    def __init__(self, name, conn, x0_um, dofs, EA_pN, prestrain, tension_only=True):
+    def __init__(self, name, conn, x0_um, dofs, EA_pN, prestrain, tension_only=True, slack_smoothing_strain=0.0):
         self.name = str(name)
         conn = np.asarray(conn)
         if conn.ndim != 2 or conn.shape[1] != 2:
@@ -90,6 +95,9 @@ class TrussElementSet:
             raise ValueError(f"truss set {self.name!r}: EA_pN must be positive")
         self.prestrain = _per_element(prestrain, n, "prestrain")
         self.tension_only = bool(tension_only)
+        self.delta = float(slack_smoothing_strain)
+        if not np.isfinite(self.delta) or self.delta < 0.0:
+            raise ValueError(f"truss set {self.name!r}: slack_smoothing_strain must be >= 0, got {slack_smoothing_strain!r}")
         d = x0[self.conn[:, 1]] - x0[self.conn[:, 0]]
         self.L_um = np.linalg.norm(d, axis=1)
         if np.any(self.L_um <= 0.0):
@@ -107,23 +115,39 @@ class TrussElementSet:
         return l, e
 
     def _law(self, l, load):
+        """strain, elastic strain x, slack flag, force N (pN) and dN/dx (pN)."""
         s = _prestrain_scale(load)
         strain = (l - self.L_um) / self.L_um
         elastic = strain - s * self.prestrain
         slack = (elastic < 0.0) if self.tension_only else np.zeros(l.shape, bool)
         force = np.where(slack, 0.0, self.EA_pN * elastic)
-        return strain, elastic, slack, force
+        dforce = np.where(slack, 0.0, self.EA_pN)
+        if self.tension_only and self.delta > 0.0:
+            band = (elastic > 0.0) & (elastic < self.delta)
+            beyond = elastic >= self.delta
+            force = np.where(band, self.EA_pN * elastic**2 / (2.0 * self.delta), force)
+            force = np.where(beyond, self.EA_pN * (elastic - 0.5 * self.delta), force)
+            dforce = np.where(band, self.EA_pN * elastic / self.delta, dforce)
+        return strain, elastic, slack, force, dforce
+
+    def _energy_density(self, elastic, slack):
+        """Energy per unit reference length (pN), the integral of N over the elastic strain."""
+        if not (self.tension_only and self.delta > 0.0):
+            return np.where(slack, 0.0, 0.5 * self.EA_pN * elastic**2)
+        d = self.delta
+        w_band = self.EA_pN * elastic**3 / (6.0 * d)
+        w_beyond = self.EA_pN * (0.5 * (elastic - 0.5 * d) ** 2 + d * d / 24.0)
+        return np.where(slack, 0.0, np.where(elastic < d, w_band, w_beyond))
 
     # protocol -------------------------------------------------------------------------------
     def evaluate(self, state, load=None):
         """(fe (n, 6) pN, ke (n, 6, 6) pN/um) at `state`; see the module docstring."""
         l, e = self._kinematics(state)
-        _, _, slack, force = self._law(l, load)
+        _, _, slack, force, dforce = self._law(l, load)
         f = force[:, None] * e
         fe = np.concatenate([-f, f], axis=1)
         eet = e[:, :, None] * e[:, None, :]
-        taut = ~slack
-        k_mat = np.where(taut, self.EA_pN / self.L_um, 0.0)[:, None, None] * eet
+        k_mat = (dforce / self.L_um)[:, None, None] * eet
         k_geo = (force / np.where(l > 0.0, l, 1.0))[:, None, None] * (np.eye(3) - eet)
         k = k_mat + k_geo
         ke = np.empty((len(l), 6, 6))
@@ -136,8 +160,8 @@ class TrussElementSet:
     def energy(self, state, load=None):
         """Stored energy sum EA L / 2 (eps - s eps0)^2 over taut trusses (pN um)."""
         l, _ = self._kinematics(state)
-        _, elastic, slack, _ = self._law(l, load)
-        return float(np.sum(np.where(slack, 0.0, 0.5 * self.EA_pN * self.L_um * elastic**2)))
+        _, elastic, slack, _, _ = self._law(l, load)
+        return float(np.sum(self.L_um * self._energy_density(elastic, slack)))
 
     def admissible(self, state):
         """False if any truss has collapsed to zero length (its direction is undefined)."""
@@ -147,7 +171,7 @@ class TrussElementSet:
     def outputs(self, state, load=None):
         """Per-truss axial force (pN), engineering strain, slack flag and current length (um)."""
         l, _ = self._kinematics(state)
-        strain, _, slack, force = self._law(l, load)
+        strain, _, slack, force, _ = self._law(l, load)
         return {
             "force_pN": force,
             "strain_eng": strain,

@@ -837,6 +837,12 @@ properties:
         default: 1.0e-06
         exclusiveMinimum: 0
         exclusiveMaximum: 1
+      truss_slack_smoothing_strain:
+        description: 'Width delta of the elastic-strain band over which the tension-only trusses'' kink at the slack point is rounded (C1), so that Newton does not chatter on trusses at their slack point (1). The force differs from the exact law by at most EA delta / 2 (AF 1.75 pN, IF 7.9 pN, AB 0.8 pN at 1e-4). 0 = the exact law.'
+        type: number
+        minimum: 0
+        maximum: 0.01
+        default: 1.0e-4
       max_iterations:
         description: Newton iterations per increment before a cut-back (1).
         type: integer
