@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .strain import AXES, engineering_shear_strain, principal_log_strains
+from .strain import axis_index, engineering_shear_strain, principal_log_strains
 
 TRUSS_FAMILIES = ("AF", "AB", "IF")
 BEAM_FAMILIES = ("MT",)
@@ -83,22 +83,12 @@ def weighted_percentile(values, weights, q: float) -> float:
     return float(v[min(k, v.size - 1)])
 
 
-def _axis(axis) -> int:
-    if isinstance(axis, str):
-        if axis not in AXES:
-            raise ValueError(f"axis must be 0, 1, 2 or 'x', 'y', 'z', got {axis!r}")
-        return AXES[axis]
-    if axis not in (0, 1, 2):
-        raise ValueError(f"axis must be 0, 1, 2 or 'x', 'y', 'z', got {axis!r}")
-    return int(axis)
-
-
 def _plane(plane) -> tuple[int, int]:
     if isinstance(plane, str):
         if len(plane) != 2:
             raise ValueError(f"plane must be two axes such as 'xz' or (0, 2), got {plane!r}")
         plane = tuple(plane)
-    i, j = (_axis(a) for a in plane)
+    i, j = (axis_index(a) for a in plane)
     if i == j:
         raise ValueError(f"plane needs two different axes, got {plane!r}")
     return i, j
@@ -193,7 +183,7 @@ def cell_volume_um3(model, state) -> float:
 
 def cell_height_um(model, state, axis=2) -> float:
     """Extent of the deformed mesh along `axis` (um): max - min of the mesh nodes' coordinate."""
-    a = _axis(axis)
+    a = axis_index(axis)
     x = np.asarray(state.x_um)[: model.n_mesh_nodes, a]
     return float(x.max() - x.min())
 
@@ -233,7 +223,7 @@ def reaction_sum(result, nodes, axis) -> float:
     `result` is a `SolveResult` (its .residual) or the residual vector itself.
     """
     residual = np.asarray(getattr(result, "residual", result), float).reshape(-1)
-    a = _axis(axis)
+    a = axis_index(axis)
     nodes = np.unique(np.asarray(nodes, dtype=np.int64).reshape(-1))
     dofs = 3 * nodes + a
     if nodes.size and (nodes.min() < 0 or dofs.max() >= residual.size):

@@ -34,7 +34,8 @@ def principal_log_strains(F: np.ndarray) -> np.ndarray:
         return 0.5 * np.log(lam2)
 
 
-def _axis(i, name):
+def axis_index(i, name: str = "axis") -> int:
+    """0, 1, 2 or 'x', 'y', 'z' as an axis index; a clear error otherwise."""
     if isinstance(i, str):
         if i not in AXES:
             raise ValueError(f"{name} must be 0, 1, 2 or 'x', 'y', 'z', got {i!r}")
@@ -47,7 +48,7 @@ def _axis(i, name):
 def engineering_shear_strain(F: np.ndarray, i, j) -> np.ndarray:
     """Angle change gamma_ij (rad, ...) between reference directions e_i and e_j (see module doc)."""
     F = _check_F(F)
-    i, j = _axis(i, "i"), _axis(j, "j")
+    i, j = axis_index(i, "i"), axis_index(j, "j")
     if i == j:
         raise ValueError(f"engineering_shear_strain needs two different directions, got i = j = {i}")
     fi, fj = F[..., :, i], F[..., :, j]

@@ -26,3 +26,19 @@ Protocol of an element set (duck-typed):
 
 Internal forces are "residual" contributions: at equilibrium sum(fe) = external forces.
 """
+
+import numpy as _np
+
+
+def per_element(value, n: int, name: str, positive: bool = False):
+    """A scalar or (n,) parameter as a finite (n,) float array; `positive` also demands > 0."""
+    arr = _np.asarray(value, float)
+    if arr.ndim == 0:
+        arr = _np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or an array of shape ({n},) (one per element), got shape {arr.shape}")
+    if _np.any(~_np.isfinite(arr)):
+        raise ValueError(f"{name} has non-finite entries; give finite numbers for every element")
+    if positive and _np.any(arr <= 0.0):
+        raise ValueError(f"{name} must be positive and finite for every element")
+    return arr

@@ -51,6 +51,8 @@ import numpy as np
 
 from endopipe.state import skew
 
+from . import per_element
+
 __all__ = ["BeamElementSet", "TubeSection", "tube_section"]
 
 
@@ -75,17 +77,6 @@ def tube_section(outer_diameter_um: float, inner_diameter_um: float = 0.0) -> Tu
     area = np.pi * (D**2 - d**2) / 4.0
     second = np.pi * (D**4 - d**4) / 64.0
     return TubeSection(area, second, 2.0 * second)
-
-
-def _per_element(value, n, name):
-    arr = np.asarray(value, float)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must be a scalar or an array of shape ({n},) (one per element), got shape {arr.shape}")
-    if np.any(~np.isfinite(arr)) or np.any(arr <= 0.0):
-        raise ValueError(f"{name} must be positive and finite for every element")
-    return arr
 
 
 def _cross(a, b):
@@ -164,11 +155,11 @@ class BeamElementSet:
         if n and rot_index.min() < 0:
             raise ValueError(f"beam set {self.name!r}: some beam nodes have no rotation (rot_index -1); add them to DofMap rot_nodes")
         self.rot_index = rot_index.astype(np.int64)
-        E = _per_element(youngs_modulus_Pa, n, "youngs_modulus_Pa")
-        G = _per_element(shear_modulus_Pa, n, "shear_modulus_Pa")
-        A = _per_element(area_um2, n, "area_um2")
-        I = _per_element(second_moment_um4, n, "second_moment_um4")
-        J = _per_element(polar_moment_um4, n, "polar_moment_um4")
+        E = per_element(youngs_modulus_Pa, n, "youngs_modulus_Pa", positive=True)
+        G = per_element(shear_modulus_Pa, n, "shear_modulus_Pa", positive=True)
+        A = per_element(area_um2, n, "area_um2", positive=True)
+        I = per_element(second_moment_um4, n, "second_moment_um4", positive=True)
+        J = per_element(polar_moment_um4, n, "polar_moment_um4", positive=True)
         self.EA_pN, self.EI_pN_um2, self.GJ_pN_um2 = E * A, E * I, G * J
 
         chord = x0[self.conn[:, 1]] - x0[self.conn[:, 0]]

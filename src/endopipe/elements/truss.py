@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import per_element
+
 __all__ = ["TrussElementSet", "solid_circle_area_um2", "axial_stiffness_pN"]
 
 
@@ -41,17 +43,6 @@ def axial_stiffness_pN(youngs_modulus_Pa, diameter_um):
     if np.any(~np.isfinite(e)) or np.any(e <= 0.0):
         raise ValueError(f"youngs_modulus_Pa must be positive and finite, got {youngs_modulus_Pa!r}")
     return e * solid_circle_area_um2(diameter_um)
-
-
-def _per_element(value, n, name):
-    arr = np.asarray(value, float)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must be a scalar or an array of shape ({n},) (one per element), got shape {arr.shape}")
-    if np.any(~np.isfinite(arr)):
-        raise ValueError(f"{name} has non-finite entries; give finite numbers for every element")
-    return arr
 
 
 class TrussElementSet:
@@ -90,10 +81,10 @@ class TrussElementSet:
         self.dofs = np.asarray(dofs, dtype=np.int64)
         if self.dofs.shape != (n, 6):
             raise ValueError(f"truss set {self.name!r}: dofs must have shape ({n}, 6); use DofMap.solid_element_dofs(conn)")
-        self.EA_pN = _per_element(EA_pN, n, "EA_pN")
+        self.EA_pN = per_element(EA_pN, n, "EA_pN")
         if np.any(self.EA_pN <= 0.0):
             raise ValueError(f"truss set {self.name!r}: EA_pN must be positive")
-        self.prestrain = _per_element(prestrain, n, "prestrain")
+        self.prestrain = per_element(prestrain, n, "prestrain")
         self.tension_only = bool(tension_only)
         self.delta = float(slack_smoothing_strain)
         if not np.isfinite(self.delta) or self.delta < 0.0:
