@@ -338,7 +338,7 @@ def test_elastica_reference_values():
 
 
 def test_cantilever_large_tip_load_matches_elastica():
-    newton = pytest.importorskip("endopipe.newton")
+    from endopipe import newton
     L, n_el = 10.0, 20
     sec = tube_section(D_OUT, D_IN)
     x0, bs, dm = _cantilever(n_el, L, E_MT, E_MT / 2.6, sec)
@@ -373,7 +373,7 @@ def test_tip_moment_rolls_cantilever_into_a_circle():
     """M = 2 pi EI / L: every element subtends 2 pi / n and has its reference length (N = 0),
     so the nodes sit on the regular polygon inscribed in a circle, and the tip comes back to
     the clamp with its rotation the identity (exact up to the solver tolerance)."""
-    newton = pytest.importorskip("endopipe.newton")
+    from endopipe import newton
     L, n_el = 10.0, 20
     sec = tube_section(D_OUT, D_IN)
     x0, bs, dm = _cantilever(n_el, L, E_MT, E_MT / 2.6, sec)
@@ -406,7 +406,7 @@ def test_imperfect_column_approaches_euler_load():
     midspan deflection a0 / (1 - P / P_E) (Timoshenko & Gere, Theory of Elastic Stability, 1.12);
     a Southwell plot (delta / P against delta, delta the added deflection) has slope 1 / P_E,
     P_E = pi^2 EI / L^2.  With 20 elements the Southwell load is 1.0022 P_E (tolerance 0.5%)."""
-    newton = pytest.importorskip("endopipe.newton")
+    from endopipe import newton
     L, n_el, a0 = 10.0, 20, 0.01
     sec = tube_section(D_OUT, D_IN)
     s = np.linspace(0.0, L, n_el + 1)

@@ -300,15 +300,9 @@ def test_admissible_and_bad_input():
     assert len(tri_rule(2)[1]) == 3
 
 
-try:
-    from endopipe.newton import Dirichlet, LoadStep, SolverOptions, solve
-
-    HAVE_SOLVER = True
-except ImportError:  # the solver is developed separately
-    HAVE_SOLVER = False
+from endopipe.newton import Dirichlet, LoadStep, SolverOptions, solve
 
 
-@pytest.mark.skipif(not HAVE_SOLVER, reason="endopipe.newton (the Newton solver) is not available")
 @pytest.mark.parametrize("quadratic", [False, True])
 def test_solver_uniaxial_strip(quadratic):
     """Strip 3 x 1 um pulled to stretch 1.8 in x (z held, one node fixed in y), lateral edges free:

@@ -334,7 +334,7 @@ def test_write_mesh_files(tmp_path):
 
 
 def test_cli_mesh_smoke(tmp_path):
-    pytest.importorskip("endopipe.cli")
+    import endopipe.cli  # noqa: F401
     topo = tmp_path / "topo.json"
     _topology_json(topo, "flat")
     out = subprocess.run(

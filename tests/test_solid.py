@@ -310,20 +310,13 @@ def test_admissible_and_bad_input():
 
 # ---- through the Newton solver --------------------------------------------------------------
 
-try:
-    from endopipe.newton import Dirichlet, LoadStep, SolverOptions, solve
-
-    HAVE_SOLVER = True
-except ImportError:  # the solver is developed separately
-    HAVE_SOLVER = False
-needs_solver = pytest.mark.skipif(not HAVE_SOLVER, reason="endopipe.newton (the Newton solver) is not available")
+from endopipe.newton import Dirichlet, LoadStep, SolverOptions, solve
 
 
 def _nodes_at(x, axis, value):
     return np.nonzero(np.isclose(x[:, axis], value))[0]
 
 
-@needs_solver
 @pytest.mark.parametrize("kind", ["tet4", "tet10"])
 def test_solver_uniaxial_stretch_of_block(kind):
     """Cube [0,1]^3 on symmetry planes X=0, Y=0, Z=0, face X=1 moved to stretch 1.5, lateral faces free.
@@ -374,7 +367,6 @@ def _bending_reaction(cells, kind, K_over_G, deflection_um=0.2, length_um=4.0):
     return float(result.reaction(tip_z).sum())
 
 
-@needs_solver
 @pytest.mark.parametrize("K_over_G", [K_PA / G_PA, 1000.0])
 def test_linear_tet_locking_in_bending(K_over_G):
     """Nearly incompressible cantilever (K/G = 16.3 as the paper's cytoplasm, and 1000): the same
@@ -391,3 +383,40 @@ def test_linear_tet_locking_in_bending(K_over_G):
     assert err4 > 1.0  # linear tetrahedra lock: more than twice too stiff
     assert abs(err10) < 0.08
     assert abs(err10) < 0.05 * err4
+
+
+def test_block_pressed_by_a_frictionless_rigid_plate():
+    """Cube [0,1]^3 on the symmetry planes X=0, Y=0, Z=0; a frictionless rigid plate comes down
+    on Z = 1 from above (Z = 1.2, not touching) to Z = 0.7.  The contact must switch on when the
+    plate reaches the block and then give homogeneous uniaxial compression, F = diag(m, m, l)
+    with l = 0.7, m from P11 = 0, and plate force P33 * 1 um^2 (same closed form as above)."""
+    from scipy.optimize import brentq
+
+    from endopipe.newton import RigidPlane, plane_force
+
+    x, conn = box_tet4(2)
+    x, conn, _ = to_tet10(x, conn)
+    es, dm = make_set(x, conn)
+    sym = [3 * _nodes_at(x, ax, 0.0) + ax for ax in range(3)]
+    top = _nodes_at(x, 2, 1.0)
+    plate = RigidPlane("plate", top, axis=2, side=-1, start_um=1.2, end_um=0.7)
+    forces = []
+    step = LoadStep("press", dirichlet=[Dirichlet(np.concatenate(sym), 0.0)], contacts=[plate], n_increments=5)
+    result = solve([es], dm, State.initial(x, 0), [step], SolverOptions(linear_solver="superlu", rtol=1e-10),
+                   on_increment=lambda rec, s, r: forces.append((plate.position(rec["load_fraction"]), plane_force(r, plate)[2])))
+    l, G, K = 0.7, G_PA, K_PA
+
+    def parts(m):
+        J = l * m * m
+        a = G * J ** (-2.0 / 3.0)
+        return a, K * J * (J - 1.0) - a * (l * l + 2 * m * m) / 3.0
+
+    m = brentq(lambda m: parts(m)[0] * m + parts(m)[1] / m, 0.5, 2.0, xtol=1e-15)
+    a, b = parts(m)
+    P33 = a * l + b / l  # negative: compression
+    assert plane_force(result, plate)[2] == pytest.approx(P33, rel=1e-8)
+    np.testing.assert_allclose(result.state.x_um[top, 2], l, atol=1e-12)
+    np.testing.assert_allclose(result.state.u_um[_nodes_at(x, 0, 1.0), 0], m - 1.0, rtol=1e-8)
+    # no force before the plate reaches the block
+    assert all(f == 0.0 for z, f in forces if z > 1.0 + 1e-12)
+    assert len(result.contact_active["plate"]) == len(top)
