@@ -144,4 +144,5 @@ solver:
   linear_solver: pardiso           # measured fastest here (docs/solver.md)
   residual_rtol: 1.0e-6
   increment_rtol: 1.0e-6
+  truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
   max_iterations: 25
