@@ -98,7 +98,7 @@ class LoadStep:
 @dataclass
 class SolverOptions:
     rtol: float = 1e-6
-    atol_pN: float = 1e-9
+    atol_pN: float = 1e-6  # force floor: round-off of a stress-free state is ~1e-9 pN
     utol: float = 1e-6
     etol: float = 1e-6  # energy criterion |du . R| <= etol x the increment's largest, for floppy modes
     max_iterations: int = 25
@@ -324,7 +324,8 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
                 + " ".join(f"{r:.2e}" for r in rec["residual_history_pN"]))
             if on_increment is not None:
                 on_increment(rec, state, result)
-            if outcome["iterations"] <= opt.easy_iterations:
+            # easy: few Newton iterations per contact pass (each pass restarts Newton)
+            if outcome["iterations"] <= opt.easy_iterations * outcome["passes"]:
                 dlam = min(dlam * opt.growth, dlam_max)
         f_ext_prev = f_ext_end
         prestrain_prev = ps_end
@@ -370,7 +371,8 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             tol = opt.rtol * f_ref + opt.atol_pN
             res = float(np.linalg.norm(r_free))
             history.append(res)
-            if it > 0 and res <= tol and (last_du_ok or last_work <= opt.etol * first_work):
+            if res <= tol and ((it == 0 and not np.any(du_c != 0.0))
+                               or (it > 0 and (last_du_ok or last_work <= opt.etol * first_work))):
                 converged = True
                 break
             if it > 0 and res <= 1e-3 * tol:
