@@ -36,6 +36,7 @@ materials:                         # Tables 1 and 2
   membrane:
     shear_modulus_Pa: 3.3e+5
     thickness_um: 0.01
+    wrinkling: true              # tension-field membrane: no compressive stress (it wrinkles)
   cortex:
     shear_modulus_Pa: 670.0
     thickness_um: 0.2
@@ -144,5 +145,6 @@ solver:
   linear_solver: pardiso           # measured fastest here (docs/solver.md)
   residual_rtol: 1.0e-6
   increment_rtol: 1.0e-6
+  mt_stabilization_pN_per_um: 1.0         # pseudo-viscous force on centrosome + MT inner nodes; logged
   truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
   max_iterations: 25

@@ -323,3 +323,58 @@ def test_solver_uniaxial_strip(quadratic):
     y = result.state.x_um[:, 1]
     width = y[np.isclose(x[:, 1], Ly)] - y[np.isclose(x[:, 1], 0.0)]
     np.testing.assert_allclose(width, l**-0.5 * Ly, rtol=1e-8)
+
+
+# ---- wrinkling (tension-field) membrane --------------------------------------------------------
+
+WRINKLED = np.diag([1.25, 0.8, 1.0])  # stretched in x, compressed in y: c1 c2^2 = 1.5625 * 0.4096 < 1
+SLACK = np.diag([0.9, 0.85, 1.0])
+TAUT = np.diag([1.2, 1.1, 1.0])
+
+
+@pytest.mark.parametrize("Fh", [WRINKLED, TAUT, SLACK], ids=["wrinkled", "taut", "slack"])
+@pytest.mark.parametrize("case", ["tri3", "tri6"])
+def test_wrinkling_membrane_tangent_and_energy_gradient(case, Fh):
+    """Relaxed energy: tangent vs central differences of the residual, residual vs differences
+    of the energy, at wrinkled, taut and slack states (small random noise keeps the states)."""
+    rng = np.random.default_rng(5)
+    x, conn = _mesh(case)
+    es, dm = make_set(x, conn, layers=[CM], wrinkling=True)
+    st = deformed(x, Fh, rng, 0.005)
+    n = dm.n_dofs
+    fe, ke = es.evaluate(st)
+    f = np.zeros(n)
+    np.add.at(f, es.dofs, fe)
+    K = np.zeros((n, n))
+    np.add.at(K, (es.dofs[:, :, None], es.dofs[:, None, :]), ke)
+    h = 1e-6
+    K_fd, f_fd = np.zeros((n, n)), np.zeros(n)
+    for d in range(n):
+        du = np.zeros(n)
+        du[d] = h
+        sp, sm = st.updated(du), st.updated(-du)
+        K_fd[:, d] = (assembled_f(es, sp, n) - assembled_f(es, sm, n)) / (2 * h)
+        f_fd[d] = (es.energy(sp) - es.energy(sm)) / (2 * h)
+    scale = max(np.abs(K).max(), 1e-12)
+    assert np.abs(K - K_fd).max() < 1e-5 * max(scale, CM[0] * CM[1])
+    assert np.abs(f - f_fd).max() < 1e-5 * max(np.abs(f).max(), CM[0] * CM[1])
+    if Fh is SLACK:
+        assert np.abs(f).max() == 0.0 and np.abs(K).max() == 0.0
+
+
+def test_wrinkled_strip_carries_the_uniaxial_tension_only():
+    """A sheet stretched l = 1.25 in x and held at width 0.8 (narrower than its natural width
+    l^-1/2 = 0.894) is wrinkled: the x force is that of free uniaxial tension,
+    mu_t (l - l^-2) Ly, and the y force is zero; the plain law instead pushes back in y."""
+    l, width = 1.25, 0.8
+    x, conn = rect_tri3(4, 2, 1.0, 1.0)
+    es, dm = make_set(x, conn, layers=[CM], wrinkling=True)
+    st = deformed(x, np.diag([l, width, 1.0]))
+    f = assembled_f(es, st, dm.n_dofs).reshape(-1, 3)
+    mu_t = CM[0] * CM[1]
+    right = np.isclose(x[:, 0], 1.0)
+    top = np.isclose(x[:, 1], 1.0)
+    assert f[right, 0].sum() == pytest.approx(mu_t * (l - l**-2) * 1.0, rel=1e-10)
+    assert np.abs(f[top, 1].sum()) < 1e-9 * mu_t
+    plain, _ = make_set(x, conn, layers=[CM])
+    assert assembled_f(plain, st, dm.n_dofs).reshape(-1, 3)[top, 1].sum() < -0.1 * mu_t

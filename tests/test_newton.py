@@ -157,3 +157,29 @@ def test_bad_load_history_is_rejected_before_work():
         solve([springs], dm, st, [LoadStep("x", dirichlet=[Dirichlet([99], 0.0)])])
     with pytest.raises(ValueError, match="axis"):
         RigidPlane("p", [0], axis=3, side=1, start_um=0, end_um=1)
+
+
+def test_stabilization_pins_neutral_modes_and_lags_by_c_du():
+    """Node 1 hangs on a spring in x only: its y and z are neutral (zero stiffness), so the
+    tangent is singular without the stabilisation.  On y, z it costs nothing (no force drives
+    them); on x it adds c (u - u_increment_start): then k u + c (u - u_prev) = F per increment."""
+    x0 = np.array([[0.0, 0, 0], [1.0, 0, 0]])
+    dm = DofMap(2, [])
+    k, c, force = 2.0, 0.5, 1.0
+    springs = Springs([[0, 3]], k)
+    step = LoadStep("pull", dirichlet=[Dirichlet([0, 1, 2], 0.0)], forces=[NodalForce([3], force)], n_increments=2)
+    res = solve([springs], dm, State.initial(x0, 0), [step], SolverOptions(linear_solver="superlu"),
+                stabilization=([4, 5], c))
+    assert res.state.u_um[1, 0] == pytest.approx(force / k, rel=1e-9)
+    assert np.abs(res.state.u_um[1, 1:]).max() == 0.0
+    assert all(rec["stabilization_force_max_pN"] == 0.0 for rec in res.increments)
+    seen = []
+    solve([springs], dm, State.initial(x0, 0), [step], SolverOptions(linear_solver="superlu"),
+          stabilization=([3, 4, 5], c),
+          on_increment=lambda rec, st, r: seen.append((rec["load_fraction"], st.u_um[1, 0], rec["stabilization_force_max_pN"])))
+    u_prev = 0.0
+    for lam, u, f_stab in seen:
+        assert k * u + c * (u - u_prev) == pytest.approx(lam * force, rel=1e-9)
+        assert f_stab == pytest.approx(c * (u - u_prev), rel=1e-9)
+        u_prev = u
+    assert u_prev < force / k  # the lag: the stabilised answer trails the static one

@@ -82,7 +82,7 @@ class _Recorder:
 
     def __call__(self, rec, state, result):
         row = {"step": rec["step"], "time": rec["time"], "load_fraction": rec["load_fraction"],
-               "iterations": rec["iterations"]}
+               "iterations": rec["iterations"], "stabilization_force_max_pN": rec["stabilization_force_max_pN"]}
         row.update(self.measure(rec, state, result))
         self.rows.append(row)
         if self.on_increment is not None:

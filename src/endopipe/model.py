@@ -45,6 +45,11 @@ class CellModel:
     topology_node: np.ndarray  # global node of every topology node (-1 if not in this variant)
     families: dict = field(default_factory=dict)  # family name -> element set
 
+    def floating_translation_dofs(self) -> np.ndarray:
+        """Translational DOFs of the nodes that are not mesh nodes (centrosome, MT inner nodes)."""
+        nodes = np.arange(self.n_mesh_nodes, self.dofmap.n_nodes)
+        return (3 * nodes[:, None] + np.arange(3)).ravel()
+
     @property
     def n_mesh_nodes(self) -> int:
         return int(self.mesh["points_um"].shape[0])
@@ -132,7 +137,8 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
     if model == "adherent":  # paper, Section 2.3: actin cortex added to the shell elements
         layers.append((mat["cortex"]["shear_modulus_Pa"], mat["cortex"]["thickness_um"]))
     tris = np.asarray(mesh["surface_tris"], dtype=np.int64)
-    sets.append(MembraneElementSet("membrane", tris, x0, dofmap.solid_element_dofs(tris), layers=layers))
+    sets.append(MembraneElementSet("membrane", tris, x0, dofmap.solid_element_dofs(tris), layers=layers,
+                                   wrinkling=mat["membrane"]["wrinkling"]))
 
     # --- cytoskeleton -------------------------------------------------------------------------
     family_sets = {}

@@ -112,6 +112,7 @@ class SolverOptions:
     linear_solver: str = "pardiso"
     length_scale_um: float = 1.0
     keep_states: bool = False
+    stabilization: tuple | None = None  # (translational DOFs, c pN/um), see _Evaluator
     log: object = None  # callable(str) for the solver log
 
 
@@ -147,14 +148,37 @@ class SolveResult:
 
 
 class _Evaluator:
-    """Sums the element sets' contributions on a fixed sparsity pattern."""
+    """Sums the element sets' contributions on a fixed sparsity pattern.
 
-    def __init__(self, element_sets, dofmap: DofMap):
+    Optional stabilisation (`stabilization = (translational dofs, c_pN_per_um)`): a spring of
+    stiffness c from every listed DOF to its value at the start of the increment, i.e. a
+    pseudo-viscous force c (u - u_start) that vanishes as the increment shrinks.  It pins the
+    nearly neutral modes of a buckled microtubule star (centrosome and MT inner nodes, held
+    by nothing else) so that Newton can converge; its largest force is logged per increment.
+    """
+
+    def __init__(self, element_sets, dofmap: DofMap, stabilization=None):
         self.element_sets = list(element_sets)
         self.n = dofmap.n_dofs
         self.dof_maps = [np.asarray(es.dofs, dtype=np.int64) for es in self.element_sets]
         self.pattern = SparsePattern(self.dof_maps, self.n)
         self.time_assembly_s = 0.0
+        self.stab_dofs = np.zeros(0, dtype=np.int64)
+        self.stab_c = 0.0
+        if stabilization is not None and stabilization[1] > 0.0:
+            self.stab_dofs = np.asarray(stabilization[0], dtype=np.int64)
+            if self.stab_dofs.size and self.stab_dofs.max() >= 3 * dofmap.n_nodes:
+                raise ValueError("stabilization acts on translational DOFs only")
+            self.stab_c = float(stabilization[1])
+        self.stab_ref = None
+
+    def start_increment(self, state: State):
+        self.stab_ref = state.u_um.reshape(-1)[self.stab_dofs].copy()
+
+    def stabilization_force(self, state: State) -> np.ndarray:
+        if not self.stab_dofs.size or self.stab_ref is None:
+            return np.zeros(0)
+        return self.stab_c * (state.u_um.reshape(-1)[self.stab_dofs] - self.stab_ref)
 
     def admissible(self, state: State) -> bool:
         return all(es.admissible(state) for es in self.element_sets)
@@ -169,6 +193,10 @@ class _Evaluator:
         f_int = assemble_vector(self.dof_maps, fes, self.n)
         f_abs = assemble_vector(self.dof_maps, [np.abs(fe) for fe in fes], self.n)
         data = self.pattern.assemble_matrix_data(kes) if with_tangent else None
+        if self.stab_dofs.size:
+            f_int[self.stab_dofs] += self.stabilization_force(state)
+            if data is not None:
+                data[self.pattern.diagonal_position[self.stab_dofs]] += self.stab_c
         self.time_assembly_s += time.perf_counter() - t0
         return f_int, f_abs, data
 
@@ -187,17 +215,18 @@ def _current_dof_values(state: State, dofs: np.ndarray) -> np.ndarray:
 
 
 def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: SolverOptions | None = None,
-          on_increment=None, resume: SolveResult | None = None) -> SolveResult:
+          on_increment=None, resume: SolveResult | None = None, stabilization=None) -> SolveResult:
     """Run the load history `steps`; see the module docstring.
 
     `on_increment(record, state, result)` is called after every converged increment (e.g. to
     write curves as they come).  `resume`: continue from an earlier result (its state, loads,
     prestrain scale and contact active sets) instead of from `state0` at zero load.
+    `stabilization`: (translational DOFs, c in pN/um), see `_Evaluator`.
     """
     opt = options or SolverOptions()
     log = opt.log or (lambda msg: None)
     wall0 = time.perf_counter()
-    ev = _Evaluator(element_sets, dofmap)
+    ev = _Evaluator(element_sets, dofmap, stabilization or opt.stabilization)
     solver = make_linear_solver(opt.linear_solver)
     n = dofmap.n_dofs
     n_t = 3 * dofmap.n_nodes
@@ -282,6 +311,7 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
             dlam = min(dlam, 1.0 - lam)
             lam_new = lam + dlam
             t_inc = time.perf_counter()
+            ev.start_increment(state)
             outcome = _solve_increment(ev, solver, state, step, lam, lam_new, targets, load_at,
                                        f_ext_start, f_ext_end, rot_mask_fn=lambda d: d >= n_t, active=active,
                                        opt=opt, log=log)
@@ -312,6 +342,7 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
                 "active_set_passes": outcome["passes"], "cutbacks": cutbacks_total,
                 "active_contacts": {k: len(v) for k, v in active.items()},
                 "wall_time_s": time.perf_counter() - t_inc,
+                "stabilization_force_max_pN": float(np.abs(ev.stabilization_force(state)).max(initial=0.0)),
             }
             result.residual = outcome["residual_vector"]
             result.f_ext = outcome["f_ext"]

@@ -79,6 +79,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         _atomic_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
 
     options = solver_options(cfg, log)
+    if cfg["solver"]["mt_stabilization_pN_per_um"] > 0 and model.floating_translation_dofs().size:
+        options.stabilization = (model.floating_translation_dofs(), cfg["solver"]["mt_stabilization_pN_per_um"])
     try:
         outcome = run_case(model, case, cfg, options, on_increment, shear_total_force_pN=shear_force)
     except SolverError as err:
@@ -152,6 +154,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         else:
             put("MT_max_axial_force_pN", sub["axial_force_pN"].abs().max(), "pN")
             put("MT_max_bending_moment_pN_um", np.nanmax(sub[["bending_moment_a_pN_um", "bending_moment_b_pN_um"]].to_numpy()), "pN um")
+    put("stabilization_force_max_pN", max(r["stabilization_force_max_pN"] for r in outcome.curve), "pN",
+        "largest pseudo-viscous force on the MT network nodes over all increments (solver.mt_stabilization_pN_per_um)")
     n_iter = sum(int(r["iterations"]) for r in outcome.curve)
     wall = time.perf_counter() - t0
     put("wall_time_s", wall, "s")

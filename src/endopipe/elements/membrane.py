@@ -37,6 +37,24 @@ G = 170 Pa: 170 pN um at L = 1 um, 5.8e4 pN um at L = 7 um.  The ratio D / (G L^
 1e-2 (cortex, L = 1 um) and 6e-4 (membrane, L = 1 um), and 3e-5 / 2e-6 at the cell size
 L = 7 um.  Against the layers' own stretching, D / (E t L^2) = t^2 / (9 L^2) < 5e-3.
 Bending of these layers is therefore negligible, and a membrane (no bending) is used.
+
+Wrinkling (option `wrinkling=True`, the pipeline's default).  Without bending stiffness a
+membrane cannot carry compression: under in-plane compression it wrinkles at a vanishing
+wavelength, and the plain law above then has unstable modes that stall Newton (at the edge of
+a plate's contact, on the side faces of a compressed slab).  The relaxed (tension-field)
+energy of this law replaces W where a principal tension would be negative.  With the
+eigenvalues c1 >= c2 of C (l_i^2):
+
+    taut       c1 c2^2 >= 1:          W as above
+    wrinkled   c1 c2^2 < 1, c1 > 1:   W_w = mu_t / 2 (c1 + 2 c1^-1/2 - 3)   (uniaxial tension,
+                                      the natural width c2 = c1^-1/2 substituted)
+    slack      c1 <= 1:               W = 0
+
+W is C1 across both boundaries (W_w = W and dW/dc2 = 0 at c1 c2^2 = 1; W_w = W_w' = 0 at
+c1 = 1).  In the wrinkled state W_w is written through I = tr C and J = det C,
+c1 = (I + s) / 2 with s = sqrt(I^2 - 4 J) > 0, so that P = g_I 2F + g_J 2J Q and
+A = g_II 2F(x)2F + g_IJ (2F(x)2JQ + 2JQ(x)2F) + g_JJ 2JQ(x)2JQ + g_I 2 d_ik d_ab + g_J d2J,
+d2J_iakb = 4 J Q_ia Q_kb + 2 J ((d_ik - Pi_ik) Cinv_ba - Q_ib Q_ka).
 """
 from __future__ import annotations
 
@@ -74,8 +92,9 @@ class MembraneElementSet:
     for tri6 and 1 (centroid) for tri3.  Formulas in the module docstring.
     """
 
-    def __init__(self, name, conn, x0_um, dofs, layers, quadrature_degree=None):
+    def __init__(self, name, conn, x0_um, dofs, layers, quadrature_degree=None, wrinkling=False):
         self.name = str(name)
+        self.wrinkling = bool(wrinkling)
         self.kind, self.conn, x0, self.dofs = _check_common(name, conn, x0_um, dofs, 2, 3, "MembraneElementSet")
         self.layers = _check_layers(self.name, layers)
         self.mu_t_pN_per_um = float(np.sum(self.layers[:, 0] * self.layers[:, 1]))
@@ -121,7 +140,56 @@ class MembraneElementSet:
         C = F.swapaxes(-1, -2) @ F
         c = C[..., 0, 0] * C[..., 1, 1] - C[..., 0, 1] * C[..., 1, 0]
         with np.errstate(divide="ignore", invalid="ignore"):
-            return 0.5 * self.mu_t_pN_per_um * (C[..., 0, 0] + C[..., 1, 1] + np.where(c > 0, 1.0 / c, np.nan) - 3.0)
+            w = 0.5 * self.mu_t_pN_per_um * (C[..., 0, 0] + C[..., 1, 1] + np.where(c > 0, 1.0 / c, np.nan) - 3.0)
+        if not self.wrinkling:
+            return w
+        state, c1 = self._tension_state(C)
+        w_wrinkled = 0.5 * self.mu_t_pN_per_um * (c1 + 2.0 / np.sqrt(np.maximum(c1, 1e-300)) - 3.0)
+        return np.where(state == 0, w, np.where(state == 1, w_wrinkled, 0.0))
+
+    @staticmethod
+    def _tension_state(C):
+        """0 taut, 1 wrinkled, 2 slack at each point (module docstring), and c1 = max eigenvalue of C."""
+        I = C[..., 0, 0] + C[..., 1, 1]
+        J = C[..., 0, 0] * C[..., 1, 1] - C[..., 0, 1] * C[..., 1, 0]
+        s = np.sqrt(np.maximum(I * I - 4.0 * J, 0.0))
+        c1 = 0.5 * (I + s)
+        c2 = 0.5 * (I - s)
+        state = np.where(c1 * c2 * c2 >= 1.0, 0, np.where(c1 > 1.0, 1, 2))
+        return state, c1
+
+    def _wrinkled_stress_and_tangent(self, F):
+        """P (m, 3, 2) and A (m, 3, 2, 3, 2) of the wrinkled energy W_w(c1(I, J)) (docstring)."""
+        mu = self.mu_t_pN_per_um
+        C = F.swapaxes(-1, -2) @ F
+        I = C[:, 0, 0] + C[:, 1, 1]
+        J = C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] * C[:, 1, 0]
+        s = np.sqrt(I * I - 4.0 * J)
+        c1 = 0.5 * (I + s)
+        w1 = 0.5 * mu * (1.0 - c1**-1.5)
+        w2 = 0.75 * mu * c1**-2.5
+        c_I, c_J = 0.5 * (1.0 + I / s), -1.0 / s
+        c_II, c_IJ, c_JJ = -2.0 * J / s**3, I / s**3, -2.0 / s**3
+        g_I, g_J = w1 * c_I, w1 * c_J
+        g_II = w2 * c_I**2 + w1 * c_II
+        g_IJ = w2 * c_I * c_J + w1 * c_IJ
+        g_JJ = w2 * c_J**2 + w1 * c_JJ
+        Cinv = np.linalg.inv(C)
+        Q = F @ Cinv
+        Pi = Q @ F.swapaxes(-1, -2)
+        dI = 2.0 * F
+        dJ = 2.0 * J[:, None, None] * Q
+        P = g_I[:, None, None] * dI + g_J[:, None, None] * dJ
+        outer = lambda a, b: np.einsum("mia,mkb->miakb", a, b)  # noqa: E731
+        A = (g_II[:, None, None, None, None] * outer(dI, dI)
+             + g_IJ[:, None, None, None, None] * (outer(dI, dJ) + outer(dJ, dI))
+             + g_JJ[:, None, None, None, None] * outer(dJ, dJ))
+        A += g_I[:, None, None, None, None] * 2.0 * np.einsum("ik,ab->iakb", np.eye(3), np.eye(2))
+        d2J = 4.0 * J[:, None, None, None, None] * outer(Q, Q)
+        d2J += 2.0 * J[:, None, None, None, None] * (np.einsum("mik,mba->miakb", np.eye(3) - Pi, Cinv)
+                                                     - np.einsum("mib,mka->miakb", Q, Q))
+        A += g_J[:, None, None, None, None] * d2J
+        return P, A
 
     def stress_and_tangent(self, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """P (..., 3, 2) in pN/um and A (..., 3, 2, 3, 2) of the module docstring (reference form)."""
@@ -159,6 +227,15 @@ class MembraneElementSet:
             ic = 1.0 / c
         Q = F @ Cinv
         P = mu * (F - Q * ic[..., None, None])
+        if self.wrinkling:
+            tstate, _ = self._tension_state(C)
+            if np.any(tstate != 0):
+                # taut points keep the fast contraction below; the others are replaced
+                P = np.where((tstate == 0)[..., None, None], P, 0.0)
+                dA_full, dA = dA, np.where(tstate == 0, dA, 0.0)
+                e_w, q_w = np.nonzero(tstate == 1)
+            else:
+                e_w = np.zeros(0, dtype=np.int64)
         fe = np.matmul(D, (P * dA[..., None, None]).swapaxes(-1, -2)).sum(axis=1).reshape(ne, n)
         w = mu * ic * dA  # (e, q)
         qv = np.matmul(D, Q.swapaxes(-1, -2)).reshape(ne, nq, n)  # q_(ai)
@@ -175,6 +252,15 @@ class MembraneElementSet:
         Gab = (np.matmul(D, D.swapaxes(-1, -2)) * (mu * dA)[:, :, None, None] - M * w[:, :, None, None]).sum(axis=1)
         for i in range(3):
             ke5[:, :, i, :, i] += Gab
+        if self.wrinkling and e_w.size:
+            Pw, Aw = self._wrinkled_stress_and_tangent(F[e_w, q_w])
+            Dw = D[e_w, q_w]  # (m, a, alpha)
+            dAw = dA_full[e_w, q_w]
+            fw = np.einsum("mab,mib->mai", Dw, Pw) * dAw[:, None, None]
+            # ke_(a i)(b k) = D_a,alpha A_i alpha k beta D_b,beta dA
+            kw = np.einsum("mac,micke,mbe->maibk", Dw, Aw, Dw) * dAw[:, None, None, None, None]
+            np.add.at(fe, e_w, fw.reshape(len(e_w), n))
+            np.add.at(ke5, e_w, kw)
         return fe, ke
 
     def energy(self, state, load=None) -> float:

@@ -189,6 +189,10 @@ properties:
         type: object
         additionalProperties: false
         properties:
+          wrinkling:
+            description: 'Tension-field (relaxed) energy for every membrane layer (bool): where the law would put a principal tension below zero the membrane wrinkles and carries none (a layer without bending stiffness cannot carry compression). false = the plain plane-stress incompressible neo-Hookean law, whose compressed states are unstable.'
+            type: boolean
+            default: true
           shear_modulus_Pa:
             description: Shear modulus G (Pa).
             type: number
@@ -837,6 +841,12 @@ properties:
         default: 1.0e-06
         exclusiveMinimum: 0
         exclusiveMaximum: 1
+      mt_stabilization_pN_per_um:
+        description: 'Pseudo-viscous stabilisation of the microtubule network (pN/um): a force c (u - u at the increment start) on the centrosome and the MT inner nodes, which are held by nothing but the slender, buckling MTs (EI = 18 pN um^2 against nN prestress). It vanishes as increments shrink; its largest value is logged per increment and written to the summary. 0 = off.'
+        type: number
+        minimum: 0
+        maximum: 1000
+        default: 1.0
       truss_slack_smoothing_strain:
         description: 'Width delta of the elastic-strain band over which the tension-only trusses'' kink at the slack point is rounded (C1), so that Newton does not chatter on trusses at their slack point (1). The force differs from the exact law by at most EA delta / 2 (AF 1.75 pN, IF 7.9 pN, AB 0.8 pN at 1e-4). 0 = the exact law.'
         type: number
