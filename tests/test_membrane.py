@@ -378,3 +378,17 @@ def test_wrinkled_strip_carries_the_uniaxial_tension_only():
     assert np.abs(f[top, 1].sum()) < 1e-9 * mu_t
     plain, _ = make_set(x, conn, layers=[CM])
     assert assembled_f(plain, st, dm.n_dofs).reshape(-1, 3)[top, 1].sum() < -0.1 * mu_t
+
+
+def test_wrinkling_membrane_is_stress_free_at_the_reference_state():
+    """Round-off around C = I must not send points into the wrinkled branch (which divides by
+    c1 - c2): the undeformed, rotated and translated sheet has zero force and a finite tangent."""
+    rng = np.random.default_rng(3)
+    x, conn = icosphere(1.5, 1)
+    es, dm = make_set(x, conn, layers=[CM], wrinkling=True)
+    st = State.initial(x, 0)
+    Q = rotation(rng)
+    st.u_um[:] = x @ Q.T - x + np.array([10.0, -3.0, 7.0])
+    fe, ke = es.evaluate(st)
+    assert np.abs(fe).max() < 1e-9 * CM[0] * CM[1]
+    assert np.all(np.isfinite(ke))

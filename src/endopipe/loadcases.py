@@ -322,9 +322,11 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
         step_f = LoadStep("shear_force", dirichlet=supports, forces=[NodalForce(3 * top, reactions)],
                           n_increments=int(cc["n_increments"]))
         res_f = solve(model.element_sets, model.dofmap, model.state0, [step_f], options, rec_f, resume=pre)
-        du = res_f.state.u_um - res_d.state.u_um
+        # compared on the cell (mesh nodes); the MT network nodes lag by the stabilisation
+        mesh = slice(0, model.n_mesh_nodes)
+        du = res_f.state.u_um[mesh] - res_d.state.u_um[mesh]
         summary["force_control_max_displacement_difference_um"] = float(np.abs(du).max())
-        summary["force_control_relative_difference"] = float(np.abs(du).max() / np.abs(res_d.state.u_um).max())
+        summary["force_control_relative_difference"] = float(np.abs(du).max() / np.abs(res_d.state.u_um[mesh]).max())
         extra["force_controlled"] = res_f
         extra["force_controlled_curve"] = rec_f.rows
         return CaseOutcome(rec.rows, res_d, pre, summary, extra)

@@ -152,10 +152,13 @@ class MembraneElementSet:
         """0 taut, 1 wrinkled, 2 slack at each point (module docstring), and c1 = max eigenvalue of C."""
         I = C[..., 0, 0] + C[..., 1, 1]
         J = C[..., 0, 0] * C[..., 1, 1] - C[..., 0, 1] * C[..., 1, 0]
-        s = np.sqrt(np.maximum(I * I - 4.0 * J, 0.0))
+        s = np.sqrt((C[..., 0, 0] - C[..., 1, 1]) ** 2 + 4.0 * C[..., 0, 1] * C[..., 1, 0])  # = sqrt(I^2 - 4J), no cancellation
         c1 = 0.5 * (I + s)
         c2 = 0.5 * (I - s)
-        state = np.where(c1 * c2 * c2 >= 1.0, 0, np.where(c1 > 1.0, 1, 2))
+        # the wrinkled branch divides by s = c1 - c2; where c1 is within 1e-8 of 1 (the
+        # stress-free state up to round-off) it is indistinguishable from slack, whose energy
+        # there differs from W_w = 3/8 mu_t (c1 - 1)^2 + ... by less than 1e-16 mu_t
+        state = np.where(c1 * c2 * c2 >= 1.0, 0, np.where(c1 > 1.0 + 1e-8, 1, 2))
         return state, c1
 
     def _wrinkled_stress_and_tangent(self, F):
@@ -164,7 +167,7 @@ class MembraneElementSet:
         C = F.swapaxes(-1, -2) @ F
         I = C[:, 0, 0] + C[:, 1, 1]
         J = C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] * C[:, 1, 0]
-        s = np.sqrt(I * I - 4.0 * J)
+        s = np.sqrt((C[:, 0, 0] - C[:, 1, 1]) ** 2 + 4.0 * C[:, 0, 1] * C[:, 1, 0])
         c1 = 0.5 * (I + s)
         w1 = 0.5 * mu * (1.0 - c1**-1.5)
         w2 = 0.75 * mu * c1**-2.5
