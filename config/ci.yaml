@@ -7,3 +7,11 @@ models: [suspended, adherent, flat, dome]
 mesh:
   size_factor: 2.5   # element sizes 2.5x the default
                      # (gap_elements becomes max(1, 2 / 2.5) = 1 across the slab gaps)
+
+cases:
+  flat:
+    compression:
+      # The coarse CI slab (one element across the 0.05 um gaps above and below the nucleus)
+      # inverts an element near 46% compression; 40% keeps the CI check of this case going.
+      # The paper's 50% runs on the default mesh (config/config.yaml).
+      compression: 0.4
