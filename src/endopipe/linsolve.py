@@ -17,7 +17,6 @@ The default is chosen by measurement (docs/solver.md, benchmarks/bench_linear_so
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 
@@ -110,6 +109,3 @@ def residual_check(pattern, data, x, rhs) -> float:
     a = pattern.matrix(data)
     nb = np.linalg.norm(rhs)
     return float(np.linalg.norm(a @ x - rhs) / (nb if nb > 0 else 1.0))
-
-
-__all__ = ["make_linear_solver", "LinearSolverError", "AVAILABLE", "residual_check", "sp"]

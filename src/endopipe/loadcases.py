@@ -153,9 +153,10 @@ def _suspended_tension(model, cfg, options, on_increment, _):
     press_half = 0.5 * diameter * (1.0 - cc["bond_compression"])
     planes = {}
 
-    def pipettes(top_from, top_to):
-        t = RigidPlane("top", outer, 2, -1, top_from, top_to, "bonded")
-        b = RigidPlane("bottom", outer, 2, +1, -top_from if top_from is not None else zmin, -top_to, "bonded")
+    def pipettes(half_from, half_to):
+        """The two bonded pipette faces at z = +-half, moving from half_from to half_to."""
+        t = RigidPlane("top", outer, 2, -1, half_from, half_to, "bonded")
+        b = RigidPlane("bottom", outer, 2, +1, -half_from, -half_to, "bonded")
         planes["top"], planes["bottom"] = t, b
         return [t, b]
 
