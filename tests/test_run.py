@@ -57,3 +57,35 @@ def test_failed_job_leaves_a_partial_curve_and_no_summary(coarse_sphere):
     assert not (out / "summary.json").exists()
     failure = json.loads((out / "failed.json").read_text())
     assert failure["step"] == "prestress" or failure["step"] == "compression"
+
+
+@pytest.fixture(scope="module")
+def coarse_slabs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("slabs")
+    cfg = load_config("config/ci.yaml", {"mesh.size_factor": 3.0})
+    for case in (cfg["cases"]["flat"]["shear"], cfg["cases"]["dome"]["shear"]):
+        case.update(n_increments=4, prestress_increments=2)
+    for model in ("flat", "dome"):
+        write_topology(model, cfg, d / f"{model}.json", d / f"{model}.png")
+        write_mesh(model, cfg, d / f"{model}.json", d / f"{model}.vtu", d / f"{model}.npz", d / f"{model}_q.json")
+    return cfg, d
+
+
+def test_force_controlled_shear_reproduces_the_displacement_controlled_state(coarse_slabs):
+    """Paper 2.4.1 / 3.5: the top nodes' reactions applied as forces give the same state; the
+    dome then carries the same total force as a uniform traction on its top face."""
+    cfg, d = coarse_slabs
+    flat = run_job("flat", "shear", "no_MT", cfg, d / "flat.npz", d / "flat.json", d / "flat_run")
+    q = flat["quantities"]
+    assert q["max_deformation"]["value"] == pytest.approx(0.15, rel=0.05)  # mean top x displacement / t
+    assert q["force_control_relative_difference"]["value"] < 1e-3
+    assert q["shear_stress"]["value"] == pytest.approx(q["shear_force_pN"]["value"] / 405.95, rel=1e-3)
+    assert q["cytoplasm_max_shear_strain"]["value"] > 0.075  # the top moves 15% of the height
+    # no_MT: trusses only in the filament table
+    fil = pd.read_csv(d / "flat_run" / "filaments.csv")
+    assert len(fil) and "MT" not in set(fil["family"])
+    dome = run_job("dome", "shear", "no_MT", cfg, d / "dome.npz", d / "dome.json", d / "dome_run",
+                   shear_reference_json=d / "flat_run" / "summary.json")
+    curve = pd.read_csv(d / "dome_run" / "curve.csv")
+    assert curve["force_pN"].iloc[-1] == pytest.approx(q["shear_force_pN"]["value"], rel=1e-9)
+    assert dome["quantities"]["shear_force_pN"]["value"] == pytest.approx(q["shear_force_pN"]["value"])
