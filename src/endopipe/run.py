@@ -1,8 +1,8 @@
 """One simulation job: (model, case, variant) -> results/runs/{model}/{case}/{variant}/.
 
 Writes, in this order: `solver.log` (streamed), `curve.partial.csv` (rewritten after every
-converged increment), `prestressed.vtu`, then on success `filaments.csv`, `final.vtu`,
-`curve.csv` and last `summary.json`.  Every file is written to a temporary name and renamed, so
+converged increment), then on success `prestressed.vtu`, `final.vtu`, `filaments.csv`,
+`curve.csv` (and `curve.partial.csv` removed) and last `summary.json`.  Every file is written to a temporary name and renamed, so
 an interrupted job never leaves a file that looks complete; a failed solve leaves
 `curve.partial.csv` and `failed.json` (model, case, variant, step, load fraction, residual)
 and no `summary.json`.
@@ -57,7 +57,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for stale in ("summary.json", "curve.csv", "failed.json"):
+    for stale in ("summary.json", "curve.csv", "failed.json", "curve.partial.csv"):
         (out / stale).unlink(missing_ok=True)
     log_file = open(out / "solver.log", "w", buffering=1)
     t0 = time.perf_counter()
