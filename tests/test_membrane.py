@@ -67,6 +67,23 @@ def assembled_f(es, state, n):
     return f
 
 
+def tangent_and_force_with_differences(es, st, n, h=1e-6):
+    """Assembled K and f at `st`, and their central differences (of f and of the energy)."""
+    fe, ke = es.evaluate(st)
+    f = np.zeros(n)
+    np.add.at(f, es.dofs, fe)
+    K = np.zeros((n, n))
+    np.add.at(K, (es.dofs[:, :, None], es.dofs[:, None, :]), ke)
+    K_fd, f_fd = np.zeros((n, n)), np.zeros(n)
+    for d in range(n):
+        du = np.zeros(n)
+        du[d] = h
+        sp, sm = st.updated(du), st.updated(-du)
+        K_fd[:, d] = (assembled_f(es, sp, n) - assembled_f(es, sm, n)) / (2 * h)
+        f_fd[d] = (es.energy(sp) - es.energy(sm)) / (2 * h)
+    return K, K_fd, f, f_fd
+
+
 def deformed(x, Fh, rng=None, amp=0.0):
     st = State.initial(x, 0)
     st.u_um[:] = x @ Fh.T - x
@@ -105,20 +122,7 @@ def test_tangent_and_residual_vs_finite_differences(case, Fh):
     es, dm = make_set(x, conn, layers=[CM, AC])
     st = deformed(x, Fh, rng, 0.03)
     assert es.admissible(st)
-    n = dm.n_dofs
-    fe, ke = es.evaluate(st)
-    f = np.zeros(n)
-    np.add.at(f, es.dofs, fe)
-    K = np.zeros((n, n))
-    np.add.at(K, (es.dofs[:, :, None], es.dofs[:, None, :]), ke)
-    h = 1e-6
-    K_fd, f_fd = np.zeros((n, n)), np.zeros(n)
-    for d in range(n):
-        du = np.zeros(n)
-        du[d] = h
-        sp, sm = st.updated(du), st.updated(-du)
-        K_fd[:, d] = (assembled_f(es, sp, n) - assembled_f(es, sm, n)) / (2 * h)
-        f_fd[d] = (es.energy(sp) - es.energy(sm)) / (2 * h)
+    K, K_fd, f, f_fd = tangent_and_force_with_differences(es, st, dm.n_dofs)
     assert np.abs(K - K_fd).max() < 1e-6 * np.abs(K).max()
     assert np.abs(K - K.T).max() < 1e-10 * np.abs(K).max()
     assert np.abs(f - f_fd).max() < 1e-6 * np.abs(f).max()
@@ -341,20 +345,7 @@ def test_wrinkling_membrane_tangent_and_energy_gradient(case, Fh):
     x, conn = _mesh(case)
     es, dm = make_set(x, conn, layers=[CM], wrinkling=True)
     st = deformed(x, Fh, rng, 0.005)
-    n = dm.n_dofs
-    fe, ke = es.evaluate(st)
-    f = np.zeros(n)
-    np.add.at(f, es.dofs, fe)
-    K = np.zeros((n, n))
-    np.add.at(K, (es.dofs[:, :, None], es.dofs[:, None, :]), ke)
-    h = 1e-6
-    K_fd, f_fd = np.zeros((n, n)), np.zeros(n)
-    for d in range(n):
-        du = np.zeros(n)
-        du[d] = h
-        sp, sm = st.updated(du), st.updated(-du)
-        K_fd[:, d] = (assembled_f(es, sp, n) - assembled_f(es, sm, n)) / (2 * h)
-        f_fd[d] = (es.energy(sp) - es.energy(sm)) / (2 * h)
+    K, K_fd, f, f_fd = tangent_and_force_with_differences(es, st, dm.n_dofs)
     scale = max(np.abs(K).max(), 1e-12)
     assert np.abs(K - K_fd).max() < 1e-5 * max(scale, CM[0] * CM[1])
     assert np.abs(f - f_fd).max() < 1e-5 * max(np.abs(f).max(), CM[0] * CM[1])

@@ -313,6 +313,22 @@ def test_admissible_and_bad_input():
 from endopipe.newton import Dirichlet, LoadStep, SolverOptions, solve
 
 
+def uniaxial_stress_closed_form(l, G=G_PA, K=K_PA):
+    """Lateral stretch m and nominal stress P11 of uniaxial stress F = diag(l, m, m) for
+    W = G/2 (I1bar - 3) + K/2 (J - 1)^2: P22 = a m + b / m = 0 and P11 = a l + b / l with
+    J = l m^2, a = G J^(-2/3), b = K J (J - 1) - a (l^2 + 2 m^2) / 3 (test_materials)."""
+    from scipy.optimize import brentq
+
+    def parts(m):
+        J = l * m * m
+        a = G * J ** (-2.0 / 3.0)
+        return a, K * J * (J - 1.0) - a * (l * l + 2 * m * m) / 3.0
+
+    m = brentq(lambda m: parts(m)[0] * m + parts(m)[1] / m, 0.2, 3.0, xtol=1e-15)
+    a, b = parts(m)
+    return m, a * l + b / l
+
+
 def _nodes_at(x, axis, value):
     return np.nonzero(np.isclose(x[:, axis], value))[0]
 
@@ -324,8 +340,6 @@ def test_solver_uniaxial_stretch_of_block(kind):
     Homogeneous F = diag(l, m, m) with P22 = a m + b / m = 0 and P11 = a l + b / l, where J = l m^2,
     a = G J^(-2/3), b = K J (J - 1) - a (l^2 + 2 m^2) / 3 (test_materials); the reaction on X = 1 is P11 * 1 um^2.
     """
-    from scipy.optimize import brentq
-
     x, conn = box_tet4(2)
     if kind == "tet10":
         x, conn, _ = to_tet10(x, conn)
@@ -335,16 +349,7 @@ def test_solver_uniaxial_stretch_of_block(kind):
     pulled = 3 * _nodes_at(x, 0, 1.0)
     step = LoadStep("stretch", dirichlet=[Dirichlet(np.concatenate(sym), 0.0), Dirichlet(pulled, l - 1.0)], n_increments=4)
     result = solve([es], dm, State.initial(x, 0), [step], SolverOptions(linear_solver="superlu", rtol=1e-10))
-    G, K = G_PA, K_PA
-
-    def parts(m):
-        J = l * m * m
-        a = G * J ** (-2.0 / 3.0)
-        return a, K * J * (J - 1.0) - a * (l * l + 2 * m * m) / 3.0
-
-    m = brentq(lambda m: parts(m)[0] * m + parts(m)[1] / m, 0.3, 1.5, xtol=1e-15)
-    a, b = parts(m)
-    P11 = a * l + b / l
+    m, P11 = uniaxial_stress_closed_form(l)
     assert result.reaction(pulled).sum() == pytest.approx(P11, rel=1e-8)
     u = result.state.u_um
     np.testing.assert_allclose(u[_nodes_at(x, 1, 1.0), 1], m - 1.0, rtol=1e-8)
@@ -390,8 +395,6 @@ def test_block_pressed_by_a_frictionless_rigid_plate():
     on Z = 1 from above (Z = 1.2, not touching) to Z = 0.7.  The contact must switch on when the
     plate reaches the block and then give homogeneous uniaxial compression, F = diag(m, m, l)
     with l = 0.7, m from P11 = 0, and plate force P33 * 1 um^2 (same closed form as above)."""
-    from scipy.optimize import brentq
-
     from endopipe.newton import RigidPlane, plane_force
 
     x, conn = box_tet4(2)
@@ -404,16 +407,8 @@ def test_block_pressed_by_a_frictionless_rigid_plate():
     step = LoadStep("press", dirichlet=[Dirichlet(np.concatenate(sym), 0.0)], contacts=[plate], n_increments=5)
     result = solve([es], dm, State.initial(x, 0), [step], SolverOptions(linear_solver="superlu", rtol=1e-10),
                    on_increment=lambda rec, s, r: forces.append((plate.position(rec["load_fraction"]), plane_force(r, plate)[2])))
-    l, G, K = 0.7, G_PA, K_PA
-
-    def parts(m):
-        J = l * m * m
-        a = G * J ** (-2.0 / 3.0)
-        return a, K * J * (J - 1.0) - a * (l * l + 2 * m * m) / 3.0
-
-    m = brentq(lambda m: parts(m)[0] * m + parts(m)[1] / m, 0.5, 2.0, xtol=1e-15)
-    a, b = parts(m)
-    P33 = a * l + b / l  # negative: compression
+    l = 0.7
+    m, P33 = uniaxial_stress_closed_form(l)  # P33 < 0: compression
     assert plane_force(result, plate)[2] == pytest.approx(P33, rel=1e-8)
     np.testing.assert_allclose(result.state.x_um[top, 2], l, atol=1e-12)
     np.testing.assert_allclose(result.state.u_um[_nodes_at(x, 0, 1.0), 0], m - 1.0, rtol=1e-8)
