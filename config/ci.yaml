@@ -12,6 +12,7 @@ cases:
   flat:
     compression:
       # The coarse CI slab (one element across the 0.05 um gaps above and below the nucleus)
-      # inverts an element near 46% compression; 40% keeps the CI check of this case going.
-      # The paper's 50% runs on the default mesh (config/config.yaml).
-      compression: 0.4
+      # inverts elements in those gaps somewhere between 30% and 46% compression, depending on
+      # the variant; 25% keeps the CI check of this case going.  The paper's 50% is for the
+      # default mesh (config/config.yaml).
+      compression: 0.25
