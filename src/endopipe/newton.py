@@ -244,8 +244,9 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         time_offset = int(round(resume.increments[-1]["time"])) if resume.increments else 0
     increments: list = []
     states: list = []
+    residual0 = resume.residual.copy() if resume is not None else np.zeros(n)
     result = SolveResult(state, increments, dofmap, ev.element_sets, {"prestrain_scale": prestrain_prev}, f_ext_prev,
-                         np.zeros(n), active, states)
+                         residual0, active, states)
     time_linear = 0.0
 
     for step_index, step in enumerate(steps):
