@@ -70,8 +70,12 @@ def main(argv=None):
     cfg = load_config(args.config)
     mesh, dm, st, sets, steps, planes, support_nodes, t_mesh = sphere_compression_problem(cfg, args.size_factor, args.order)
     curve = []
-    res = solve(sets, dm, st, steps, SolverOptions(linear_solver=args.solver),
-                on_increment=lambda rec, s, r: curve.append((rec["load_fraction"], plane_force(r, planes[0])[2])))
+    def progress(rec, s, r):
+        curve.append((rec["load_fraction"], plane_force(r, planes[0])[2]))
+        print(f"  increment {len(curve)}: plate travel {rec['load_fraction']:.4f}, {rec['iterations']} iterations, "
+              f"{rec['wall_time_s']:.1f} s", flush=True)
+
+    res = solve(sets, dm, st, steps, SolverOptions(linear_solver=args.solver), on_increment=progress)
     n_iter = sum(r["iterations"] for r in res.increments)
     t = res.timing
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
