@@ -28,17 +28,25 @@ def mat():
     return NeoHookean(G_PA, K_PA)
 
 
-def test_stress_is_energy_gradient(mat):
-    rng = np.random.default_rng(1)
-    F = random_F(rng, 6)
-    P = mat.first_piola(F)
-    h = 1e-6
-    P_fd = np.zeros_like(F)
+def central_difference(fn, F, h=1e-6):
+    """d fn / dF_kL by central differences, batched over F (n, 3, 3): result (..., 3, 3) appended."""
+    out = None
     for k in range(3):
         for L in range(3):
             d = np.zeros((3, 3))
             d[k, L] = h
-            P_fd[:, k, L] = (mat.energy_density(F + d) - mat.energy_density(F - d)) / (2 * h)
+            col = (fn(F + d) - fn(F - d)) / (2 * h)
+            if out is None:
+                out = np.zeros(col.shape + (3, 3))
+            out[..., k, L] = col
+    return out
+
+
+def test_stress_is_energy_gradient(mat):
+    rng = np.random.default_rng(1)
+    F = random_F(rng, 6)
+    P = mat.first_piola(F)
+    P_fd = central_difference(mat.energy_density, F)
     np.testing.assert_allclose(P, P_fd, rtol=0, atol=1e-7 * np.abs(P).max())
 
 
@@ -46,13 +54,7 @@ def test_tangent_is_stress_gradient_and_symmetric(mat):
     rng = np.random.default_rng(2)
     F = random_F(rng, 6)
     A = mat.tangent(F)
-    h = 1e-6
-    A_fd = np.zeros_like(A)
-    for k in range(3):
-        for L in range(3):
-            d = np.zeros((3, 3))
-            d[k, L] = h
-            A_fd[..., k, L] = (mat.first_piola(F + d) - mat.first_piola(F - d)) / (2 * h)
+    A_fd = central_difference(mat.first_piola, F)
     np.testing.assert_allclose(A, A_fd, rtol=0, atol=1e-7 * np.abs(A).max())
     np.testing.assert_allclose(A, A.transpose(0, 3, 4, 1, 2), rtol=0, atol=1e-12 * np.abs(A).max())
 
