@@ -2,9 +2,10 @@
 
 Cytoplasm + nucleus (quadratic neo-Hookean tetrahedra, paper Table 2), no membrane and no
 cytoskeleton, frictionless rigid plates moving symmetrically from the poles to +-D/4.
-Rigid-body modes are removed by three statically determinate supports that the symmetric
-solution does not load (the node nearest the centre: x, y, z; the node nearest (R, 0, 0): y, z;
-the node nearest (0, R, 0): z); their reactions are printed as a check.
+Rigid-body modes are removed as in the pipeline's load case (`endopipe.loadcases`): the plates
+hold z and, through the pole nodes, the tilts; in plane the node nearest the centre (x, y), the
+node nearest (R, 0, 0) (y) and the top pole (x, y).  No support carries z, so the two plate
+forces must balance; the largest support reaction is printed as a check.
 
 Prints DOFs, increments, Newton iterations, time per iteration split into assembly and linear
 solve, total time and peak memory.  Usage:
@@ -51,8 +52,8 @@ def sphere_compression_problem(cfg, size_factor: float, order: int):
     def nearest(p):
         return int(np.argmin(np.linalg.norm(x0 - np.asarray(p), axis=1)))
 
-    c, a, b = nearest([0, 0, 0]), nearest([radius, 0, 0]), nearest([0, radius, 0])
-    supports = [Dirichlet(3 * c + np.arange(3), 0.0), Dirichlet([3 * a + 1, 3 * a + 2], 0.0), Dirichlet([3 * b + 2], 0.0)]
+    c, a, b = nearest([0, 0, 0]), nearest([radius, 0, 0]), nearest([0, 0, radius])
+    supports = [Dirichlet([3 * c, 3 * c + 1], 0.0), Dirichlet([3 * a + 1], 0.0), Dirichlet([3 * b, 3 * b + 1], 0.0)]
     z_top, z_bot = x0[outer, 2].max(), x0[outer, 2].min()
     top = RigidPlane("top", outer, axis=2, side=-1, start_um=z_top, end_um=0.5 * radius)
     bottom = RigidPlane("bottom", outer, axis=2, side=+1, start_um=z_bot, end_um=-0.5 * radius)
