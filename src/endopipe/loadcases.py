@@ -36,7 +36,6 @@ class CaseOutcome:
     result: SolveResult
     prestressed: SolveResult
     summary: dict = field(default_factory=dict)
-    extra_results: dict = field(default_factory=dict)
 
 
 def _nearest(x0, point):
@@ -70,6 +69,11 @@ def run_case(model, case: str, cfg: dict, options: SolverOptions, on_increment=N
         ("dome", "shear"): _slab_shear,
     }[(model.name, case)]
     return runner(model, cfg, options, on_increment, shear_total_force_pN)
+
+
+def _at_rest(rec, state, result):
+    """Curve entries of the prestress step: no load applied yet."""
+    return {"deformation": 0.0, "force_pN": 0.0}
 
 
 class _Recorder:
@@ -122,7 +126,7 @@ def _suspended_compression(model, cfg, options, on_increment, _):
     diameter = cfg["geometry"]["suspended"]["cell_diameter_um"]
     supports = _sphere_supports(model)
     outer = model.outer_nodes()
-    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    rec = _Recorder(_at_rest, on_increment)
     pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
     zmin, zmax = _extent(pre.state, outer, 2)
     half_gap_end = 0.5 * diameter * (1.0 - cc["compression"])
@@ -210,7 +214,7 @@ def _adherent_compression(model, cfg, options, on_increment, _):
     base = model.face_nodes("base")
     supports = [Dirichlet((3 * base[:, None] + np.arange(3)).ravel())]
     outer = model.outer_nodes()
-    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    rec = _Recorder(_at_rest, on_increment)
     pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
     _, zmax = _extent(pre.state, outer, 2)
     top = RigidPlane("top", outer, 2, -1, zmax, height * (1.0 - cc["compression"]))
@@ -240,7 +244,7 @@ def _slab_compression(model, cfg, options, on_increment, _):
     cc = _case_cfg(cfg, model.name, "compression")
     t = cfg["geometry"]["flat"]["thickness_um"]
     outer = model.outer_nodes()
-    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    rec = _Recorder(_at_rest, on_increment)
     pre = solve(model.element_sets, model.dofmap, model.state0,
                 [prestress_step(cc, _slab_in_plane_supports(model, True))], options, rec)
     zmin, zmax = _extent(pre.state, outer, 2)
@@ -299,7 +303,7 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
     bottom = model.face_nodes("bottom")
     top = model.face_nodes("top")
     supports = [Dirichlet((3 * bottom[:, None] + np.arange(3)).ravel())]
-    rec = _Recorder(lambda r, s, res: {"deformation": 0.0, "force_pN": 0.0}, on_increment)
+    rec = _Recorder(_at_rest, on_increment)
     pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
 
     def shear_measure(r, s, res):
@@ -309,7 +313,6 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
                 "force_pN": float((res.residual[3 * top] + res.f_ext[3 * top]).sum())}
 
     summary = {"deformation_measure": "mean x displacement of the top face / undeformed thickness"}
-    extra = {}
     if model.name == "flat":
         rec.measure = shear_measure
         disp = Dirichlet(3 * top, cc["top_displacement_fraction"] * t)
@@ -328,9 +331,7 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
         du = res_f.state.u_um[mesh] - res_d.state.u_um[mesh]
         summary["force_control_max_displacement_difference_um"] = float(np.abs(du).max())
         summary["force_control_relative_difference"] = float(np.abs(du).max() / np.abs(res_d.state.u_um[mesh]).max())
-        extra["force_controlled"] = res_f
-        extra["force_controlled_curve"] = rec_f.rows
-        return CaseOutcome(rec.rows, res_d, pre, summary, extra)
+        return CaseOutcome(rec.rows, res_d, pre, summary)
     if shear_total_force_pN is None:
         raise ValueError("dome/shear needs the flat model's shear force (flat/shear summary shear_force_pN)")
     dofs, forces = top_face_traction_forces(model, shear_total_force_pN, axis=0)
