@@ -273,12 +273,9 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         f_ext_start = f_ext_prev.copy()
         ps_start, ps_end = prestrain_prev, float(step.prestrain_scale)
         for plane in step.contacts:
-            act = active.setdefault(plane.name, {})
-            # nodes touching the plate where the step starts are in contact from the first solve
-            gap = plane.side * (state.x_um[plane.nodes, plane.axis] - plane.position(0.0))
-            for node in plane.nodes[gap <= opt.contact_tol_um]:
-                if int(node) not in act:
-                    act[int(node)] = state.u_um[node].copy() if plane.mode == "bonded" else None
+            active.setdefault(plane.name, {})
+        # nodes touching a plate where the step starts are in contact from the first solve
+        _activate_penetrating(step, 0.0, state, active, opt, {}, touching=True)
 
         def targets(lam: float, st: State):
             """Constrained DOFs and their prescribed displacement values at load fraction lam."""
@@ -489,8 +486,9 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             "active_backup": backup, "time_linear": t_lin, "residual": history[-1] if history else np.nan}
 
 
-def _activate_penetrating(step, lam, state, active, opt, history) -> bool:
-    """Put nodes that penetrate a plate into its active set; True if any was added.
+def _activate_penetrating(step, lam, state, active, opt, history, touching: bool = False) -> bool:
+    """Put nodes that penetrate a plate (with `touching`, also those within `contact_tol_um`
+    of it) into its active set; True if any was added.
 
     A node released earlier in this increment is re-activated only if it penetrates by more
     than `contact_reactivation_um` (anti-cycling, see `_update_active_sets`).
@@ -500,7 +498,7 @@ def _activate_penetrating(step, lam, state, active, opt, history) -> bool:
     for plane in step.contacts:
         act = active[plane.name]
         gap = plane.side * (x[plane.nodes, plane.axis] - plane.position(lam))
-        hit = gap < -opt.contact_tol_um
+        hit = gap <= opt.contact_tol_um if touching else gap < -opt.contact_tol_um
         for node, g in zip(plane.nodes[hit], gap[hit]):
             node = int(node)
             if node in act:
