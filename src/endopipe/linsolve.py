@@ -102,10 +102,3 @@ def make_linear_solver(name: str = "pardiso"):
             warnings.warn(f"PARDISO unavailable ({exc}); using SuperLU, which is much slower", RuntimeWarning)
             return SuperLUSolver()
     return SuperLUSolver()
-
-
-def residual_check(pattern, data, x, rhs) -> float:
-    """Relative residual |A x - b| / |b| of the full matrix (debugging aid)."""
-    a = pattern.matrix(data)
-    nb = np.linalg.norm(rhs)
-    return float(np.linalg.norm(a @ x - rhs) / (nb if nb > 0 else 1.0))

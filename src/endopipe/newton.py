@@ -311,7 +311,7 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
             t_inc = time.perf_counter()
             ev.start_increment(state)
             outcome = _solve_increment(ev, solver, state, step, lam, lam_new, targets, load_at,
-                                       f_ext_start, f_ext_end, rot_mask_fn=lambda d: d >= n_t, active=active,
+                                       f_ext_start, f_ext_end, active=active,
                                        opt=opt, log=log)
             time_linear += outcome.get("time_linear", 0.0)
             last_residual = outcome.get("residual", np.nan)
@@ -365,12 +365,13 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
 
 
 def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_ext_start, f_ext_end,
-                     rot_mask_fn, active, opt, log):
+                     active, opt, log):
     """Newton iterations (inside an active-set loop) for one increment lam0 -> lam1."""
     backup = {k: dict(v) for k, v in active.items()}
     load = load_at(lam1)
     f_ext = f_ext_start + lam1 * (f_ext_end - f_ext_start)
     n = ev.n
+    n_t = state0.x0_um.size  # DOFs from here on are rotations
     state = state0
     t_lin = 0.0
     total_iters = 0
@@ -383,7 +384,7 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
         # prescribed increments relative to the current state
         current = _current_dof_values(state, c_dofs)
         du_c = c_vals - current
-        du_c[rot_mask_fn(c_dofs)] = 0.0  # prescribed rotations are clamps (checked in solve)
+        du_c[c_dofs >= n_t] = 0.0  # prescribed rotations are clamps (checked in solve)
         converged = False
         last_du_ok = False
         first_work, last_work = 0.0, np.inf  # |du . R| of the first and the last correction
@@ -467,7 +468,7 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
                 constrained = np.zeros(n, dtype=bool)
                 constrained[c_dofs] = True
                 du_c = c_vals - _current_dof_values(state, c_dofs)
-                du_c[rot_mask_fn(c_dofs)] = 0.0
+                du_c[c_dofs >= n_t] = 0.0
                 last_du_ok = False
         if not converged:
             worst = int(np.argmax(np.abs(du)))
