@@ -15,6 +15,8 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/topology.smk"
 include: "workflow/rules/mesh.smk"
 include: "workflow/rules/runs.smk"
+include: "workflow/rules/studies.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:

@@ -16,3 +16,19 @@ cases:
       # the variant; 25% keeps the CI check of this case going.  The paper's 50% is for the
       # default mesh (config/config.yaml).
       compression: 0.25
+
+# Studies on the CI meshes: small versions of the default ones (a few minutes in all).  Snakemake
+# merges this file into config/config.yaml key by key, so the default studies not wanted here
+# are switched off by name.
+studies:
+  flat_shear_cytoplasm_modulus: {enabled: false}
+  af_pairs: {enabled: false}
+  mesh_convergence:
+    description: Element size halved, size_factor 3 -> 1.5 (CI meshes).
+    runs: [flat/shear/hybrid]
+    sweep: {key: mesh.size_factor, values: [3.0, 1.5]}
+  af_prestrain:
+    description: Suspended-cell tension without and with the paper's AF prestrain (CI meshes).
+    runs: [suspended/tension/hybrid]
+    overrides: {mesh.size_factor: 3.0}
+    sweep: {key: materials.actin_filament.prestrain, values: [0.0, -0.24]}

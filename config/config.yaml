@@ -148,3 +148,58 @@ solver:
   mt_stabilization_pN_per_um: 1.0         # pseudo-viscous force on centrosome + MT inner nodes; logged
   truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
   max_iterations: 25
+
+# ---- studies (config/README.md, "Studies"): each point is an ordinary job under results/studies/ ----
+studies:
+  mesh_convergence:                # paper Section 2.5: halving h changed nucleus strains by 3-4%
+    description: Element size halved, from twice the default to the default (size_factor 2 -> 1).
+    runs: [suspended/tension/hybrid, flat/shear/hybrid]
+    sweep: {key: mesh.size_factor, values: [2.0, 1.0]}
+  flat_shear_cytoplasm_modulus:    # why our shear force is ~47x the paper's: F_S grows with G
+    description: Flat-cell shear force against the cytoplasm's shear modulus (paper 759 pN implies ~12.5 Pa).
+    runs: [flat/shear/hybrid]
+    overrides: {mesh.size_factor: 2.0}
+    sweep: {key: materials.cytoplasm.shear_modulus_Pa, values: [12.5, 42.5, 85.0, 170.0]}
+    quantities: [shear_force_pN, shear_stress, nucleus_max_eps1, cytoplasm_max_shear_strain]
+  af_prestrain:                    # the prestrain the paper fixes at -0.24, from none to the paper's
+    description: Suspended-cell tension against the actin-filament prestrain.
+    runs: [suspended/tension/hybrid]
+    overrides: {mesh.size_factor: 2.0}
+    sweep: {key: materials.actin_filament.prestrain, values: [0.0, -0.08, -0.16, -0.24]}
+  af_pairs:                        # our 60 AFs (the text's rule) against 36 (probably the paper's set)
+    description: The AF set of the suspended cell, all pairs (60 AFs) or layers and verticals (36 AFs, as the paper counts).
+    runs: [suspended/tension/hybrid, suspended/tension/no_AF, suspended/compression/hybrid, suspended/compression/no_AF]
+    overrides: {mesh.size_factor: 2.0}
+    sweep: {key: topology.af_pairs, values: [all_pairs, layers_and_verticals]}
+    quantities: [reaction_force_at_max, nucleus_max_eps1, force_ratio_to_hybrid, secant_modulus]
+
+# ---- the reproduction check (results/validation.csv); every tolerance with its reason ----
+validation:
+  default_relative_tolerance: 0.1
+  several_times_factor: 2.0        # "several times stiffer" read as at least 2x
+  mesh_convergence_study: mesh_convergence
+  tolerances:
+    nuc_eps1_susp_comp: {relative: 0.15, reason: "peak nucleus strain: mesh-sensitive (paper 3-4% on halving h) and sensitive to the AF set, which the paper does not give in full"}
+    nuc_eps1_susp_tens: {relative: 0.15, reason: "as nuc_eps1_susp_comp"}
+    nuc_eps1_adh_comp: {relative: 0.15, reason: "as nuc_eps1_susp_comp; the adherent FA/AB layout is our reading of the missing Figure 4"}
+    nuc_eps1_flat_comp: {relative: 0.15, reason: "as nuc_eps1_susp_comp"}
+    shear_force_flat: {relative: 0.1, reason: "a force of a nearly linear shear follows from G gamma A (closed form); 10% covers the membrane and the prestress"}
+    shear_stress_flat: {relative: 0.1, reason: "as shear_force_flat"}
+    nuc_eps1_flat_shear: {relative: 0.15, reason: "as nuc_eps1_susp_comp"}
+    nuc_eps1_dome_shear: {relative: 0.15, reason: "as nuc_eps1_susp_comp; the dome profile is our choice"}
+    cyto_shear_flat: {relative: 0.15, reason: "peak of a field over the mesh: as the nucleus strains"}
+    cyto_shear_dome: {relative: 0.15, reason: "as cyto_shear_flat"}
+    tens_force_max: {relative: 0.1, reason: "force at 50% of L0; L0 comes from an interpolated zero crossing (pipette protocol)"}
+    tens_area: {relative: 0.01, reason: "geometry only: pi R^2 of the 7.4 um sphere"}
+    tens_modulus_model: {relative: 0.1, reason: "as tens_force_max"}
+    tens_modulus_exp: {absolute: 700.0, reason: "the experimental spread 2.6 +/- 0.7 kPa as the paper quotes it"}
+    ko_susp_comp_nocsk: {absolute: 0.05, reason: "ratio of two forces on the same mesh: mesh errors largely cancel; 0.05 separates 'some 32%' from a different effect"}
+    ko_susp_comp_noaf: {absolute: 0.05, reason: "as ko_susp_comp_nocsk"}
+    ko_susp_tens_nocsk: {absolute: 0.05, reason: "as ko_susp_comp_nocsk"}
+    ko_susp_tens_noaf: {absolute: 0.05, reason: "as ko_susp_comp_nocsk"}
+    mesh_refinement: {absolute: 0.035, reason: "a size of the mesh error, not a physical value: a change between 0 and twice the paper's 3.5% agrees"}
+  required:                        # must agree, else the final check fails (after the report)
+    - consistency_all_runs_converged
+    - consistency_plate_forces_balance
+    - consistency_shear_force_control
+    - consistency_no_csk_no_filament_force

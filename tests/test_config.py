@@ -27,6 +27,8 @@ def test_schema_is_valid_draft_2020_12():
 def test_every_object_closed_every_leaf_documented_with_default_and_bounds():
     for path, sub in _walk(load_schema()):
         if sub.get("type") == "object":
+            if "x-free-mapping" in sub:  # study overrides: dotted keys, checked against the schema's leaves
+                continue
             assert sub.get("additionalProperties") is False, f"{path or 'top'} must forbid unknown keys"
             continue
         assert sub.get("description"), f"{path}: no description"
@@ -70,7 +72,12 @@ def test_partial_section_is_completed_and_input_not_modified():
 
 def test_shipped_configs_validate(repo, raw_default_config):
     default = load_config(repo / "config" / "config.yaml")
-    assert default == validate_config({}), "config/config.yaml must hold the schema defaults"
+    bare = validate_config({})
+    # config/config.yaml holds the schema defaults, plus the paper's studies and tolerances
+    assert {k: v for k, v in default.items() if k not in ("studies", "validation")} == \
+        {k: v for k, v in bare.items() if k not in ("studies", "validation")}, "config/config.yaml must hold the schema defaults"
+    assert bare["studies"] == {} and set(default["studies"]) >= {"mesh_convergence"}
+    assert default["validation"]["tolerances"] and bare["validation"]["tolerances"] == {}
     ci = load_config(repo / "config" / "ci.yaml")
     assert ci["models"] == default["models"]
     assert 2.0 <= ci["mesh"]["size_factor"] <= 2.5
@@ -81,7 +88,10 @@ def test_default_config_is_explicit(raw_default_config):
     def keys(d, p=""):
         return {f"{p}{k}" for k, v in d.items()} | {x for k, v in d.items() if isinstance(v, dict)
                                                     for x in keys(v, f"{p}{k}.")}
-    assert keys(raw_default_config) == keys(validate_config({}))
+
+    def settings(d):  # user-named maps (studies, tolerances) are content, not settings
+        return {k for k in keys(d) if not k.startswith(("studies.", "validation.tolerances."))}
+    assert settings(raw_default_config) == settings(validate_config({}))
 
 
 def test_paper_derived_geometry_builds(default_config):
@@ -100,7 +110,7 @@ BAD = [
     ({"models": []}, "models: [] -- must list at least 1 entry"),
     ({"models": ["flat", "flat"]}, "models: [flat, flat] -- must list each entry at most once"),
     ({"solver": {"tol": 1}}, "solver.tol: unknown key -- allowed keys here: linear_solver, residual_rtol, increment_rtol, mt_stabilization_pN_per_um, truss_slack_smoothing_strain, max_iterations"),
-    ({"load": {}}, "load: unknown key -- allowed keys here: models, geometry, materials, mesh, topology, cases, solver"),
+    ({"load": {}}, "load: unknown key -- allowed keys here: models, geometry, materials, mesh, topology, cases, solver, studies, validation"),
     ({"geometry": {"suspended": {"cell_diamter_um": 7.4}}},
      "geometry.suspended.cell_diamter_um: unknown key -- allowed keys here: cell_diameter_um, nucleus_diameter_um"),
     ({"geometry": {"flat": {"edge_um": "long"}}}, "geometry.flat.edge_um: 'long' -- must be a number"),

@@ -41,7 +41,10 @@ def test_continuum_compression_job_writes_every_output(coarse_sphere):
     # symmetric compression: equal and opposite plate forces
     main = curve[curve["step"] == "compression"]
     assert np.allclose(main["force_pN"], main["force_bottom_pN"], rtol=1e-6, atol=1e-6)
-    table = collect_summaries([out / "summary.json"], d / "summary.csv")
+    status = json.loads((out / "status.json").read_text())
+    assert status["status"] == "converged" and status["newton_iterations"] == q["newton_iterations"]["value"]
+    assert "wall_time_s" not in q  # timings live in status.json, so summary.csv is repeatable
+    table = collect_summaries([out / "status.json"], d / "summary.csv")
     assert set(table.columns) == {"model", "case", "variant", "quantity", "value", "unit"}
     assert table.query("quantity == 'force_ratio_to_hybrid'").empty  # no hybrid run to compare with
 
@@ -55,7 +58,9 @@ def test_failed_job_leaves_a_partial_curve_and_no_summary(coarse_sphere):
         run_job("suspended", "compression", "no_CSK", bad, d / "m.npz", d / "t.json", out)
     assert "suspended/compression/no_CSK" in str(err.value) and "load fraction" in str(err.value)
     assert not (out / "summary.json").exists()
-    failure = json.loads((out / "failed.json").read_text())
+    failure = json.loads((out / "status.json").read_text())
+    assert failure["status"] == "failed" and failure["variant"] == "no_CSK"
+    assert (out / "curve.partial.csv").exists()
     assert failure["step"] == "prestress" or failure["step"] == "compression"
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from endopipe import __version__
 from endopipe.config import ConfigError, dump_config, load_config, parse_override
@@ -80,16 +81,67 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mesh", required=True, metavar="NPZ", help="mesh arrays written by `endopipe mesh`")
     p.add_argument("--topology", required=True, metavar="TOPO_JSON", help="topology JSON written by `endopipe topology`")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="run folder to write")
-    p.add_argument("--shear-reference", metavar="SUMMARY_JSON",
-                   help="dome shear only: the flat model's shear summary.json whose shear force is applied")
+    p.add_argument("--shear-reference", metavar="RUN_JSON",
+                   help="dome shear only: status.json or summary.json of the flat model's shear run whose force is applied")
+    p.add_argument("--record-failure", action="store_true",
+                   help="a solve that does not converge is recorded in the run folder's status.json (with "
+                        "curve.partial.csv) and the command exits 0, so a workflow goes on and lists it; "
+                        "without it the command exits 1")
     p.set_defaults(func=cmd_solve)
 
     p = sub.add_parser("collect-runs", help="tidy table of every run's quantities (results/summary.csv)",
-                       description="Collect run summary.json files into one CSV: model, case, variant, quantity, value, unit.")
-    p.add_argument("--summaries", nargs="+", required=True, metavar="SUMMARY_JSON")
-    p.add_argument("--out-csv", required=True, metavar="FILE")
+                       description="Collect the runs' status.json (or summary.json) files into one CSV: model, case, "
+                                   "variant, quantity, value, unit; a failed run is listed with converged = 0.")
+    p.add_argument("--runs", nargs="+", required=True, metavar="STATUS_JSON", help="status.json of every run")
+    p.add_argument("--out-csv", required=True, metavar="FILE", help="tidy table to write (summary.csv)")
+    p.add_argument("--out-status-csv", metavar="FILE", help="one row per run: status, wall time, failure (run_status.csv)")
     p.set_defaults(func=cmd_collect_runs)
+
+    p = sub.add_parser("collect-study", help="one study's points side by side (table, changes, plot)",
+                       description="Collect the summary.csv of every point of one study into study_summary.csv, "
+                                   "the point-to-point changes into changes.csv and a plot of each quantity.")
+    _add_config_args(p)
+    p.add_argument("--study", required=True, help="study name (a key of the config's studies)")
+    p.add_argument("--point-summaries", nargs="+", required=True, metavar="SUMMARY_CSV")
+    p.add_argument("--out-csv", required=True, metavar="FILE")
+    p.add_argument("--out-changes-csv", required=True, metavar="FILE")
+    p.add_argument("--out-png", required=True, metavar="FILE")
+    p.set_defaults(func=cmd_collect_study)
+
+    p = sub.add_parser("validate", help="compare the runs with the paper's numbers (validation.csv)",
+                       description="Write results/validation.csv: every paper target and check, ours beside the "
+                                   "paper's, with tolerance and verdict.")
+    _add_config_args(p)
+    p.add_argument("--summary", required=True, metavar="SUMMARY_CSV", help="results/summary.csv")
+    p.add_argument("--run-status", required=True, metavar="STATUS_CSV", help="results/run_status.csv")
+    p.add_argument("--runs-dir", required=True, metavar="DIR", help="results/runs (for the curves)")
+    p.add_argument("--convergence", metavar="CHANGES_CSV", help="changes.csv of the mesh convergence study")
+    p.add_argument("--out-csv", required=True, metavar="FILE")
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("check", help="fail when a run failed or a required verdict does not agree",
+                       description="The final verdict of a pipeline run: exit 1 listing every failed run and every "
+                                   "row of validation.required whose verdict is not 'agrees'; else write --out.")
+    _add_config_args(p)
+    p.add_argument("--validation", required=True, metavar="VALIDATION_CSV")
+    p.add_argument("--run-status", required=True, metavar="STATUS_CSV")
+    p.add_argument("--out", required=True, metavar="FILE", help="written only when the check passes")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("report", help="write the HTML report (results/report/index.html and its figures)",
+                       description="Build the offline HTML report from a results folder.")
+    _add_config_args(p)
+    p.add_argument("--results", required=True, metavar="DIR", help="the results folder (results)")
+    p.add_argument("--out-dir", required=True, metavar="DIR", help="report folder to write (results/report)")
+    p.set_defaults(func=cmd_report)
     return parser
+
+
+def _existing(option: str, paths) -> None:
+    missing = [str(p) for p in paths if p is not None and not Path(p).exists()]
+    if missing:
+        raise UsageError(f"{option}: {missing[0]} does not exist" + (f" (and {len(missing) - 1} more)" if len(missing) > 1 else "")
+                         + "; run the jobs that write it first")
 
 
 def _config(args) -> dict:
@@ -149,15 +201,70 @@ def cmd_solve(args) -> int:
     try:
         run_job(args.model, args.case, args.variant, cfg, args.mesh, args.topology, args.out_dir, args.shear_reference)
     except SolverError as exc:
-        print(f"endopipe solve: {exc}", file=sys.stderr)
-        return 1
+        print(f"endopipe solve: FAILED {exc}", file=sys.stderr)
+        return 0 if args.record_failure else 1
     return 0
 
 
 def cmd_collect_runs(args) -> int:
     from endopipe.run import collect_summaries
 
-    collect_summaries(args.summaries, args.out_csv)
+    missing = [p for p in args.runs if not Path(p).exists()]
+    if missing:
+        raise UsageError(f"--runs: {len(missing)} file(s) do not exist, e.g. {missing[0]}; run those jobs first")
+    collect_summaries(args.runs, args.out_csv, args.out_status_csv)
+    return 0
+
+
+def cmd_collect_study(args) -> int:
+    cfg = _config(args)
+    if args.study not in cfg["studies"]:
+        raise UsageError(f"--study {args.study!r}: not a study of the config; its studies: "
+                         f"{', '.join(cfg['studies']) or '(none)'}")
+    _existing("--point-summaries", args.point_summaries)
+    from endopipe.study_results import collect_study
+
+    collect_study(cfg, args.study, args.point_summaries, args.out_csv, args.out_changes_csv, args.out_png)
+    return 0
+
+
+def cmd_validate(args) -> int:
+    cfg = _config(args)
+    _existing("--summary/--run-status/--convergence", [args.summary, args.run_status, args.convergence])
+    from endopipe.validation import write_validation
+
+    table = write_validation(cfg, args.summary, args.run_status, args.runs_dir, args.out_csv, args.convergence)
+    counts = table["verdict"].value_counts().to_dict()
+    print("verdicts: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    return 0
+
+
+def cmd_check(args) -> int:
+    cfg = _config(args)
+    _existing("--validation/--run-status", [args.validation, args.run_status])
+    from endopipe.validation import check
+
+    problems = check(cfg, args.validation, args.run_status)
+    Path(args.out).unlink(missing_ok=True)
+    if problems:
+        print(f"endopipe check: FAILED ({len(problems)} problem(s)); the report lists them too:", file=sys.stderr)
+        for line in problems:
+            print(f"  {line}", file=sys.stderr)
+        return 1
+    text = (f"endopipe {__version__} check passed: every run converged; required verdicts agree: "
+            f"{', '.join(cfg['validation']['required']) or '(none required)'}\n")
+    Path(args.out).write_text(text)
+    print(text, end="")
+    return 0
+
+
+def cmd_report(args) -> int:
+    cfg = _config(args)
+    _existing("--results", [Path(args.results) / "summary.csv", Path(args.results) / "validation.csv"])
+    from endopipe.report import build_report
+
+    index = build_report(cfg, args.results, args.out_dir)
+    print(f"report: {index}")
     return 0
 
 

@@ -105,9 +105,16 @@ def _describe(error) -> list[str]:
     reason = schema.get("x-bound-reason")
     tail = f" ({reason})" if reason else ""
     if kind == "additionalProperties":
+        if "x-name-pattern" in schema:  # a map of user-chosen names (studies, tolerances)
+            names = {k for k in value if not any(re.match(p, k) for p in schema.get("patternProperties", {}))}
+            return [f"{format_path(path + [k])}: {k!r} -- not a valid name here: must be {schema['x-name-pattern']}"
+                    for k in sorted(names)]
         allowed = list(schema.get("properties", {}))
         extra = sorted(k for k in value if k not in schema.get("properties", {}))
         return [f"{format_path(path + [k])}: unknown key -- allowed keys here: {', '.join(allowed)}" for k in extra]
+    if kind == "pattern":
+        allowed = schema.get("x-pattern-reason", f"text matching {error.validator_value}")
+        return [f"{where}: {_show(value)} -- must be {allowed}"]
     if kind == "type":
         names = {"number": "a number", "integer": "an integer", "object": "a mapping of keys to values",
                  "array": "a list", "string": "a text value", "boolean": "true or false"}
@@ -123,7 +130,8 @@ def _describe(error) -> list[str]:
     if kind == "minItems":
         return [f"{where}: {_show(value)} -- must list at least {error.validator_value} entr{'y' if error.validator_value == 1 else 'ies'}"]
     if kind == "required":
-        return [f"{where}: {error.message}"]
+        missing = [k for k in error.validator_value if isinstance(value, dict) and k not in value]
+        return [f"{format_path(path + [k])}: missing -- this key is required here" for k in missing]
     return [f"{where}: {_show(value)} -- {error.message}"]
 
 
@@ -172,6 +180,18 @@ def _semantic_problems(cfg: dict, bad_paths: set[str]) -> list[str]:
                 f"({semi:g}, geometry.flat.nucleus_horizontal_axis_um / 2) and < the hexagon's inradius "
                 f"({inradius:g}, sqrt(3)/2 x geometry.flat.edge_um) so the raised region covers the nucleus "
                 "and stays inside the cell")
+    if ok("studies") and cfg.get("studies"):
+        from .studies import study_problems
+
+        problems += study_problems(cfg)
+    if ok("validation"):
+        problems += _validation_problems(cfg["validation"])
+    if ok("validation", "studies"):
+        name = cfg["validation"]["mesh_convergence_study"]
+        study = (cfg.get("studies") or {}).get(name)
+        if study is not None and (study.get("sweep") or {}).get("key") != "mesh.size_factor":
+            problems.append(f"studies.{name}.sweep.key: {_show((study.get('sweep') or {}).get('key'))} -- the mesh "
+                            "convergence study (validation.mesh_convergence_study) must sweep mesh.size_factor")
     if ok("materials.microtubule"):
         m = cfg["materials"]["microtubule"]
         if m["inner_diameter_um"] >= m["outer_diameter_um"]:
@@ -179,6 +199,22 @@ def _semantic_problems(cfg: dict, bad_paths: set[str]) -> list[str]:
                 f"materials.microtubule.inner_diameter_um: {_num(m['inner_diameter_um'])} -- must be < "
                 f"materials.microtubule.outer_diameter_um = {_num(m['outer_diameter_um'])}")
     return problems
+
+
+def _validation_problems(v: dict) -> list[str]:
+    from .targets import is_check_id, target_ids
+
+    out = []
+    for key in v["tolerances"]:
+        if key not in target_ids():
+            out.append(f"validation.tolerances.{key}: unknown target id -- ids of the paper targets: "
+                       f"{', '.join(target_ids())}")
+    for i, key in enumerate(v["required"]):
+        if not is_check_id(key):
+            out.append(f"validation.required[{i}]: {key!r} -- not a validation row id: give a paper target id, "
+                       "a consistency_* or dome_vs_flat_nucleus_eps1 check, or stiffening_{model}_{case}_{variant} "
+                       "(list in config/README.md)")
+    return out
 
 
 def _adherent_problems(g: dict) -> list[str]:

@@ -2,10 +2,13 @@
 
 Writes, in this order: `solver.log` (streamed), `curve.partial.csv` (rewritten after every
 converged increment), then on success `prestressed.vtu`, `final.vtu`, `filaments.csv`,
-`curve.csv` (and `curve.partial.csv` removed) and last `summary.json`.  Every file is written to a temporary name and renamed, so
-an interrupted job never leaves a file that looks complete; a failed solve leaves
-`curve.partial.csv` and `failed.json` (model, case, variant, step, load fraction, residual)
-and no `summary.json`.
+`curve.csv` (and `curve.partial.csv` removed), `summary.json`, and last `status.json`.  Every
+file is written to a temporary name and renamed, so an interrupted job never leaves a file that
+looks complete.  A failed solve keeps `curve.partial.csv`, writes no `summary.json`, and
+`status.json` says "failed" with the model, case, variant, step, load fraction and residual.
+`status.json` is the job's declared output: it exists only once the job has ended either way.
+Wall times live in `status.json` (and results/run_status.csv), never in `summary.json`, so the
+same config gives bitwise-identical `summary.csv` files.
 """
 from __future__ import annotations
 
@@ -57,7 +60,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for stale in ("summary.json", "curve.csv", "failed.json", "curve.partial.csv"):
+    for stale in ("status.json", "summary.json", "curve.csv", "curve.partial.csv"):
         (out / stale).unlink(missing_ok=True)
     log_file = open(out / "solver.log", "w", buffering=1)
     t0 = time.perf_counter()
@@ -71,7 +74,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         + ", ".join(f"{es.name} ({len(es.dofs)})" for es in model.element_sets))
     shear_force = None
     if shear_reference_json is not None:
-        shear_force = json.loads(Path(shear_reference_json).read_text())["quantities"]["shear_force_pN"]["value"]
+        shear_force = _reference_shear_force_pN(Path(shear_reference_json))
     rows_seen = []
 
     def on_increment(row, rec, state, result):
@@ -84,13 +87,13 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     try:
         outcome = run_case(model, case, cfg, options, on_increment, shear_total_force_pN=shear_force)
     except SolverError as err:
-        failure = {"model": model_name, "case": case, "variant": variant, "step": err.step,
-                   "load_fraction": err.load_fraction, "last_residual_pN": err.residual, "message": str(err)}
-        _atomic_write_text(out / "failed.json", json.dumps(failure, indent=2, default=_json_default))
+        message = f"{model_name}/{case}/{variant}: {err} Partial curve: {out / 'curve.partial.csv'}"
         log(f"FAILED: {err}")
         log_file.close()
-        raise SolverError(f"{model_name}/{case}/{variant}: {err} Partial curve: {out / 'curve.partial.csv'}",
-                          err.step, err.load_fraction, err.residual, err.result) from err
+        write_status(out, model_name, case, variant, "failed", wall_time_s=time.perf_counter() - t0,
+                     step=err.step, load_fraction=err.load_fraction, last_residual_pN=err.residual, message=message,
+                     newton_iterations=sum(int(r["iterations"]) for r in rows_seen))
+        raise SolverError(message, err.step, err.load_fraction, err.residual, err.result) from err
 
     pre, res = outcome.prestressed, outcome.result
     write_state_vtu(out / "prestressed.vtu", model, pre.state, pre.load)
@@ -158,7 +161,6 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         "largest pseudo-viscous force on the MT network nodes over all increments (solver.mt_stabilization_pN_per_um)")
     n_iter = sum(int(r["iterations"]) for r in outcome.curve)
     wall = time.perf_counter() - t0
-    put("wall_time_s", wall, "s")
     put("newton_iterations", n_iter, "1")
     put("increments", len(outcome.curve), "1")
     summary = {"model": model_name, "case": case, "variant": variant, "endopipe_version": __version__,
@@ -168,7 +170,26 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     log(f"done in {wall:.1f} s, {n_iter} Newton iterations")
     log_file.close()
     _atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
+    write_status(out, model_name, case, variant, "converged", wall_time_s=wall, newton_iterations=n_iter,
+                 n_dofs=model.dofmap.n_dofs)
     return summary
+
+
+def write_status(out_dir, model: str, case: str, variant: str, status: str, **fields):
+    """The job's last file: status.json with "converged" or "failed" and the job's figures."""
+    record = {"model": model, "case": case, "variant": variant, "status": status, **fields}
+    _atomic_write_text(Path(out_dir) / "status.json", json.dumps(record, indent=2, default=_json_default))
+
+
+def _reference_shear_force_pN(status_or_summary: Path) -> float:
+    """The flat model's shear force from its run folder (status.json or summary.json given)."""
+    run_dir = status_or_summary.parent
+    status = run_dir / "status.json"
+    if status.exists() and json.loads(status.read_text())["status"] != "converged":
+        raise SolverError(f"the reference run {run_dir} failed, so its shear force is not known; fix that run first",
+                          "reference", 0.0, float("nan"))
+    summary = json.loads((run_dir / "summary.json").read_text())
+    return summary["quantities"]["shear_force_pN"]["value"]
 
 
 def _curve_frame(rows) -> pd.DataFrame:
@@ -176,14 +197,29 @@ def _curve_frame(rows) -> pd.DataFrame:
     return df.rename(columns={"time": "pseudo_time", "deformation": "deformation_1"})
 
 
-def collect_summaries(summary_paths, out_csv):
-    """Tidy table model, case, variant, quantity, value, unit of every run (results/summary.csv)."""
-    rows = []
-    for p in summary_paths:
-        s = json.loads(Path(p).read_text())
-        for q, v in s["quantities"].items():
-            rows.append({"model": s["model"], "case": s["case"], "variant": s["variant"], "quantity": q,
-                         "value": v["value"], "unit": v["unit"]})
+def collect_summaries(status_paths, out_csv, out_status_csv=None):
+    """Tidy table of every run (results/summary.csv): model, case, variant, quantity, value, unit.
+
+    `status_paths` are the runs' status.json (or summary.json) files.  Every run gets a row
+    `converged` (1 or 0), so a failed run is listed, not dropped; its other quantities are
+    absent.  `force_ratio_to_hybrid` = reaction_force_at_max / the hybrid run's of the same
+    model and case.  `out_status_csv` (results/run_status.csv) gets one row per run with its
+    status, wall time, Newton iterations and, for a failure, the step, load fraction and message.
+    """
+    rows, statuses = [], []
+    for p in status_paths:
+        run_dir = Path(p).parent
+        status_file = run_dir / "status.json"
+        status = (json.loads(status_file.read_text()) if status_file.exists()
+                  else {**_run_key(json.loads((run_dir / "summary.json").read_text())), "status": "converged"})
+        statuses.append({"run_dir": str(run_dir), **status})
+        key = _run_key(status)
+        converged = status["status"] == "converged"
+        rows.append({**key, "quantity": "converged", "value": 1.0 if converged else 0.0, "unit": "1"})
+        if converged:
+            s = json.loads((run_dir / "summary.json").read_text())
+            for q, v in s["quantities"].items():
+                rows.append({**key, "quantity": q, "value": v["value"], "unit": v["unit"]})
     df = pd.DataFrame(rows, columns=["model", "case", "variant", "quantity", "value", "unit"])
     hybrid = df[(df.variant == "hybrid") & (df.quantity == "reaction_force_at_max")].set_index(["model", "case"])["value"]
     extra = []
@@ -191,6 +227,16 @@ def collect_summaries(summary_paths, out_csv):
         if (m, c) in hybrid.index and hybrid[(m, c)] != 0:
             extra.append({"model": m, "case": c, "variant": v, "quantity": "force_ratio_to_hybrid",
                           "value": float(grp["value"].iloc[0] / hybrid[(m, c)]), "unit": "1"})
-    df = pd.concat([df, pd.DataFrame(extra)], ignore_index=True).sort_values(["model", "case", "variant", "quantity"])
+    df = pd.concat([df, pd.DataFrame(extra, columns=df.columns)], ignore_index=True)
+    df = df.sort_values(["model", "case", "variant", "quantity"], kind="stable").reset_index(drop=True)
     _atomic_csv(Path(out_csv), df)
+    if out_status_csv is not None:
+        cols = ["model", "case", "variant", "status", "wall_time_s", "newton_iterations", "n_dofs", "step",
+                "load_fraction", "message", "run_dir"]
+        table = pd.DataFrame(statuses)
+        _atomic_csv(Path(out_status_csv), table.reindex(columns=cols).sort_values(["model", "case", "variant"]))
     return df
+
+
+def _run_key(record: dict) -> dict:
+    return {"model": record["model"], "case": record["case"], "variant": record["variant"]}

@@ -1,11 +1,16 @@
 # Shared helpers: validate the config at parse time, derive the targets, hand the resolved
-# config to the jobs.  No science here: every rule calls the `endopipe` command line.
+# configs to the jobs.  No science here: every rule calls the `endopipe` command line.
+#
+# Every results tree has a root: `results` for the main config, and
+# `results/studies/{study}/{point}` for each point of each study (the main config with the
+# study's overrides).  The same rules build every tree; `{root}` is their first wildcard.
 import json
 
 import endopipe
 from snakemake.exceptions import WorkflowError
 
 from endopipe.config import ConfigError, validate_config, write_config
+from endopipe.studies import CASES, expand_studies
 
 try:
     CFG = validate_config(config, source="the Snakemake config (configfile + --config)")
@@ -14,67 +19,102 @@ except ConfigError as exc:
 
 MODELS = CFG["models"]
 VERSION = endopipe.__version__
-# The jobs read the resolved config (every default filled) from this file.  It is written by
-# `onstart` (not in a dry run); its path is constant so the shell commands never change with
-# the config.  Reruns on a config change come from each rule's `params`, which hold only the
-# sections that rule reads.
-RESOLVED_CONFIG = "results/config.resolved.yaml"
+MAIN = "results"
+STUDY_POINTS = expand_studies(CFG)
+# root -> resolved config of that tree
+CONFIGS = {MAIN: CFG, **{p.root: p.config for p in STUDY_POINTS}}
+STUDIES = {}  # study name -> [points]
+for _p in STUDY_POINTS:
+    STUDIES.setdefault(_p.study, []).append(_p)
+
+
+def resolved_config(root):
+    """The jobs read a tree's resolved config (every default filled) from this file.  It is
+    written by `onstart` (not in a dry run) and its path is constant, so the shell commands never
+    change with the config; reruns on a config change come from each rule's `params`, which hold
+    only the sections that rule reads."""
+    return f"{root}/config.resolved.yaml"
+
 
 wildcard_constraints:
+    root=r"results(/studies/[a-z][a-z0-9_]*/[^/]+)?",
+    study=r"[a-z][a-z0-9_]*",
     model="|".join(["suspended", "adherent", "flat", "dome"]),
     case="compression|tension|shear",
     variant="hybrid|no_AF|no_MT|no_IF|no_CSK",
 
 
 def config_of(*sections):
-    """Params function: the config a rule reads for one model, as compact sorted JSON.
+    """Params function: the config a rule reads for one model of one tree, as compact sorted JSON.
 
     Holds that model's geometry (the dome's includes the flat one it is built on) and the
     named top-level `sections`, so changing another model or section does not rerun the rule.
     """
 
     def params(wildcards):
+        cfg = CONFIGS[wildcards.root]
         shapes = ["flat", "dome"] if wildcards.model == "dome" else [wildcards.model]
-        picked = {"geometry": {m: CFG["geometry"][m] for m in shapes}}
-        picked.update({k: CFG[k] for k in sections})
+        picked = {"geometry": {m: cfg["geometry"][m] for m in shapes}}
+        picked.update({k: cfg[k] for k in sections})
         return json.dumps(picked, sort_keys=True, separators=(",", ":"))
 
     return params
 
 
-# load cases of each model (as endopipe.loadcases.CASES, without importing numpy here)
-CASES = {"suspended": ["compression", "tension"], "adherent": ["compression"],
-         "flat": ["compression", "shear"], "dome": ["shear"]}
-
-
-def run_summaries():
-    """summary.json of every enabled (model, case, variant) job of the config."""
-    out = []
+def run_jobs(root):
+    """(model, case, variant) of every job of a tree: the enabled cases of the main config, or
+    the runs of a study point."""
+    if root != MAIN:
+        return [job for p in STUDY_POINTS if p.root == root for job in p.runs]
+    jobs = []
     for model in MODELS:
         for case in CASES[model]:
             spec = CFG["cases"][model][case]
             if spec["enabled"]:
-                out += [f"results/runs/{model}/{case}/{variant}/summary.json" for variant in spec["variants"]]
-    return out
+                jobs += [(model, case, variant) for variant in spec["variants"]]
+    if any(m == "dome" for m, _, _ in jobs) and ("flat", "shear", "hybrid") not in jobs:
+        jobs.append(("flat", "shear", "hybrid"))  # the dome shear applies its force
+    return jobs
+
+
+def run_status_files(root):
+    return [f"{root}/runs/{m}/{c}/{v}/status.json" for m, c, v in run_jobs(root)]
+
+
+def run_status_files_of(wildcards):
+    return run_status_files(wildcards.root)
 
 
 def shear_reference(wildcards):
-    """dome/shear applies the flat model's (hybrid) shear force."""
+    """dome/shear applies the flat model's (hybrid) shear force of the same tree."""
     if wildcards.model == "dome":
-        return {"shear_reference": "results/runs/flat/shear/hybrid/summary.json"}
+        return {"shear_reference": f"{wildcards.root}/runs/flat/shear/hybrid/status.json"}
     return {}
 
 
-def all_targets():
-    """Every final output for the models in config["models"]."""
-    targets = [
+def frame_targets():
+    """Meshes, cytoskeletons and their tables for the models of the main config."""
+    return [
         *expand("results/topology/{model}.{ext}", model=MODELS, ext=["json", "png"]),
         *expand("results/meshes/{model}{suffix}", model=MODELS, suffix=[".vtu", ".npz", "_quality.json"]),
         "results/meshes/quality.csv",
         "results/topology/counts.csv",
     ]
-    return targets
+
+
+def study_targets():
+    return [f"results/studies/{name}/{out}" for name in STUDIES
+            for out in ("study_summary.csv", "changes.csv", "plot.png")]
+
+
+def all_targets():
+    """Every final output: the frame, every run, the studies, the validation, the report and the
+    final check (which fails when a required verdict does not agree or a run failed)."""
+    return [*frame_targets(), "results/summary.csv", *study_targets(), "results/validation.csv",
+            "results/report/index.html", "results/check.txt"]
 
 
 onstart:
-    write_config(CFG, RESOLVED_CONFIG, header=f"resolved by endopipe {VERSION}; written at the start of each run")
+    for _root, _cfg in CONFIGS.items():
+        write_config(_cfg, resolved_config(_root),
+                     header=f"resolved by endopipe {VERSION}; written at the start of each run")

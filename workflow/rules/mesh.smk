@@ -1,16 +1,16 @@
 rule mesh:
     """Tetrahedral mesh of one model, conforming to the nucleus, with the cytoskeleton's end points as nodes."""
     input:
-        topology="results/topology/{model}.json",
+        topology="{root}/topology/{model}.json",
     output:
-        vtu="results/meshes/{model}.vtu",
-        npz="results/meshes/{model}.npz",
-        quality="results/meshes/{model}_quality.json",
+        vtu="{root}/meshes/{model}.vtu",
+        npz="{root}/meshes/{model}.npz",
+        quality="{root}/meshes/{model}_quality.json",
     log:
-        "results/logs/mesh/{model}.log",
+        "{root}/logs/mesh/{model}.log",
     params:
         version=VERSION,
-        config=RESOLVED_CONFIG,
+        config=lambda wildcards: resolved_config(wildcards.root),
         sections=config_of("mesh"),
     threads: 1
     conda:

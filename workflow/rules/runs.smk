@@ -1,11 +1,11 @@
-# The load cases (issue in progress): not part of `rule all` yet, run them with
-#   snakemake -j2 runs
-# Every job is one (model, case, variant); a solve that fails leaves curve.partial.csv and
-# failed.json in its run folder and no summary.json.
+# The load cases: one job per (model, case, variant) of every results tree.  A solve that does
+# not converge still ends its job: status.json says "failed", curve.partial.csv holds the curve
+# up to the last converged step and no summary.json is written; the tables and the report list
+# the run as failed, and the final check rule (report.smk) then fails the workflow.
 
 
 rule runs:
-    """Every enabled load case and knockout of the config, and the tidy results table."""
+    """Every enabled load case and knockout of the main config, and the tidy results table."""
     input:
         "results/summary.csv",
 
@@ -14,21 +14,18 @@ rule solve:
     """One load case of one model in one knockout variant: prestress, then the load (endopipe solve)."""
     input:
         unpack(shear_reference),
-        mesh="results/meshes/{model}.npz",
-        topology="results/topology/{model}.json",
+        mesh="{root}/meshes/{model}.npz",
+        topology="{root}/topology/{model}.json",
     output:
-        summary="results/runs/{model}/{case}/{variant}/summary.json",
-        curve="results/runs/{model}/{case}/{variant}/curve.csv",
-        filaments="results/runs/{model}/{case}/{variant}/filaments.csv",
-        final="results/runs/{model}/{case}/{variant}/final.vtu",
-        prestressed="results/runs/{model}/{case}/{variant}/prestressed.vtu",
+        status="{root}/runs/{model}/{case}/{variant}/status.json",
     log:
-        "results/logs/solve/{model}_{case}_{variant}.log",
+        "{root}/logs/solve/{model}_{case}_{variant}.log",
     params:
         version=VERSION,
-        config=RESOLVED_CONFIG,
+        config=lambda wildcards: resolved_config(wildcards.root),
         sections=config_of("materials", "mesh", "topology", "cases", "solver"),
         shear=lambda wildcards, input: f"--shear-reference {input.shear_reference}" if "shear_reference" in input.keys() else "",
+        out_dir=lambda wildcards: f"{wildcards.root}/runs/{wildcards.model}/{wildcards.case}/{wildcards.variant}",
     threads: 1
     conda:
         "../envs/endopipe.yaml"
@@ -39,18 +36,20 @@ rule solve:
         # One BLAS/OpenMP/MKL thread per job: with -j2 on two cores more threads only slow things down.
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe solve --config {params.config}"
         " --model {wildcards.model} --case {wildcards.case} --variant {wildcards.variant}"
-        " --mesh {input.mesh} --topology {input.topology} --out-dir results/runs/{wildcards.model}/{wildcards.case}/{wildcards.variant}"
-        " {params.shear} > {log} 2>&1"
+        " --mesh {input.mesh} --topology {input.topology} --out-dir {params.out_dir}"
+        " {params.shear} --record-failure > {log} 2>&1"
 
 
 rule collect_runs:
-    """One tidy table of every run's quantities: model, case, variant, quantity, value, unit."""
+    """One tidy table of every run's quantities (model, case, variant, quantity, value, unit) and
+    one row per run with its status and wall time."""
     input:
-        run_summaries(),
+        run_status_files_of,
     output:
-        report("results/summary.csv", caption="../report/summary.rst", category="Results"),
+        summary=report("{root}/summary.csv", caption="../report/summary.rst", category="Results"),
+        status="{root}/run_status.csv",
     log:
-        "results/logs/collect_runs.log",
+        "{root}/logs/collect_runs.log",
     params:
         version=VERSION,
     threads: 1
@@ -60,4 +59,4 @@ rule collect_runs:
         runtime=5,
         mem_mb=1000,
     shell:
-        "endopipe collect-runs --summaries {input} --out-csv {output} > {log} 2>&1"
+        "endopipe collect-runs --runs {input} --out-csv {output.summary} --out-status-csv {output.status} > {log} 2>&1"

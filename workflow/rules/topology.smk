@@ -1,18 +1,18 @@
 rule topology:
     """Cytoskeleton of one model: FAs, centrosome, MTs, AFs/ABs, IFs (JSON + picture)."""
     output:
-        json="results/topology/{model}.json",
+        json="{root}/topology/{model}.json",
         png=report(
-            "results/topology/{model}.png",
+            "{root}/topology/{model}.png",
             caption="../report/topology.rst",
             category="Cytoskeleton",
-            labels={"model": "{model}"},
+            labels={"model": "{model}", "tree": "{root}"},
         ),
     log:
-        "results/logs/topology/{model}.log",
+        "{root}/logs/topology/{model}.log",
     params:
         version=VERSION,
-        config=RESOLVED_CONFIG,
+        config=lambda wildcards: resolved_config(wildcards.root),
         sections=config_of("topology", "materials"),
     threads: 1
     conda:

@@ -860,3 +860,119 @@ properties:
         minimum: 1
         maximum: 1000
 
+
+  # ------------------------------------------------------------------ studies
+  studies:
+    description: 'Named parameter studies (config/README.md, "Studies"): each reruns chosen (model, case, variant) jobs with a set of overrides and, optionally, a sweep of one config key over a list of values; every point is an ordinary job of the workflow under results/studies/{name}/{point}/.'
+    type: object
+    additionalProperties: false
+    x-name-pattern: lowercase letters, digits and _, starting with a letter
+    patternProperties:
+      "^[a-z][a-z0-9_]*$":
+        description: One study.
+        type: object
+        additionalProperties: false
+        properties:
+          description:
+            description: What the study shows (a sentence for the report).
+            type: string
+            default: ""
+          enabled:
+            description: Run this study (bool).
+            type: boolean
+            default: true
+          runs:
+            description: 'Jobs of every point, as model/case/variant (e.g. suspended/tension/hybrid); required unless the study is disabled. A dome/shear job also runs the flat/shear/hybrid job of the same point, whose force it applies.'
+            type: array
+            default: []
+            uniqueItems: true
+            items:
+              type: string
+              pattern: "^(suspended|adherent|flat|dome)/(compression|tension|shear)/(hybrid|no_AF|no_MT|no_IF|no_CSK)$"
+              x-pattern-reason: model/case/variant with model in suspended, adherent, flat, dome; case in compression, tension, shear; variant in hybrid, no_AF, no_MT, no_IF, no_CSK
+          overrides:
+            description: 'Config values every point changes, as dotted key paths, e.g. {mesh.size_factor: 2.0}; each key must be a setting of this schema (not of studies or validation).'
+            type: object
+            x-free-mapping: dotted config key paths
+            default: {}
+          sweep:
+            description: 'One config key (dotted path) and the values it takes, one point each, e.g. {key: materials.actin_filament.prestrain, values: [0, -0.12, -0.24]}.'
+            type: object
+            additionalProperties: false
+            required: [key, values]
+            properties:
+              key:
+                description: Dotted path of the swept config key.
+                type: string
+                default: ""
+              values:
+                description: Values of the swept key, one study point each (at least one; unique).
+                type: array
+                minItems: 1
+                uniqueItems: true
+                default: []
+          quantities:
+            description: Quantities of results/summary.csv plotted against the swept value (empty = a standard set).
+            type: array
+            items:
+              type: string
+            uniqueItems: true
+            default: []
+
+  # ------------------------------------------------------------------ validation
+  validation:
+    description: 'Reproduction check (results/validation.csv): tolerances against the paper''s numbers and which verdicts must agree for the pipeline to pass.'
+    type: object
+    additionalProperties: false
+    properties:
+      tolerances:
+        description: 'Tolerance per target id of the paper targets (src/endopipe/data/paper_targets.csv) or check id: {relative: r} or {absolute: a} and a reason. Targets not listed take default_relative_tolerance.'
+        type: object
+        additionalProperties: false
+        x-name-pattern: a target id of src/endopipe/data/paper_targets.csv
+        patternProperties:
+          "^[a-z0-9_]+$":
+            description: Tolerance of one target.
+            type: object
+            additionalProperties: false
+            required: [reason]
+            properties:
+              relative:
+                description: Relative tolerance |ours - paper| / |paper| (1).
+                type: number
+                exclusiveMinimum: 0
+                maximum: 10
+                default: 0.1
+              absolute:
+                description: Absolute tolerance, in the target's unit; used instead of relative when given.
+                type: number
+                exclusiveMinimum: 0
+                default: 1.0
+              reason:
+                description: Why this tolerance (shown in results/validation.csv).
+                type: string
+                default: ""
+        default: {}
+      default_relative_tolerance:
+        description: Relative tolerance of targets without their own entry (1).
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 0.1
+      several_times_factor:
+        description: 'How many times stiffer "several times stiffer" means for the qualitative check flat vs adherent compression (paper Section 3.4; our reading) (1).'
+        type: number
+        minimum: 1
+        maximum: 100
+        default: 2.0
+      mesh_convergence_study:
+        description: 'The study whose sweep of mesh.size_factor gives the mesh-convergence rows (paper Section 2.5: halving the element size changed nucleus strains by 3-4%); "" = none.'
+        type: string
+        default: mesh_convergence
+      required:
+        description: 'Ids of validation rows (targets and checks) whose verdict must be "agrees"; any other verdict, or a failed run, makes the final check rule fail after the report is written. Empty = nothing required.'
+        type: array
+        items:
+          type: string
+        uniqueItems: true
+        default: []

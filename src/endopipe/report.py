@@ -1,0 +1,408 @@
+"""The generated report: results/report/index.html with its figures in results/report/figures/.
+
+One self-contained folder, readable offline (plain HTML, inline CSS, PNG figures beside it).
+Sections: verdict at a glance (failed runs first), the models and their cytoskeletons, the
+prestressed state, force-deformation curves per case with the knockouts (and experimental
+curves where data/experimental/ has them), knockout bars laid out like the paper's Figures 15-16,
+nucleus and cytoplasm strain pictures, the paper-vs-ours table, where we differ and why, mesh
+convergence, studies, and provenance (config, versions, commit, per-run wall times).
+"""
+from __future__ import annotations
+
+import html
+import importlib.metadata
+import math
+import os
+import platform
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from .config import dump_config
+from .validation import AGREES, DIFFERS, NOT_COMPUTED, main_curve
+
+VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
+VARIANT_COLOURS = {"hybrid": "#1b1b1b", "no_AF": "#d62728", "no_MT": "#1f77b4", "no_IF": "#2ca02c", "no_CSK": "#9467bd"}
+FIGURE_15_16 = (("Fig. 15(a)", "suspended", "compression"), ("Fig. 15(b)", "suspended", "tension"),
+                ("Fig. 16", "adherent", "compression"), ("Fig. 16", "flat", "compression"))
+PACKAGES = ("numpy", "scipy", "gmsh", "meshio", "pandas", "matplotlib", "snakemake", "pypardiso", "mkl", "jsonschema")
+CSS = """
+body{font-family:system-ui,sans-serif;max-width:1150px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
+h1{border-bottom:2px solid #444}h2{border-bottom:1px solid #bbb;margin-top:2em}
+table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}
+th{background:#f0f0f0}tr.agrees td.verdict{background:#d8f0d8}tr.differs td.verdict{background:#f6d5d5}
+tr.notcomputed td.verdict{background:#eee}.fail{background:#fbe3e3;border:1px solid #c33;padding:0.6em}
+.ok{background:#e3f5e3;border:1px solid #3a3;padding:0.6em}img{max-width:100%;border:1px solid #ddd;margin:4px 0}
+.grid{display:flex;flex-wrap:wrap;gap:8px}.grid figure{margin:0;flex:1 1 45%}figcaption{font-size:0.85em;color:#555}
+code,pre{background:#f6f6f6}pre{padding:0.6em;overflow:auto;font-size:0.8em}.note{color:#555;font-size:0.9em}
+"""
+
+
+def _e(text) -> str:
+    return html.escape(str(text))
+
+
+def _fmt(x) -> str:
+    if isinstance(x, str):
+        return x
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return ""
+    if isinstance(x, (int, np.integer)) or (isinstance(x, float) and x.is_integer() and abs(x) < 1e6):
+        return f"{x:.0f}" if isinstance(x, float) else str(x)
+    return f"{x:.4g}"
+
+
+def _table(df: pd.DataFrame, row_class=None) -> str:
+    head = "".join(f"<th>{_e(c)}</th>" for c in df.columns)
+    body = []
+    for _, r in df.iterrows():
+        cls = f' class="{row_class(r)}"' if row_class else ""
+        cells = "".join(f'<td class="{_e(c)}">{_e(_fmt(r[c]))}</td>' for c in df.columns)
+        body.append(f"<tr{cls}>{cells}</tr>")
+    return f"<table><tr>{head}</tr>{''.join(body)}</table>"
+
+
+def _img(rel: str, caption: str) -> str:
+    return f'<figure><img src="{_e(rel)}" alt="{_e(caption)}"><figcaption>{_e(caption)}</figcaption></figure>'
+
+
+def _save(fig, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp.png")
+    fig.savefig(tmp)
+    os.replace(tmp, path)
+
+
+# ---------------------------------------------------------------------------- figures
+def _curve_of(run_dir: Path):
+    """(curve rows of the loading step, is_partial) of a run, or (None, False)."""
+    curve = main_curve(run_dir)
+    if curve is not None:
+        return curve, False
+    partial = run_dir / "curve.partial.csv"
+    if partial.exists():
+        df = pd.read_csv(partial)
+        df = df[df["step"].isin(("compression", "stretch", "shear"))].dropna(subset=["deformation_1", "force_pN"])
+        return (df if len(df) else None), True
+    return None, False
+
+
+def curves_figure(results: Path, model: str, case: str, variants, experimental, out: Path, model_diameter_um) -> list[str]:
+    """Force against deformation for every variant of one (model, case); returns notes."""
+    from matplotlib.figure import Figure
+
+    from .experimental import normalised_force_pN, score_curve
+
+    fig = Figure(figsize=(6.4, 4.0), dpi=100, layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    notes = []
+    hybrid = None
+    for v in variants:
+        curve, partial = _curve_of(results / "runs" / model / case / v)
+        if curve is None:
+            notes.append(f"{v}: no curve")
+            continue
+        ax.plot(curve["deformation_1"], curve["force_pN"] / 1e3, "-" if not partial else ":", marker=".", ms=3,
+                color=VARIANT_COLOURS[v], label=v + (" (failed: partial)" if partial else ""))
+        if v == "hybrid" and not partial:
+            hybrid = curve
+    for exp in experimental:
+        if (exp.model, exp.case) != (model, case):
+            continue
+        ax.plot(exp.deformation, normalised_force_pN(exp, model_diameter_um) / 1e3, "s", ms=4, mfc="none",
+                color="#ff7f0e", label=f"experiment {exp.name} (normalised)")
+        if hybrid is not None:
+            s = score_curve(hybrid["deformation_1"].to_numpy(), hybrid["force_pN"].to_numpy(), exp, model_diameter_um)
+            notes.append(f"experiment {exp.name}: RMS relative error {s['rms_relative_error']:.3g}, "
+                         f"R^2 {s['r_squared']:.3g} over {s['n_points_compared']} points")
+    ax.set_xlabel({"compression": "compression (plate travel / initial size)", "tension": "elongation / L0",
+                   "shear": "top displacement / height"}[case])
+    ax.set_ylabel("reaction force (nN)")
+    ax.set_title(f"{model} {case}: every knockout")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    _save(fig, out)
+    return notes
+
+
+def knockout_figure(summary: pd.DataFrame, out: Path) -> None:
+    """Reaction force at the maximum deformation per variant, panels as the paper's Figures 15-16."""
+    from matplotlib.figure import Figure
+
+    from .targets import paper_targets
+
+    paper = {(t["model"], t["case"], t["variant"]): float(t["value"]) for t in paper_targets()
+             if t["quantity"] == "force_ratio_to_hybrid"}
+    fig = Figure(figsize=(11, 3.4), dpi=100, layout="constrained")
+    for i, (label, model, case) in enumerate(FIGURE_15_16):
+        ax = fig.add_subplot(1, 4, i + 1)
+        sub = summary[(summary.model == model) & (summary.case == case) & (summary.quantity == "reaction_force_at_max")]
+        forces = {r.variant: r.value for r in sub.itertuples()}
+        names = [v for v in VARIANTS if v in forces]
+        ax.bar(range(len(names)), [forces[v] / 1e3 for v in names], color=[VARIANT_COLOURS[v] for v in names])
+        ax.set_xticks(range(len(names)), names, rotation=45, fontsize=8)
+        h = forces.get("hybrid")
+        for k, v in enumerate(names):
+            if h:
+                ax.text(k, forces[v] / 1e3, f"{forces[v] / h:.2f}", ha="center", va="bottom", fontsize=7)
+            if (model, case, v) in paper and h:
+                ax.plot(k, paper[(model, case, v)] * h / 1e3, "k_", ms=18, mew=2)
+        ax.set_title(f"{label}: {model} {case}", fontsize=9)
+        ax.set_ylabel("force at max deformation (nN)", fontsize=8)
+        if not names:
+            ax.text(0.5, 0.5, "not run", transform=ax.transAxes, ha="center")
+    fig.suptitle("Knockouts: numbers = ratio to hybrid; black dash = the paper's ratio x our hybrid force", fontsize=9)
+    _save(fig, out)
+
+
+def _render(fn, *args, **kwargs) -> str | None:
+    try:
+        fn(*args, **kwargs)
+        return None
+    except Exception as exc:  # a picture that cannot be drawn must not hide the rest of the report
+        return f"{type(exc).__name__}: {exc}"
+
+
+# ---------------------------------------------------------------------------- sections
+def _provenance(cfg: dict, status: pd.DataFrame) -> str:
+    versions = []
+    for p in PACKAGES:
+        try:
+            versions.append((p, importlib.metadata.version(p)))
+        except importlib.metadata.PackageNotFoundError:
+            pass
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10,
+                                cwd=Path(__file__).resolve().parent).stdout.strip() or "unknown"
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, timeout=10, cwd=Path(__file__).resolve().parent).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit, dirty = "unknown (not a git checkout)", ""
+    machine = f"{platform.platform()}, Python {platform.python_version()}, {os.cpu_count()} CPUs"
+    rows = pd.DataFrame([("endopipe", __version__), ("git commit", commit + (" (with local changes)" if dirty else "")),
+                         ("machine", machine), *versions], columns=["item", "value"])
+    total = pd.to_numeric(status.get("wall_time_s"), errors="coerce").sum()
+    runs = status.reindex(columns=["model", "case", "variant", "status", "wall_time_s", "newton_iterations", "n_dofs"])
+    return (f"<h2 id='provenance'>Provenance</h2>{_table(rows)}"
+            f"<h3>Runs</h3><p>{len(status)} runs, {total:.0f} s of solver wall time in all.</p>{_table(runs)}"
+            f"<details><summary>The resolved config of this report</summary><pre>{_e(dump_config(cfg))}</pre></details>")
+
+
+def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> str:
+    """Explanations of the rows that differ, each with the figures it rests on."""
+    items = []
+    differs = set(validation[validation.verdict == DIFFERS]["id"])
+    flat = cfg["geometry"]["flat"]
+    if differs & {"shear_force_flat", "shear_stress_flat"}:
+        g = cfg["materials"]["cytoplasm"]["shear_modulus_Pa"]
+        gamma = cfg["cases"]["flat"]["shear"]["top_displacement_fraction"]
+        area = 1.5 * math.sqrt(3.0) * flat["edge_um"] ** 2
+        ours = validation.loc[validation.id == "shear_force_flat", "ours"].astype(float).iloc[0]
+        paper = validation.loc[validation.id == "shear_force_flat", "paper_value"].astype(float).iloc[0]
+        items.append(
+            f"<li><b>Flat-cell shear force</b> (ours {ours:.4g} pN, paper {paper:.4g} pN). A closed form bounds it "
+            f"from below: the cytoplasm alone in simple shear carries G &gamma; A = {g:g} Pa &times; {gamma:g} &times; "
+            f"{area:.2f} um<sup>2</sup> = {g * gamma * area:.4g} pN, already {g * gamma * area / paper:.1f} times the "
+            f"paper's force; the stiff membrane on the side faces adds to it. The paper's force corresponds to an "
+            f"effective shear modulus of {paper / (gamma * area):.3g} Pa. Study <code>flat_shear_cytoplasm_modulus</code> "
+            "(if run) shows our force against G. We cannot make the paper's number agree with its own moduli.</li>")
+    if "dome_vs_flat_nucleus_eps1" in differs:
+        items.append("<li><b>Dome against flat nucleus strain.</b> Under the same total force, our dome's nucleus "
+                     "strains more than the flat one's. The dome's profile is our choice (the paper gives none: "
+                     "<code>geometry.dome</code>); with the force applied as a uniform traction, the raised "
+                     "centre shears over a taller, more compliant column.</li>")
+    ko = sorted(i for i in differs if i.startswith("ko_"))
+    if ko:
+        items.append(f"<li><b>Knockout ratios</b> ({', '.join(ko)}). The paper's AF set is not fully given: "
+                     "its text's rule gives 60 AFs on the sphere where it counts 36 (<code>topology.af_pairs</code>; "
+                     "study <code>af_pairs</code> compares both). Our membrane is a tension-field layer without bending "
+                     "stiffness, which carries the compressed cell differently from the paper's shells.</li>")
+    strains = sorted(i for i in differs if i.startswith(("nuc_eps1", "cyto_shear")))
+    if strains:
+        items.append(f"<li><b>Peak strains</b> ({', '.join(strains)}): maxima over elements are sensitive to the "
+                     "mesh near the cytoskeleton's anchor points, where point forces act on the continuum; the "
+                     "summary also has the 99th percentiles (<code>nucleus_eps1_p99</code>). See the mesh "
+                     "convergence table.</li>")
+    if not items:
+        return ""
+    return "<h2 id='differences'>Where we differ from the paper, and why</h2><ul>" + "".join(items) + "</ul>"
+
+
+def build_report(cfg: dict, results_dir, out_dir) -> Path:
+    """Write out_dir/index.html and out_dir/figures/*.png from a results folder; returns index.html."""
+    from . import render
+    from .experimental import ExperimentalCurveError, validate_experimental_dir
+
+    results, out = Path(results_dir), Path(out_dir)
+    figs = out / "figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    summary = pd.read_csv(results / "summary.csv")
+    status = pd.read_csv(results / "run_status.csv", keep_default_na=False)
+    validation = pd.read_csv(results / "validation.csv", keep_default_na=False)
+    warnings: list[str] = []
+    parts = [f"<h1>endopipe report</h1><p class='note'>endopipe {__version__}: finite-element bendotensegrity "
+             "models of endothelial cells, every load case and knockout of the reproduced paper. Units: um, pN, Pa; "
+             "strains are logarithmic principal strains unless named otherwise.</p>"]
+
+    # verdict at a glance
+    failed = status[status.status != "converged"]
+    counts = validation["verdict"].value_counts().to_dict()
+    glance = ", ".join(f"{counts.get(k, 0)} {k}" for k in (AGREES, DIFFERS, NOT_COMPUTED))
+    req = validation[validation.required.astype(str) == "True"]
+    req_bad = req[req.verdict != AGREES]
+    if len(failed) or len(req_bad):
+        lines = [f"<li>run <b>{_e(r.model)}/{_e(r.case)}/{_e(r.variant)}</b> FAILED at step {_e(r.step)}, load fraction "
+                 f"{_e(r.load_fraction)}: {_e(r.message)}</li>" for r in failed.itertuples()]
+        lines += [f"<li>required check <b>{_e(r.id)}</b>: {_e(r.verdict)}</li>" for r in req_bad.itertuples()]
+        parts.append(f"<div class='fail'><b>This pipeline run did not pass.</b><ul>{''.join(lines)}</ul></div>")
+    else:
+        parts.append(f"<div class='ok'>All {len(status)} runs converged; every required check agrees.</div>")
+    parts.append(f"<p>Validation rows: {glance} (<a href='#validation'>table</a>). Runs: {len(status)}; "
+                 f"failed: {len(failed)}.</p>")
+
+    # models
+    parts.append("<h2 id='models'>The models and their cytoskeletons</h2><div class='grid'>")
+    for model in cfg["models"]:
+        png = results / "topology" / f"{model}.png"
+        if png.exists():
+            shutil.copyfile(png, figs / f"topology_{model}.png")
+            parts.append(_img(f"figures/topology_{model}.png", f"{model}: cytoskeleton (topology section of the config)"))
+        pre = results / "runs" / model / CASE_OF_OVERVIEW.get(model, "compression") / "hybrid" / "prestressed.vtu"
+        if pre.exists():
+            err = _render(render.render_model_overview, pre, figs / f"overview_{model}.png")
+            if err:
+                warnings.append(f"overview of {model}: {err}")
+            else:
+                parts.append(_img(f"figures/overview_{model}.png", f"{model}: cell, nucleus and cytoskeleton (undeformed)"))
+    parts.append("</div>")
+    for name, title in (("topology/counts.csv", "Cytoskeleton counts, ours beside the paper's"),
+                        ("meshes/quality.csv", "Meshes and element quality")):
+        if (results / name).exists():
+            parts.append(f"<h3>{_e(title)}</h3>{_table(pd.read_csv(results / name))}")
+
+    # prestressed state
+    pre = summary[summary.quantity.str.startswith("prestress_") & (summary.variant == "hybrid")]
+    if len(pre):
+        wide = pre.pivot_table(index=["model", "case"], columns="quantity", values="value").reset_index()
+        parts.append("<h2 id='prestress'>The prestressed state</h2><p>What the AF/AB prestrain alone does to each "
+                     "cell, before any load (the paper does not report it): FA displacements, change of cell height "
+                     "and volume, and the AF/AB strain left after equilibrium (engineering strain against the meshed "
+                     "length; the prestrain is a stress-free strain of -0.24).</p>" + _table(wide))
+
+    # curves
+    try:
+        experimental = validate_experimental_dir(Path("data") / "experimental")
+    except ExperimentalCurveError as exc:
+        experimental = []
+        warnings.append(f"experimental curves not used: {exc}")
+    parts.append("<h2 id='curves'>Force-deformation curves</h2><div class='grid'>")
+    cases = summary[["model", "case"]].drop_duplicates().itertuples(index=False)
+    curve_notes = []
+    for model, case in cases:
+        variants = [v for v in VARIANTS if ((status.model == model) & (status.case == case) & (status.variant == v)).any()]
+        png = figs / f"curve_{model}_{case}.png"
+        notes = curves_figure(results, model, case, variants, experimental, png, _diameter_um(cfg, model))
+        curve_notes += [f"{model}/{case}: {n}" for n in notes]
+        parts.append(_img(png.relative_to(out).as_posix(), f"{model} {case}"))
+    parts.append("</div>")
+    if experimental:
+        parts.append("<p>Experimental curves used: " + ", ".join(_e(f"{c.name} ({c.provenance.get('source')}, "
+                                                                   f"{c.provenance.get('figure')})") for c in experimental) + ".</p>")
+    parts.append("<p><b>Missing experimental curves.</b> The experimental force-deformation curves of the paper's "
+                 "Figures 6-8 (Caille et al. 2002; Ghaffari et al. 2017; Deguchi et al. 2007) and the experimental "
+                 "cell diameters D_exp of its normalisation F_N = F (D/D_exp)^2 are not available to us"
+                 + ("" if experimental else ", and data/experimental/ holds none, so no curve is overlaid")
+                 + ". Add digitised curves as described in data/experimental/README.md; they are then normalised, "
+                 "overlaid and scored here.</p>")
+    if curve_notes:
+        parts.append("<ul class='note'>" + "".join(f"<li>{_e(n)}</li>" for n in curve_notes) + "</ul>")
+
+    # knockouts
+    knockout_figure(summary, figs / "knockouts.png")
+    ratios = summary[summary.quantity == "force_ratio_to_hybrid"][["model", "case", "variant", "value"]]
+    parts.append("<h2 id='knockouts'>Knockouts (paper Figures 15-16)</h2>" + _img("figures/knockouts.png", "knockouts")
+                 + _table(ratios.rename(columns={"value": "force_ratio_to_hybrid"})))
+
+    # strain pictures
+    parts.append("<h2 id='strains'>Nucleus and cytoplasm strains (final state, hybrid)</h2><div class='grid'>")
+    for r in status[(status.status == "converged") & (status.variant == "hybrid")].itertuples():
+        final = results / "runs" / r.model / r.case / r.variant / "final.vtu"
+        for field, label in (("eps1_log_max", "eps1"), ("eps3_log_min", "eps3")):
+            png = figs / f"nucleus_{r.model}_{r.case}_{label}.png"
+            err = _render(render.render_nucleus_strain, final, field, png,
+                          title=f"{r.model} {r.case} hybrid: nucleus {label}")
+            if err:
+                warnings.append(f"nucleus {label} of {r.model}/{r.case}: {err}")
+            else:
+                parts.append(_img(png.relative_to(out).as_posix(), f"{r.model} {r.case}: nucleus {label}"))
+        if r.case == "shear":
+            png = figs / f"cytoplasm_shear_{r.model}.png"
+            err = _render(render.render_cytoplasm_shear, final, png)
+            if err:
+                warnings.append(f"cytoplasm shear of {r.model}: {err}")
+            else:
+                parts.append(_img(png.relative_to(out).as_posix(), f"{r.model} shear: cytoplasm shear strain"))
+    parts.append("</div>")
+
+    # validation
+    cols = ["id", "kind", "model", "case", "variant", "quantity", "unit", "paper_value", "paper_plus_minus", "ours",
+            "relative_difference", "tolerance_rule", "verdict", "required", "note"]
+    shown = validation.reindex(columns=cols)
+    shown["ours"] = pd.to_numeric(shown["ours"], errors="coerce")
+    shown["relative_difference"] = pd.to_numeric(shown["relative_difference"], errors="coerce")
+    parts.append("<h2 id='validation'>The paper against ours (results/validation.csv)</h2>"
+                 f"<p>{glance}. Tolerances and their reasons are in the config (<code>validation.tolerances</code>).</p>"
+                 + _table(shown, row_class=lambda r: str(r["verdict"]).replace(" ", "")))
+    parts.append(_differences(cfg, validation, summary))
+
+    # mesh convergence and studies
+    conv = cfg["validation"]["mesh_convergence_study"]
+    studies_dir = results / "studies"
+    if conv and (studies_dir / conv / "changes.csv").exists():
+        ch = pd.read_csv(studies_dir / conv / "changes.csv")
+        ch = ch[ch.quantity.isin(["nucleus_max_eps1", "nucleus_min_eps3", "nucleus_eps1_p99", "reaction_force_at_max",
+                                  "cytoplasm_max_shear_strain", "shear_force_pN", "secant_modulus"])]
+        parts.append(f"<h2 id='convergence'>Mesh convergence (study {_e(conv)})</h2><p>Change of each quantity when the "
+                     "element size is halved (paper: nucleus strains changed by 3-4%).</p>" + _table(ch))
+    else:
+        parts.append("<h2 id='convergence'>Mesh convergence</h2><p>Not run in this config "
+                     "(<code>validation.mesh_convergence_study</code>).</p>")
+    parts.append("<h2 id='studies'>Studies</h2>")
+    if not cfg.get("studies"):
+        parts.append("<p>No study in this config.</p>")
+    for name, spec in (cfg.get("studies") or {}).items():
+        if not spec.get("enabled", True):
+            continue
+        plot = studies_dir / name / "plot.png"
+        if plot.exists():
+            shutil.copyfile(plot, figs / f"study_{name}.png")
+            parts.append(f"<h3>{_e(name)}</h3><p>{_e(spec.get('description', ''))}</p>"
+                         + _img(f"figures/study_{name}.png", name))
+        else:
+            parts.append(f"<h3>{_e(name)}</h3><p>not run yet</p>")
+
+    if warnings:
+        parts.append("<h2>Warnings</h2><ul>" + "".join(f"<li>{_e(w)}</li>" for w in warnings) + "</ul>")
+    parts.append(_provenance(cfg, status))
+    page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>endopipe report</title>"
+            f"<style>{CSS}</style></head><body>{''.join(parts)}</body></html>\n")
+    index = out / "index.html"
+    tmp = index.with_name("index.html.tmp")
+    tmp.write_text(page, encoding="utf-8")
+    os.replace(tmp, index)
+    return index
+
+
+CASE_OF_OVERVIEW = {"suspended": "compression", "adherent": "compression", "flat": "shear", "dome": "shear"}
+
+
+def _diameter_um(cfg: dict, model: str) -> float:
+    g = cfg["geometry"]
+    if model == "suspended":
+        return g["suspended"]["cell_diameter_um"]
+    if model == "adherent":
+        return g["adherent"]["base_diameter_um"]
+    return 2.0 * g["flat"]["edge_um"]

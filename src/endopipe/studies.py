@@ -1,0 +1,150 @@
+"""Parameter studies (config key `studies`): named override sets and one-key sweeps.
+
+A study reruns chosen (model, case, variant) jobs with its `overrides` applied to the main
+config and, with a `sweep`, once per value of one config key.  Each value is a *point* with its
+own resolved config and its own results tree `results/studies/{study}/{point}/` (config,
+meshes, topology, runs, summary.csv), built by the same workflow rules as `results/`.  A
+point's config is validated like the main one, so a sweep value out of range stops the run
+before any job, naming the study, the value and the bound.
+"""
+from __future__ import annotations
+
+import copy
+import re
+from dataclasses import dataclass
+
+from .config import ConfigError, _show, apply_overrides, load_schema, validate_config
+
+# Cases of each model (as endopipe.loadcases.CASES, kept import-light for the Snakefile).
+CASES = {"suspended": ("compression", "tension"), "adherent": ("compression",),
+         "flat": ("compression", "shear"), "dome": ("shear",)}
+STUDY_ROOT = "results/studies"
+NOT_OVERRIDABLE = ("studies", "validation")
+
+
+@dataclass(frozen=True)
+class StudyPoint:
+    """One point of one study: its folder, swept value, resolved config and jobs."""
+
+    study: str
+    name: str
+    value: object
+    config: dict
+    runs: tuple  # ((model, case, variant), ...), dependencies included
+
+    @property
+    def root(self) -> str:
+        return f"{STUDY_ROOT}/{self.study}/{self.name}"
+
+
+def config_leaf_paths() -> set[str]:
+    """Dotted paths of every setting of the schema (leaves under `properties`)."""
+    out: set[str] = set()
+
+    def walk(schema, prefix):
+        props = schema.get("properties")
+        if props and schema.get("type") == "object":
+            for key, sub in props.items():
+                walk(sub, f"{prefix}.{key}" if prefix else key)
+        elif prefix:
+            out.add(prefix)
+
+    walk(load_schema(), "")
+    return out
+
+
+def point_name(key: str, value) -> str:
+    """Folder name of a sweep point: '<last key part>_<value>', e.g. 'prestrain_-0.24'."""
+    text = value if isinstance(value, str) else (repr(value) if isinstance(value, float) else str(value))
+    text = re.sub(r"[^A-Za-z0-9.+-]+", "_", text).strip("_") or "empty"
+    return f"{key.rsplit('.', 1)[-1]}_{text}"
+
+
+def parse_run(text: str) -> tuple[str, str, str]:
+    model, case, variant = text.split("/")
+    return model, case, variant
+
+
+def _jobs(runs: list[str]) -> tuple:
+    jobs = [parse_run(r) for r in runs]
+    if any(m == "dome" for m, c, v in jobs) and ("flat", "shear", "hybrid") not in jobs:
+        jobs.append(("flat", "shear", "hybrid"))  # the dome shear applies its force
+    return tuple(jobs)
+
+
+def _base_config(cfg: dict) -> dict:
+    base = copy.deepcopy(cfg)
+    base["studies"] = {}
+    return base
+
+
+def _point_overrides(spec: dict) -> list[tuple[str, object, dict]]:
+    """[(point name, swept value, overrides)] of one study spec."""
+    overrides = dict(spec.get("overrides") or {})
+    sweep = spec.get("sweep")
+    if not sweep:
+        return [("base", None, overrides)]
+    return [(point_name(sweep["key"], v), v, {**overrides, sweep["key"]: v}) for v in sweep["values"]]
+
+
+def study_problems(cfg: dict) -> list[str]:
+    """Problems of the `studies` section beyond the schema (keys exist, points valid, cases exist)."""
+    problems: list[str] = []
+    leaves = config_leaf_paths()
+    for name, spec in (cfg.get("studies") or {}).items():
+        where = f"studies.{name}"
+        if not spec.get("enabled", True):
+            continue
+        if not spec.get("runs"):
+            problems.append(f"{where}.runs: missing -- an enabled study needs at least one model/case/variant "
+                            "(e.g. runs: [suspended/tension/hybrid]), or set enabled: false")
+            continue
+        for i, run in enumerate(spec.get("runs", [])):
+            model, case, _ = parse_run(run)
+            if case not in CASES[model]:
+                problems.append(f"{where}.runs[{i}]: {run!r} -- model {model} has no case {case}; "
+                                f"its cases: {', '.join(CASES[model])}")
+        keys = [(f"{where}.overrides.{k}", k) for k in (spec.get("overrides") or {})]
+        if spec.get("sweep"):
+            keys.append((f"{where}.sweep.key", spec["sweep"]["key"]))
+            if spec["sweep"]["key"] in (spec.get("overrides") or {}):
+                problems.append(f"{where}.sweep.key: {spec['sweep']['key']!r} -- is also in {where}.overrides; "
+                                "give it in one place")
+        bad_key = False
+        for path, key in keys:
+            if key.split(".")[0] in NOT_OVERRIDABLE:
+                problems.append(f"{path}: {key!r} -- a study cannot change {key.split('.')[0]}; "
+                                "give a setting of models, geometry, materials, mesh, topology, cases or solver")
+                bad_key = True
+            elif key not in leaves:
+                near = sorted(p for p in leaves if p.rsplit(".", 1)[-1] == key.rsplit(".", 1)[-1])
+                hint = f"; did you mean {', '.join(near)}?" if near else "; see config/README.md for the keys"
+                problems.append(f"{path}: {key!r} -- not a config setting (give a full dotted path "
+                                f"like materials.actin_filament.prestrain){hint}")
+                bad_key = True
+        if bad_key:
+            continue
+        names = set()
+        for point, value, overrides in _point_overrides(spec):
+            if point in names:
+                problems.append(f"{where}.sweep.values: {_show(spec['sweep']['values'])} -- two values give the "
+                                f"same folder name {point!r}; give distinct values")
+            names.add(point)
+            try:
+                validate_config(apply_overrides(_base_config(cfg), overrides))
+            except ConfigError as exc:
+                label = f"{where}.sweep.values: {_show(value)}" if value is not None else f"{where}.overrides"
+                problems += [f"{label} -- gives an invalid config: {p}" for p in exc.problems]
+    return problems
+
+
+def expand_studies(cfg: dict) -> list[StudyPoint]:
+    """Every point of every enabled study of a validated config, in config order."""
+    points = []
+    for name, spec in (cfg.get("studies") or {}).items():
+        if not spec.get("enabled", True):
+            continue
+        for point, value, overrides in _point_overrides(spec):
+            point_cfg = validate_config(apply_overrides(_base_config(cfg), overrides))
+            points.append(StudyPoint(name, point, value, point_cfg, _jobs(spec["runs"])))
+    return points

@@ -1,0 +1,113 @@
+"""One study's points side by side: results/studies/{study}/study_summary.csv, changes.csv, plot.png.
+
+`study_summary.csv`: every point's summary.csv rows with the columns study, point,
+swept_key, swept_value in front.  `changes.csv`: for each run and quantity, the change from
+each point to the next, (value_to - value_from) / |value_from|; for a sweep of
+mesh.size_factor from h to h/2 this is the mesh-convergence figure of paper Section 2.5.
+`plot.png`: each plotted quantity against the swept value, one line per run.
+"""
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .studies import expand_studies
+
+STANDARD_QUANTITIES = ("reaction_force_at_max", "nucleus_max_eps1", "nucleus_min_eps3", "secant_modulus",
+                       "shear_force_pN", "cytoplasm_max_shear_strain", "force_ratio_to_hybrid",
+                       "prestress_cell_height_change_um")
+
+
+def _atomic_csv(path: Path, df: pd.DataFrame):
+    tmp = path.with_name(path.name + ".tmp")
+    df.to_csv(tmp, index=False)
+    os.replace(tmp, path)
+
+
+def study_table(cfg: dict, study: str, point_summaries) -> pd.DataFrame:
+    points = [p for p in expand_studies(cfg) if p.study == study]
+    if not points:
+        raise ValueError(f"studies.{study}: no such enabled study in the config")
+    by_root = {str(Path(s).parent): s for s in point_summaries}
+    spec = cfg["studies"][study]
+    key = (spec.get("sweep") or {}).get("key", "")
+    frames = []
+    for p in points:
+        if p.root not in by_root:
+            raise ValueError(f"studies.{study}: no summary.csv given for point {p.name} ({p.root})")
+        df = pd.read_csv(by_root[p.root])
+        df.insert(0, "swept_value", p.value if p.value is not None else "")
+        df.insert(0, "swept_key", key)
+        df.insert(0, "point", p.name)
+        df.insert(0, "study", study)
+        frames.append(df)
+    return pd.concat(frames, ignore_index=True)
+
+
+def point_changes(table: pd.DataFrame) -> pd.DataFrame:
+    """Change of every quantity of every run from each point to the next, in sweep order."""
+    rows = []
+    points = list(dict.fromkeys(table["point"]))
+    values = dict(zip(table["point"], table["swept_value"]))
+    for a, b in zip(points, points[1:]):
+        left = table[table.point == a].set_index(["model", "case", "variant", "quantity"])
+        right = table[table.point == b].set_index(["model", "case", "variant", "quantity"])
+        for idx in left.index.intersection(right.index):
+            va, vb = float(left.at[idx, "value"]), float(right.at[idx, "value"])
+            rel = (vb - va) / abs(va) if va != 0 and np.isfinite(va) else math.nan
+            rows.append({"model": idx[0], "case": idx[1], "variant": idx[2], "quantity": idx[3],
+                         "unit": left.at[idx, "unit"], "from_point": a, "to_point": b,
+                         "from_swept_value": values[a], "to_swept_value": values[b],
+                         "value_from": va, "value_to": vb, "relative_change": rel})
+    return pd.DataFrame(rows, columns=["model", "case", "variant", "quantity", "unit", "from_point", "to_point",
+                                       "from_swept_value", "to_swept_value", "value_from", "value_to",
+                                       "relative_change"])
+
+
+def plot_study(cfg: dict, study: str, table: pd.DataFrame, out_png) -> None:
+    from matplotlib.figure import Figure
+
+    spec = cfg["studies"][study]
+    wanted = list(spec.get("quantities") or STANDARD_QUANTITIES)
+    present = [q for q in wanted if q in set(table["quantity"])]
+    n = max(len(present), 1)
+    cols = min(n, 3)
+    rows = math.ceil(n / cols)
+    fig = Figure(figsize=(4.2 * cols, 3.2 * rows), dpi=100, layout="constrained")
+    points = list(dict.fromkeys(table["point"]))
+    swept = [table[table.point == p]["swept_value"].iloc[0] for p in points]
+    numeric = all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in swept)
+    x = [float(v) for v in swept] if numeric else list(range(len(points)))
+    key = (spec.get("sweep") or {}).get("key", "") or "point"
+    for i, q in enumerate(present):
+        ax = fig.add_subplot(rows, cols, i + 1)
+        sub = table[table.quantity == q]
+        for (m, c, v), grp in sub.groupby(["model", "case", "variant"], sort=True):
+            ys = [grp[grp.point == p]["value"].astype(float).iloc[0] if (grp.point == p).any() else np.nan for p in points]
+            ax.plot(x, ys, "o-", label=f"{m}/{c}/{v}")
+        unit = sub["unit"].iloc[0]
+        ax.set_title(f"{q} ({unit})", fontsize=9)
+        ax.set_xlabel(key, fontsize=8)
+        if not numeric:
+            ax.set_xticks(x, [str(p) for p in points], fontsize=7)
+        ax.grid(alpha=0.3)
+        if i == 0:
+            ax.legend(fontsize=7)
+    if not present:
+        fig.add_subplot(1, 1, 1).text(0.5, 0.5, "no plotted quantity was computed", ha="center")
+    fig.suptitle(f"study {study}: {spec.get('description', '')}", fontsize=10)
+    tmp = Path(out_png).with_name(Path(out_png).name + ".tmp.png")
+    fig.savefig(tmp)
+    os.replace(tmp, out_png)
+
+
+def collect_study(cfg: dict, study: str, point_summaries, out_csv, out_changes_csv, out_png) -> pd.DataFrame:
+    table = study_table(cfg, study, point_summaries)
+    _atomic_csv(Path(out_csv), table)
+    _atomic_csv(Path(out_changes_csv), point_changes(table))
+    plot_study(cfg, study, table, out_png)
+    return table

@@ -1,0 +1,85 @@
+# The reproduction check, the report and the final verdict of the main tree.
+
+
+def convergence_changes(wildcards):
+    name = CFG["validation"]["mesh_convergence_study"]
+    return {"convergence": f"results/studies/{name}/changes.csv"} if name in STUDIES else {}
+
+
+rule validate:
+    """results/validation.csv: every paper target and check, ours beside the paper's, with a verdict."""
+    input:
+        unpack(convergence_changes),
+        summary="results/summary.csv",
+        status="results/run_status.csv",
+    output:
+        report("results/validation.csv", caption="../report/validation.rst", category="Validation"),
+    log:
+        "results/logs/validate.log",
+    params:
+        version=VERSION,
+        config=resolved_config(MAIN),
+        sections=json.dumps({k: CFG[k] for k in ("validation", "geometry")}, sort_keys=True),
+        convergence=lambda wildcards, input: f"--convergence {input.convergence}" if "convergence" in input.keys() else "",
+    threads: 1
+    conda:
+        "../envs/endopipe.yaml"
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    shell:
+        "endopipe validate --config {params.config} --summary {input.summary} --run-status {input.status}"
+        " --runs-dir results/runs {params.convergence} --out-csv {output} > {log} 2>&1"
+
+
+rule report:
+    """results/report/index.html with its figures beside it, readable offline."""
+    input:
+        frame_targets(),
+        study_targets(),
+        summary="results/summary.csv",
+        status="results/run_status.csv",
+        validation="results/validation.csv",
+    output:
+        "results/report/index.html",
+    log:
+        "results/logs/report.log",
+    params:
+        version=VERSION,
+        config=resolved_config(MAIN),
+        studies=" ".join(STUDIES),
+    threads: 1
+    conda:
+        "../envs/endopipe.yaml"
+    resources:
+        runtime=20,
+        mem_mb=4000,
+    shell:
+        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe report --config {params.config}"
+        " --results results --out-dir results/report > {log} 2>&1"
+
+
+rule check:
+    """The final verdict: fails (after the report is written) when a run failed or a verdict listed
+    in validation.required does not agree; results/check.txt records a pass."""
+    input:
+        validation="results/validation.csv",
+        status="results/run_status.csv",
+        report="results/report/index.html",
+    output:
+        "results/check.txt",
+    log:
+        "results/logs/check.log",
+    params:
+        version=VERSION,
+        config=resolved_config(MAIN),
+        required=json.dumps(CFG["validation"]["required"]),
+    threads: 1
+    conda:
+        "../envs/endopipe.yaml"
+    resources:
+        runtime=2,
+        mem_mb=500,
+    shell:
+        "endopipe check --config {params.config} --validation {input.validation} --run-status {input.status}"
+        " --out {output} 2>&1 | tee {log}"
