@@ -8,16 +8,17 @@ from the end of one linear solve to the end of the next: line search and state u
 admissibility check, residual, Dirichlet modification, contact bookkeeping, assembly and the
 linear solve.  Its parts: assembly (every `evaluate` call in the span), linear solve (the
 `linsolve` call: symmetrisation, index sort, MKL PARDISO numerical factorisation + solve)
-and the rest.  The first iteration of the run (it includes the one-off PARDISO analysis)
-is not counted.
+and the rest.  The first iteration of a run (it includes the one-off PARDISO analysis) is
+not counted.  The machine may be shared, so the increment is run `--runs` times and the
+median iteration is reported (the fastest too).
 
 Floor: one factorisation + solve of the same matrix (the tangent and right-hand side of the
 last iteration), by pypardiso directly: real symmetric indefinite (mtype -2, as
 `endopipe.linsolve`) on the upper triangle, analysis (phase 11) done once beforehand, then
-phase 23 (factorise + solve) repeated; the minimum of the repeats is the floor.
-Goal: median iteration time <= 1.5 x the floor.  Single-threaded BLAS/MKL.
+phase 23 (factorise + solve) repeated `--repeats` times; the median is the floor (the minimum
+is printed too).  Goal: median iteration <= 1.5 x median floor.  Single-threaded BLAS/MKL.
 
-    python benchmarks/bench_iteration_floor.py [--size-factor 1.0] [--repeats 5] [--increments 1]
+    python benchmarks/bench_iteration_floor.py [--size-factor 1.0] [--runs 2] [--repeats 7] [--increments 1]
 """
 from __future__ import annotations
 
@@ -170,42 +171,49 @@ def main(argv=None):
     ap.add_argument("--config", default="config/config.yaml")
     ap.add_argument("--size-factor", type=float, default=1.0)
     ap.add_argument("--increments", type=int, default=1, help="load increments to run (measured)")
-    ap.add_argument("--repeats", type=int, default=5, help="repeats of the PARDISO-alone solve")
+    ap.add_argument("--runs", type=int, default=2, help="times the measured increments are run (shared machine)")
+    ap.add_argument("--repeats", type=int, default=7, help="repeats of the PARDISO-alone solve")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
     mesh, dm, st, sets, steps, planes, _, t_mesh = sphere_compression_problem(cfg, args.size_factor, 2)
     print(f"continuum sphere: {len(mesh.tets)} tet10, {dm.n_dofs} DOFs (size_factor {args.size_factor}), "
           f"meshing {t_mesh:.1f} s")
 
-    clock = _Clock()
-    undo = _instrument(clock)
-    done = []
+    rows, n_solves, n_evals, first_solves, t_runs = [], 0, 0, [], []
+    for _run in range(args.runs):
+        clock = _Clock()
+        undo = _instrument(clock)
+        done = []
 
-    def stop_after(rec, state, result):
-        done.append((rec, state))
-        if len(done) >= args.increments:
-            raise _Stop
+        def stop_after(rec, state, result):
+            done.append((rec, state))
+            if len(done) >= args.increments:
+                raise _Stop
 
-    t0 = time.perf_counter()
-    try:
-        newton.solve(sets, dm, st, steps, SolverOptions(), on_increment=stop_after)
-    except _Stop:
-        pass
-    finally:
-        undo()
-    t_run = time.perf_counter() - t0
-    n_solves = len(clock.solve_spans_s)
-    first_solve = clock.solve_spans_s[0][1] - clock.solve_spans_s[0][0]
-    rows = iteration_breakdown(clock)
+        t0 = time.perf_counter()
+        try:
+            newton.solve(sets, dm, st, steps, SolverOptions(), on_increment=stop_after)
+        except _Stop:
+            pass
+        finally:
+            undo()
+        t_runs.append(time.perf_counter() - t0)
+        n_solves += len(clock.solve_spans_s)
+        n_evals += len(clock.evaluate_spans_s)
+        first_solves.append(clock.solve_spans_s[0][1] - clock.solve_spans_s[0][0])
+        rows.append(iteration_breakdown(clock))
+    rows = np.concatenate(rows)
     med = np.median(rows, axis=0)
-    print(f"ran {len(done)} increment(s): {n_solves} linear solves (Newton iterations), {len(clock.evaluate_spans_s)} "
-          f"evaluations, {t_run:.1f} s in solve() (incl. sparsity pattern and first PARDISO analysis)")
-    print(f"first linear solve (analysis + factorisation + solve): {first_solve:.3f} s")
-    print("iterations 2..n (s):   total  assembly  linear-solve  rest")
-    for k, (tot, asm, lin, rest) in enumerate(rows, start=2):
-        print(f"  iteration {k:2d}        {tot:6.3f}  {asm:8.3f}  {lin:12.3f}  {rest:5.3f}")
-    print(f"median iteration:      {med[0]:6.3f}  {med[1]:8.3f}  {med[2]:12.3f}  {med[3]:5.3f}   "
-          f"(shares {med[1] / med[0]:.2f} / {med[2] / med[0]:.2f} / {med[3] / med[0]:.2f})")
+    print(f"ran the first {args.increments} increment(s) {args.runs} times: {n_solves} linear solves (Newton "
+          f"iterations), {n_evals} evaluations; {min(t_runs):.1f} s per run in solve() (incl. sparsity pattern and "
+          f"the first PARDISO analysis)")
+    print(f"first linear solve of a run (analysis + factorisation + solve), min: {min(first_solves):.3f} s")
+    print("iterations (s; the first of each run left out):   total  assembly  linear-solve  rest")
+    for k, (tot, asm, lin, rest) in enumerate(rows, start=1):
+        print(f"  {k:2d}                                           {tot:6.3f}  {asm:8.3f}  {lin:12.3f}  {rest:5.3f}")
+    print(f"median iteration:                                 {med[0]:6.3f}  {med[1]:8.3f}  {med[2]:12.3f}  {med[3]:5.3f}"
+          f"   (shares {med[1] / med[0]:.2f} / {med[2] / med[0]:.2f} / {med[3] / med[0]:.2f})")
+    print(f"fastest iteration:                                {rows[:, 0].min():6.3f}")
 
     pattern, data, rhs = clock.last_system
     floor = pardiso_floor(pattern, data, rhs, args.repeats)
@@ -214,14 +222,15 @@ def main(argv=None):
           f"{floor['factor_nnz']}): analysis {floor['analysis_s']:.3f} s; factorise+solve min {fs.min():.3f} s, "
           f"median {np.median(fs):.3f} s over {len(fs)} repeats (factorise {floor['factor_s']:.3f} s + "
           f"solve {floor['backsolve_s']:.3f} s); |Ax-b|/|b| {floor['relative_residual']:.1e}")
-    pieces = rest_pieces(pattern, data, sets, done[-1][1], args.repeats)
+    pieces = rest_pieces(pattern, data, sets, st, args.repeats)
     print("pieces of an iteration (min of repeats, s): "
           + "; ".join(f"{name} {t:.3f}" for name, t in pieces.items()))
-    print(f"linsolve overhead over PARDISO alone: {med[2] - fs.min():.3f} s per iteration")
-    ratio = med[0] / fs.min()
+    print(f"linsolve call over PARDISO alone (median - median): {med[2] - np.median(fs):.3f} s per iteration")
+    ratio = med[0] / np.median(fs)
     verdict = "met" if ratio <= GOAL_ITERATION_OVER_SOLVE else "NOT met"
-    print(f"RESULT iteration / linear solve = {med[0]:.3f} s / {fs.min():.3f} s = {ratio:.2f} "
-          f"(goal <= {GOAL_ITERATION_OVER_SOLVE}: {verdict}); assembly alone = {med[1] / fs.min():.2f} x the solve")
+    print(f"RESULT iteration / linear solve (medians) = {med[0]:.3f} s / {np.median(fs):.3f} s = {ratio:.2f} "
+          f"(goal <= {GOAL_ITERATION_OVER_SOLVE}: {verdict}); fastest / fastest = {rows[:, 0].min() / fs.min():.2f}; "
+          f"assembly alone = {med[1] / np.median(fs):.2f} x the solve")
     return 0
 
 

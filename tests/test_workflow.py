@@ -6,7 +6,8 @@ import sys
 
 import pytest
 
-RULES = {"topology", "mesh", "collect_frame", "all", "solve", "collect_runs", "runs"}
+RULES = {"topology", "mesh", "collect_frame", "all", "solve", "collect_runs", "runs", "collect_study", "validate",
+         "report", "check"}
 
 pytestmark = pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
 
@@ -24,27 +25,37 @@ def job_counts(stdout):
 
 
 def test_dry_run_of_the_default_config(repo):
+    """`snakemake -j2` plans everything: frame, every run, the studies, validation, report, check."""
     res = snakemake(repo)
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
     assert set(counts) <= RULES, f"unknown rules: {set(counts) - RULES}"
-    assert counts == {"topology": 4, "mesh": 4, "collect_frame": 1, "all": 1}
+    # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves; studies: mesh_convergence 2 x 2, flat_shear_cytoplasm_modulus
+    # 4 x 1, af_prestrain 4 x 1, af_pairs 2 x 4
+    assert counts["solve"] == 22 + 4 + 4 + 4 + 8
+    assert counts["collect_runs"] == 1 + 2 + 4 + 4 + 2 and counts["collect_study"] == 4
+    assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
+    # every tree meshes what its runs need: main 4 models, then 2 + 4 + 4 + 2 points
+    assert counts["mesh"] == counts["topology"] == 4 + (2 * 2) + 4 + 4 + 2
+    assert "results/runs/flat/shear/hybrid/status.json" in res.stdout
+    assert "results/studies/af_prestrain/prestrain_-0.24/runs/suspended/tension/hybrid/status.json" in res.stdout
 
 
 def test_dry_run_of_the_load_cases(repo):
-    """`runs` plans one solve job per enabled (model, case, variant): 5 + 5 + 5 + 5 + 1 + 1."""
+    """`runs` plans one solve job per enabled (model, case, variant) of the main tree."""
     res = snakemake(repo, "runs")
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
     assert counts["solve"] == 22 and counts["collect_runs"] == 1 and counts["runs"] == 1
-    assert "results/runs/flat/shear/hybrid/summary.json" in res.stdout
 
 
 def test_dry_run_of_a_subset(repo):
     res = snakemake(repo, "--configfile", "config/ci.yaml", "--config", "models=[flat]")
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
-    assert counts["topology"] == 1 and counts["mesh"] == 1
+    # the main tree meshes the flat model only; the CI studies mesh their own points (2 flat, 2 suspended)
+    assert counts["topology"] == 1 + 4 and counts["mesh"] == 1 + 4
+    assert "results/meshes/flat.npz" in res.stdout and "results/meshes/suspended.npz" not in res.stdout
 
 
 def test_bad_config_stops_before_any_job(repo):

@@ -192,7 +192,8 @@ def cmd_solve(args) -> int:
     from endopipe.loadcases import CASES
 
     if args.case not in CASES[args.model]:
-        raise UsageError(f"model {args.model!r} has no case {args.case!r}; its cases: {', '.join(CASES[args.model])}")
+        raise UsageError(f"--case {args.case}: model {args.model!r} has no case {args.case!r}; "
+                         f"its cases: {', '.join(CASES[args.model])}")
     if (args.model == "dome") != (args.shear_reference is not None):
         raise UsageError("--shear-reference is required for dome/shear and allowed only there")
     from endopipe.newton import SolverError

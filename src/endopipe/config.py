@@ -8,6 +8,7 @@ problem is reported as one line ``<full.key.path>: <bad value> -- <what is allow
 from __future__ import annotations
 
 import copy
+import difflib
 import functools
 import math
 import re
@@ -111,7 +112,8 @@ def _describe(error) -> list[str]:
                     for k in sorted(names)]
         allowed = list(schema.get("properties", {}))
         extra = sorted(k for k in value if k not in schema.get("properties", {}))
-        return [f"{format_path(path + [k])}: unknown key -- allowed keys here: {', '.join(allowed)}" for k in extra]
+        return [f"{format_path(path + [k])}: unknown key -- allowed keys here: {', '.join(allowed)}{_did_you_mean(k, allowed)}"
+                for k in extra]
     if kind == "pattern":
         allowed = schema.get("x-pattern-reason", f"text matching {error.validator_value}")
         return [f"{where}: {_show(value)} -- must be {allowed}"]
@@ -133,6 +135,12 @@ def _describe(error) -> list[str]:
         missing = [k for k in error.validator_value if isinstance(value, dict) and k not in value]
         return [f"{format_path(path + [k])}: missing -- this key is required here" for k in missing]
     return [f"{where}: {_show(value)} -- {error.message}"]
+
+
+def _did_you_mean(name, allowed) -> str:
+    """'; did you mean x?' for a close spelling of `name` among `allowed`, else ''."""
+    near = difflib.get_close_matches(str(name), [str(a) for a in allowed], n=1, cutoff=0.75)
+    return f"; did you mean {near[0]}?" if near else ""
 
 
 def _sort_key(error):
@@ -207,8 +215,8 @@ def _validation_problems(v: dict) -> list[str]:
     out = []
     for key in v["tolerances"]:
         if key not in target_ids():
-            out.append(f"validation.tolerances.{key}: unknown target id -- ids of the paper targets: "
-                       f"{', '.join(target_ids())}")
+            out.append(f"validation.tolerances.{key}: unknown target id{_did_you_mean(key, target_ids())} -- "
+                       f"ids of the paper targets: {', '.join(target_ids())}")
     for i, key in enumerate(v["required"]):
         if not is_check_id(key):
             out.append(f"validation.required[{i}]: {key!r} -- not a validation row id: give a paper target id, "

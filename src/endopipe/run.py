@@ -62,6 +62,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     out.mkdir(parents=True, exist_ok=True)
     for stale in ("status.json", "summary.json", "curve.csv", "curve.partial.csv"):
         (out / stale).unlink(missing_ok=True)
+    for half_written in out.glob("*.tmp"):  # left by a job killed while writing
+        half_written.unlink()
     log_file = open(out / "solver.log", "w", buffering=1)
     t0 = time.perf_counter()
 
@@ -69,7 +71,15 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         log_file.write(f"[{time.perf_counter() - t0:8.2f} s] {msg}\n")
 
     log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
-    model = build_cell_model(model_name, cfg, load_mesh(mesh_npz), load_topology(topology_json), variant)
+    try:
+        model = build_cell_model(model_name, cfg, load_mesh(mesh_npz), load_topology(topology_json), variant)
+    except ValueError as exc:  # e.g. an inverted element in the mesh: the run fails before any step
+        message = f"{model_name}/{case}/{variant}: the model could not be built (step 'setup', load fraction 0): {exc}"
+        log(f"FAILED: {message}")
+        log_file.close()
+        write_status(out, model_name, case, variant, "failed", wall_time_s=time.perf_counter() - t0, step="setup",
+                     load_fraction=0.0, last_residual_pN=float("nan"), message=message, newton_iterations=0)
+        raise SolverError(message, "setup", 0.0, float("nan"), None) from exc
     log(f"{model.dofmap.n_nodes} nodes ({model.dofmap.n_rot} with rotations), {model.dofmap.n_dofs} DOFs; element sets: "
         + ", ".join(f"{es.name} ({len(es.dofs)})" for es in model.element_sets))
     shear_force = None

@@ -91,13 +91,20 @@ def study_problems(cfg: dict) -> list[str]:
     """Problems of the `studies` section beyond the schema (keys exist, points valid, cases exist)."""
     problems: list[str] = []
     leaves = config_leaf_paths()
+    # A problem of the main config is reported once, not again for every study point that inherits it.
+    try:
+        validate_config(_base_config(cfg))
+        inherited: set[str] = set()
+    except ConfigError as exc:
+        inherited = set(exc.problems)
     for name, spec in (cfg.get("studies") or {}).items():
         where = f"studies.{name}"
         if not spec.get("enabled", True):
             continue
         if not spec.get("runs"):
-            problems.append(f"{where}.runs: missing -- an enabled study needs at least one model/case/variant "
-                            "(e.g. runs: [suspended/tension/hybrid]), or set enabled: false")
+            problems.append(f"{where}.runs: {_show(spec.get('runs') or [])} (none given) -- an enabled study needs "
+                            "at least one model/case/variant (e.g. runs: [suspended/tension/hybrid]), "
+                            "or set enabled: false")
             continue
         for i, run in enumerate(spec.get("runs", [])):
             model, case, _ = parse_run(run)
@@ -133,9 +140,25 @@ def study_problems(cfg: dict) -> list[str]:
             try:
                 validate_config(apply_overrides(_base_config(cfg), overrides))
             except ConfigError as exc:
-                label = f"{where}.sweep.values: {_show(value)}" if value is not None else f"{where}.overrides"
-                problems += [f"{label} -- gives an invalid config: {p}" for p in exc.problems]
+                for p in exc.problems:
+                    line = f"{_point_label(where, spec, value, p)} -- gives an invalid config: {p}"
+                    if p not in inherited and line not in problems:  # an override's problem is shared by every point
+                        problems.append(line)
     return problems
+
+
+def _point_label(where: str, spec: dict, value, problem: str) -> str:
+    """'studies.X.overrides.<key>: <value>' when `problem` is about an override, else the sweep value."""
+    path = problem.split(":", 1)[0]
+    sweep = spec.get("sweep") or {}
+    if sweep and (path == sweep["key"] or path.startswith((sweep["key"] + ".", sweep["key"] + "["))):
+        return f"{where}.sweep.values: {_show(value)}"
+    for key, override in (spec.get("overrides") or {}).items():
+        if path == key or path.startswith((key + ".", key + "[")):
+            return f"{where}.overrides.{key}: {_show(override)}"
+    if spec.get("sweep"):
+        return f"{where}.sweep.values: {_show(value)}"
+    return f"{where}.overrides"
 
 
 def expand_studies(cfg: dict) -> list[StudyPoint]:

@@ -74,6 +74,8 @@ def plot_study(cfg: dict, study: str, table: pd.DataFrame, out_png) -> None:
     spec = cfg["studies"][study]
     wanted = list(spec.get("quantities") or STANDARD_QUANTITIES)
     present = [q for q in wanted if q in set(table["quantity"])]
+    if set(table["variant"]) == {"hybrid"}:  # the ratio of a hybrid run to itself is 1: nothing to show
+        present = [q for q in present if q != "force_ratio_to_hybrid"]
     n = max(len(present), 1)
     cols = min(n, 3)
     rows = math.ceil(n / cols)

@@ -17,6 +17,16 @@ try:
 except ConfigError as exc:
     raise WorkflowError(f"{exc}\nFix the key(s) above in config/config.yaml or in --config.") from None
 
+# Experimental curves (data/experimental/README.md) are checked here too, before any job.
+from endopipe.experimental import ExperimentalCurveError, validate_experimental_dir
+
+try:
+    EXPERIMENTAL_CURVES = validate_experimental_dir("data/experimental")
+except ExperimentalCurveError as exc:
+    raise WorkflowError(f"{exc}\nFix or remove the file(s) above in data/experimental/.") from None
+
+EXPERIMENTAL_FILES = sorted(str(c.path) for c in EXPERIMENTAL_CURVES)
+
 MODELS = CFG["models"]
 VERSION = endopipe.__version__
 MAIN = "results"

@@ -40,6 +40,7 @@ rule report:
         summary="results/summary.csv",
         status="results/run_status.csv",
         validation="results/validation.csv",
+        experimental=EXPERIMENTAL_FILES,
     output:
         "results/report/index.html",
     log:

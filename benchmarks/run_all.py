@@ -1,0 +1,69 @@
+"""Run every benchmark of endopipe, one after the other, and print all their figures.
+
+Each benchmark runs as its own process from the repository root (single-threaded
+BLAS/MKL), its output streamed as it comes; the `RESULT` lines (the figures with a goal)
+are repeated in a summary at the end, with each benchmark's wall time.
+
+    python benchmarks/run_all.py            # full: default mesh densities (about 40 min here)
+    python benchmarks/run_all.py --quick    # smoke run on coarse meshes (a few minutes)
+    python benchmarks/run_all.py --only felupe scaling
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+# name -> (script, full arguments, quick arguments)
+BENCHMARKS = {
+    "sphere_compression": ("bench_sphere_compression.py", [], ["--size-factor", "2.5"]),
+    "linear_solvers": ("bench_linear_solvers.py", [], ["--size-factor", "2.5"]),
+    "iteration_floor": ("bench_iteration_floor.py", [], ["--size-factor", "2.5"]),
+    "felupe": ("bench_felupe.py", [], ["--size-factor", "2.5"]),
+    "scaling": ("bench_scaling.py", [], ["--size-factors", "3", "2", "1.5"]),
+}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="coarse meshes only (smoke run)")
+    ap.add_argument("--only", nargs="+", choices=list(BENCHMARKS), help="run these benchmarks only")
+    args = ap.parse_args(argv)
+    env = dict(os.environ)
+    for key in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        env[key] = "1"
+    # the package from this tree, also when it is not installed
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (os.path.join(ROOT, "src"), env.get("PYTHONPATH")) if p)
+    summary, failed = [], []
+    for name in args.only or list(BENCHMARKS):
+        script, full, quick = BENCHMARKS[name]
+        cmd = [sys.executable, os.path.join(HERE, script), *(quick if args.quick else full)]
+        print(f"\n===== {name}: {' '.join(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c for c in cmd[1:])}",
+              flush=True)
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        results = []
+        for line in proc.stdout:
+            print(line, end="", flush=True)
+            if line.startswith("RESULT"):
+                results.append(line.rstrip())
+        proc.wait()
+        wall = time.perf_counter() - t0
+        if proc.returncode != 0:
+            failed.append(name)
+        summary.append((name, wall, proc.returncode, results))
+    print("\n===== summary" + (" (quick: coarse meshes, not the reference figures)" if args.quick else ""))
+    for name, wall, code, results in summary:
+        print(f"{name}: {wall:.0f} s{'' if code == 0 else f', FAILED (exit code {code})'}")
+        for line in results:
+            print(f"  {line}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

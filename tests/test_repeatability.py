@@ -1,0 +1,49 @@
+"""Repeat runs are identical: the same config on the same machine gives the same bytes.
+
+Meshing (gmsh, seeded by mesh.seed) and the cytoskeleton generator are deterministic, and a
+solve followed by the collect step gives a bitwise-identical summary.csv.  (The npz mesh
+files are compared array by array: the zip container stores a time stamp.)  .ci/run repeats
+the check on the CI config: it reruns solves of every model and compares results/summary.csv.
+"""
+import numpy as np
+import pytest
+
+from endopipe.config import load_config
+from endopipe.mesh import write_mesh
+from endopipe.run import collect_summaries, run_job
+from endopipe.topology import write_topology
+
+
+def _frame(cfg, model, d):
+    d.mkdir()
+    write_topology(model, cfg, d / "t.json", d / "t.png")
+    write_mesh(model, cfg, d / "t.json", d / "m.vtu", d / "m.npz", d / "q.json")
+    return d
+
+
+@pytest.mark.parametrize("model", ["suspended", "adherent", "flat", "dome"])
+def test_topology_and_mesh_are_repeatable(tmp_path, model):
+    cfg = load_config("config/ci.yaml", {"mesh.size_factor": 4.0})
+    a, b = _frame(cfg, model, tmp_path / "a"), _frame(cfg, model, tmp_path / "b")
+    assert (a / "t.json").read_bytes() == (b / "t.json").read_bytes()
+    assert (a / "m.vtu").read_bytes() == (b / "m.vtu").read_bytes()
+    with np.load(a / "m.npz") as ma, np.load(b / "m.npz") as mb:
+        assert sorted(ma.files) == sorted(mb.files)
+        for key in ma.files:
+            assert np.array_equal(ma[key], mb[key]), key
+
+
+def test_solve_and_collect_are_bitwise_repeatable(tmp_path):
+    cfg = load_config("config/ci.yaml", {"mesh.size_factor": 4.0, "mesh.order": 1})
+    cfg["cases"]["suspended"]["tension"].update(n_increments=4, prestress_increments=2, bond_increments=2)
+    frame = _frame(cfg, "suspended", tmp_path / "frame")
+    tables = []
+    for name in ("first", "second"):
+        out = tmp_path / name / "suspended" / "tension" / "hybrid"
+        run_job("suspended", "tension", "hybrid", cfg, frame / "m.npz", frame / "t.json", out)
+        collect_summaries([out / "status.json"], tmp_path / name / "summary.csv")
+        tables.append(out)
+    first, second = tables
+    for f in ("summary.json", "curve.csv", "filaments.csv", "final.vtu"):
+        assert (first / f).read_bytes() == (second / f).read_bytes(), f
+    assert (tmp_path / "first" / "summary.csv").read_bytes() == (tmp_path / "second" / "summary.csv").read_bytes()

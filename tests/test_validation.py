@@ -1,0 +1,146 @@
+"""The reproduction check (endopipe.validation), the studies (endopipe.studies, study_results)
+and the report on a synthetic results tree (no solver needed)."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from endopipe.config import validate_config
+from endopipe.report import build_report
+from endopipe.studies import expand_studies, point_name
+from endopipe.study_results import point_changes
+from endopipe.targets import paper_targets
+from endopipe.validation import AGREES, DIFFERS, NOT_COMPUTED, check, stiffening_ratio, validate
+
+QUANTITY = {"shear_force": "shear_force_pN", "reference_area": "reference_area_um2"}
+
+
+def test_stiffening_ratio_of_known_curves():
+    d = np.linspace(0.0, 0.5, 21)
+    assert stiffening_ratio(d, 3.0 * d) == pytest.approx(1.0)
+    # F = d^2: slopes (d1^2 - (0.75 d1)^2) / (d1/4) over (d1/4)^2 / (d1/4) = 7
+    assert stiffening_ratio(d, d**2) == pytest.approx(7.0, rel=1e-9)
+    assert stiffening_ratio(d, np.sqrt(d)) < 1.0
+
+
+def _write_tree(tmp_path, scale=1.0, failed=()):
+    """A results tree whose summary holds every paper target's value (x scale) and curves."""
+    rows, status = [], []
+    runs = tmp_path / "runs"
+    for t in paper_targets():
+        if t["model"] == "all" or not t["value"] or t["id"] == "tens_modulus_exp":  # one secant modulus
+            continue
+        q = QUANTITY.get(t["quantity"], t["quantity"])
+        rows.append((t["model"], t["case"], t["variant"], q, float(t["value"]) * scale, t["unit"]))
+    rows.append(("flat", "shear", "hybrid", "force_control_relative_difference", 1e-5, "1"))
+    keys = {(m, c, v) for m, c, v, *_ in rows} | {(m, c, "hybrid") for m, c, v, *_ in rows}
+    for m, c, v in sorted(keys):
+        ok = (m, c, v) not in failed
+        rows.append((m, c, v, "converged", 1.0 if ok else 0.0, "1"))
+        status.append({"model": m, "case": c, "variant": v, "status": "converged" if ok else "failed",
+                       "wall_time_s": 1.0, "newton_iterations": 5, "n_dofs": 10, "step": "" if ok else "compression",
+                       "load_fraction": "" if ok else 0.4, "message": "" if ok else "did not converge at 0.4"})
+        d = np.linspace(0.0, 0.5, 11)
+        run = runs / m / c / v
+        run.mkdir(parents=True, exist_ok=True)
+        stiff = 5.0 if m == "flat" else 1.0
+        curve = pd.DataFrame({"step": "compression" if c == "compression" else ("stretch" if c == "tension" else "shear"),
+                              "deformation_1": d, "force_pN": stiff * 1e3 * (d + d**2)})
+        if c == "compression" and m == "suspended":
+            curve["force_bottom_pN"] = curve["force_pN"]
+        if ok:
+            curve.to_csv(run / "curve.csv", index=False)
+            pd.DataFrame(columns=["family"]).to_csv(run / "filaments.csv", index=False)
+    pd.DataFrame(rows, columns=["model", "case", "variant", "quantity", "value", "unit"]).to_csv(
+        tmp_path / "summary.csv", index=False)
+    pd.DataFrame(status).to_csv(tmp_path / "run_status.csv", index=False)
+    return tmp_path
+
+
+def _cfg(**validation):
+    return validate_config({"validation": {"required": ["consistency_all_runs_converged"], **validation}})
+
+
+def test_every_paper_target_gets_a_verdict_and_exact_values_agree(tmp_path):
+    tree = _write_tree(tmp_path)
+    table = validate(_cfg(), tree / "summary.csv", tree / "run_status.csv", tree / "runs")
+    ids = set(table["id"])
+    assert {t["id"] for t in paper_targets()} <= ids
+    assert table.set_index("id").loc["tens_modulus_model_from_f_over_a", "paper_value"] == "3559.2"  # 76500 / 42.9866 / 0.5
+    numeric = table[table.kind == "paper target"].set_index("id")
+    for tid in ("nuc_eps1_susp_comp", "shear_force_flat", "ko_susp_tens_noaf", "tens_modulus_exp"):  # 3170 in 2600 +/- 700
+        assert numeric.loc[tid, "verdict"] == AGREES, tid
+    assert numeric.loc["mesh_refinement", "verdict"] == NOT_COMPUTED  # no convergence study given
+    assert numeric.loc["flat_vs_adherent", "verdict"] == AGREES  # the synthetic flat curve is 5x the adherent one
+    rows = table.set_index("id")
+    assert rows.loc["stiffening_suspended_compression_hybrid", "verdict"] == AGREES  # F = d + d^2 stiffens
+    assert rows.loc["consistency_all_runs_converged", "verdict"] == AGREES
+    assert rows.loc["consistency_plate_forces_balance", "verdict"] == AGREES
+    assert bool(rows.loc["consistency_all_runs_converged", "required"])
+    assert check(_cfg(), _save(table, tmp_path), tree / "run_status.csv") == []
+
+
+def _save(table, tmp_path):
+    path = tmp_path / "validation.csv"
+    table.to_csv(path, index=False)
+    return path
+
+
+def test_values_beyond_the_tolerance_differ_and_failed_runs_fail_the_check(tmp_path):
+    tree = _write_tree(tmp_path, scale=1.3, failed=[("suspended", "tension", "no_CSK")])
+    cfg = _cfg(tolerances={"nuc_eps1_susp_comp": {"relative": 0.5, "reason": "wide on purpose"}})
+    table = validate(cfg, tree / "summary.csv", tree / "run_status.csv", tree / "runs").set_index("id")
+    assert table.loc["nuc_eps1_susp_tens", "verdict"] == DIFFERS  # 30% off, default tolerance 10%
+    assert table.loc["nuc_eps1_susp_comp", "verdict"] == AGREES  # its own 50% tolerance
+    assert table.loc["nuc_eps1_susp_comp", "tolerance_rule"].endswith("wide on purpose")
+    assert table.loc["tens_modulus_exp", "verdict"] == DIFFERS  # 1.3 x 3170 Pa = 4121 Pa, outside 2600 +/- 700
+    assert table.loc["consistency_all_runs_converged", "verdict"] == DIFFERS
+    problems = check(cfg, _save(table.reset_index(), tmp_path), tree / "run_status.csv")
+    assert any("suspended/tension/no_CSK failed" in p for p in problems)
+    assert any("consistency_all_runs_converged" in p for p in problems)
+
+
+def test_report_lists_failed_runs_and_verdicts(tmp_path):
+    tree = _write_tree(tmp_path, failed=[("suspended", "tension", "no_CSK")])
+    cfg = _cfg()
+    validate(cfg, tree / "summary.csv", tree / "run_status.csv", tree / "runs").to_csv(tree / "validation.csv", index=False)
+    index = build_report(cfg, tree, tree / "report")
+    page = index.read_text()
+    assert "did not pass" in page and "suspended/tension/no_CSK" in page.replace("</b>", "").replace("<b>", "")
+    assert "Missing experimental curves" in page
+    for section in ("models", "prestress", "curves", "knockouts", "strains", "validation", "convergence", "studies",
+                    "provenance"):
+        assert f"id='{section}'" in page or section == "prestress", section
+    assert (tree / "report" / "figures" / "knockouts.png").stat().st_size > 1000
+
+
+def test_study_points_and_their_changes():
+    cfg = validate_config({"studies": {"s": {"runs": ["dome/shear/hybrid"], "overrides": {"mesh.size_factor": 3.0},
+                                             "sweep": {"key": "materials.actin_filament.prestrain",
+                                                       "values": [0.0, -0.24]}}}})
+    points = expand_studies(cfg)
+    assert [p.name for p in points] == ["prestrain_0.0", "prestrain_-0.24"]
+    assert points[1].root == "results/studies/s/prestrain_-0.24"
+    assert points[1].config["materials"]["actin_filament"]["prestrain"] == -0.24
+    assert points[1].config["mesh"]["size_factor"] == 3.0
+    assert ("flat", "shear", "hybrid") in points[0].runs  # the dome's reference run joins
+    assert point_name("topology.af_pairs", "layers_and_verticals") == "af_pairs_layers_and_verticals"
+    table = pd.DataFrame({"point": ["a", "b"], "swept_value": [2.0, 1.0], "model": "flat", "case": "shear",
+                          "variant": "hybrid", "quantity": "nucleus_max_eps1", "value": [0.10, 0.104], "unit": "1"})
+    ch = point_changes(table)
+    assert ch["relative_change"].iloc[0] == pytest.approx(0.04)
+    assert (ch["from_point"].iloc[0], ch["to_point"].iloc[0]) == ("a", "b")
+
+
+def test_status_json_of_a_run_is_read_by_collect(tmp_path):
+    from endopipe.run import collect_summaries
+
+    run = tmp_path / "runs" / "flat" / "shear" / "hybrid"
+    run.mkdir(parents=True)
+    (run / "status.json").write_text(json.dumps({"model": "flat", "case": "shear", "variant": "hybrid",
+                                                 "status": "failed", "message": "boom", "wall_time_s": 3.0}))
+    df = collect_summaries([run / "status.json"], tmp_path / "summary.csv", tmp_path / "run_status.csv")
+    assert df.to_dict("records") == [{"model": "flat", "case": "shear", "variant": "hybrid", "quantity": "converged",
+                                      "value": 0.0, "unit": "1"}]
+    assert pd.read_csv(tmp_path / "run_status.csv")["status"].tolist() == ["failed"]
