@@ -23,7 +23,8 @@ analysis reused while the reduced pattern does not change.  Two contact treatmen
   `--penalty-multiplier` x the mean normal nodal stiffness of the candidate nodes) with a centre point per plate moved by a felupe `Boundary`, run by
   `felupe.Step`; the penalty lets nodes penetrate slightly, so forces differ a little.
 
-Reported: setup and solve wall time of each code, Newton iterations, the time ratio
+Reported: setup and solve wall time of each code, Newton iterations, the plates' contact
+nodes (and how many of them pull, i.e. carry a tensile reaction, and with what force), the time ratio
 endopipe/felupe (goal <= 0.5), and the two plate-force curves side by side with their largest
 relative difference (goal within 1%).  Single-threaded BLAS/MKL, one process, one after the
 other.
@@ -125,6 +126,16 @@ def check_same_material(G_Pa: float, K_Pa: float):
     return max(abs(W - W0) / abs(W0), np.abs(P - P0).max() / np.abs(P0).max(), np.abs(A - A0).max() / np.abs(A0).max())
 
 
+def _contact_nodes(planes, active, residual):
+    """Number of contact nodes on both plates and their normal reactions (< 0: the plate pulls)."""
+    normal = []
+    for p in planes:
+        nodes = np.array(sorted(active[p.name]), dtype=np.int64)
+        normal.append(p.side * residual[3 * nodes + 2])
+    normal = np.concatenate(normal)
+    return normal.size, normal
+
+
 # ------------------------------------------------------------------------------ endopipe
 def run_endopipe(cfg, mesh, steps, planes, dm, st):
     t0 = time.perf_counter()
@@ -139,8 +150,9 @@ def run_endopipe(cfg, mesh, steps, planes, dm, st):
     curve = []
 
     def record(rec, state, res):
+        n_act, pull = _contact_nodes(planes, {p.name: res.contact_active[p.name] for p in planes}, res.residual)
         curve.append((rec["load_fraction"], plane_force(res, planes[0])[2], plane_force(res, planes[1])[2],
-                      rec["iterations"], rec["active_set_passes"]))
+                      rec["iterations"], rec["active_set_passes"], n_act, int((pull < 0).sum()), pull[pull < 0].sum()))
 
     t0 = time.perf_counter()
     res = solve(sets, dm, st, steps, SolverOptions(), on_increment=record)
@@ -258,7 +270,9 @@ def run_felupe_active_set(cfg, mesh, planes, support_nodes, lams, max_passes=30)
         else:
             raise RuntimeError(f"felupe active set did not settle at load fraction {lam}")
         forces = [r[3 * np.array(sorted(active[p.name]), dtype=np.int64) + 2].sum() for p in planes]
-        curve.append((lam, forces[0], forces[1], iterations, n_pass + 1))
+        n_act, pull = _contact_nodes(planes, active, r)
+        curve.append((lam, forces[0], forces[1], iterations, n_pass + 1, n_act, int((pull < 0).sum()),
+                      pull[pull < 0].sum()))
     t_solve = time.perf_counter() - t0
     solver.free()
     return {"setup_s": t_setup, "solve_s": t_solve, "curve": np.array(curve), "iterations": iterations,
@@ -302,7 +316,8 @@ def run_felupe_penalty(cfg, mesh, planes, support_nodes, lams, multiplier):
         iterations += res.iterations
         # reaction of a centre point = force of the plate on the body (endopipe's sign)
         forces = [res.fun[3 * cid + 2] for cid in centre_ids]
-        curve.append((lam, forces[0], forces[1], iterations, 1))
+        n_act = sum(int(np.sum(c.results.active)) for c in contacts)
+        curve.append((lam, forces[0], forces[1], iterations, 1, n_act, 0, 0.0))
     t_solve = time.perf_counter() - t0
     solver.free()
     if len(curve) != len(lams):
@@ -317,13 +332,16 @@ def report(name, ours, theirs):
     co, ct = ours["curve"], theirs["curve"]
     print(f"\n--- endopipe vs felupe ({name} contact) ---")
     print(f"{'plate travel':>12s} {'endopipe top pN':>16s} {'felupe top pN':>14s} {'rel. diff':>10s} "
-          f"{'endopipe |bottom|':>18s} {'felupe |bottom|':>16s}")
+          f"{'endopipe |bottom|':>18s} {'felupe |bottom|':>16s}   contact nodes, both plates (pulling, their pN): endopipe | felupe")
     rel = []
-    for (lam, fo, bo, *_), (_, ft, bt, *_) in zip(co, ct):
+    for (lam, fo, bo, _, _, no, po, so), (_, ft, bt, _, _, nt, pt, st) in zip(co, ct):
         d = abs(ft - fo) / abs(fo)
         rel.append(d)
-        print(f"{lam:12.4f} {fo:16.3f} {ft:14.3f} {d:10.2e} {abs(bo):18.3f} {abs(bt):16.3f}")
+        print(f"{lam:12.4f} {fo:16.3f} {ft:14.3f} {d:10.2e} {abs(bo):18.3f} {abs(bt):16.3f}   "
+              f"{int(no):4d} ({int(po)}, {so:.1f}) | {int(nt):4d} ({int(pt)}, {st:.1f})")
     rel_max = max(rel)
+    print(f"max relative difference of the top plate force from the second increment on: {max(rel[1:]):.2e}"
+          if len(rel) > 1 else "")
     ratio = t_ours / t_theirs
     print(f"endopipe: setup {ours['setup_s']:.2f} s + solve {ours['solve_s']:.1f} s = {t_ours:.1f} s, "
           f"{ours['iterations']} Newton iterations ({ours['solve_s'] / ours['iterations']:.3f} s each; linear "

@@ -23,6 +23,7 @@ cases:
 studies:
   flat_shear_cytoplasm_modulus: {enabled: false}
   af_pairs: {enabled: false}
+  load_steps: {enabled: false}
   mesh_convergence:
     description: Element size halved, size_factor 3 -> 1.5 (CI meshes).
     runs: [flat/shear/hybrid]

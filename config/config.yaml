@@ -172,6 +172,12 @@ studies:
     overrides: {mesh.size_factor: 2.0}
     sweep: {key: topology.af_pairs, values: [all_pairs, layers_and_verticals]}
     quantities: [reaction_force_at_max, nucleus_max_eps1, force_ratio_to_hybrid, secant_modulus]
+  load_steps:                      # how much the results depend on the load-step sequence
+    description: Suspended compression with 10, 20 and 40 initial increments (the step size then adapts).
+    runs: [suspended/compression/hybrid, suspended/compression/no_CSK]
+    overrides: {mesh.size_factor: 2.0}
+    sweep: {key: cases.suspended.compression.n_increments, values: [10, 20, 40]}
+    quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3, newton_iterations]
 
 # ---- the reproduction check (results/validation.csv); every tolerance with its reason ----
 validation:

@@ -144,3 +144,15 @@ def test_status_json_of_a_run_is_read_by_collect(tmp_path):
     assert df.to_dict("records") == [{"model": "flat", "case": "shear", "variant": "hybrid", "quantity": "converged",
                                       "value": 0.0, "unit": "1"}]
     assert pd.read_csv(tmp_path / "run_status.csv")["status"].tolist() == ["failed"]
+
+
+def test_a_run_loaded_less_than_the_paper_is_not_compared(tmp_path):
+    tree = _write_tree(tmp_path)
+    summary = pd.read_csv(tree / "summary.csv")
+    extra = pd.DataFrame([("flat", "compression", "hybrid", "max_deformation", 0.25, "1"),
+                          ("suspended", "compression", "hybrid", "max_deformation", 0.5, "1")], columns=summary.columns)
+    pd.concat([summary, extra]).to_csv(tree / "summary.csv", index=False)
+    table = validate(_cfg(), tree / "summary.csv", tree / "run_status.csv", tree / "runs").set_index("id")
+    assert table.loc["nuc_eps1_flat_comp", "verdict"] == NOT_COMPUTED
+    assert "loads to 0.25" in table.loc["nuc_eps1_flat_comp", "note"]
+    assert table.loc["nuc_eps1_susp_comp", "verdict"] == AGREES

@@ -31,12 +31,12 @@ def test_dry_run_of_the_default_config(repo):
     counts = job_counts(res.stdout)
     assert set(counts) <= RULES, f"unknown rules: {set(counts) - RULES}"
     # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves; studies: mesh_convergence 2 x 2, flat_shear_cytoplasm_modulus
-    # 4 x 1, af_prestrain 4 x 1, af_pairs 2 x 4
-    assert counts["solve"] == 22 + 4 + 4 + 4 + 8
-    assert counts["collect_runs"] == 1 + 2 + 4 + 4 + 2 and counts["collect_study"] == 4
+    # 4 x 1, af_prestrain 4 x 1, af_pairs 2 x 4, load_steps 3 x 2
+    assert counts["solve"] == 22 + 4 + 4 + 4 + 8 + 6
+    assert counts["collect_runs"] == 1 + 2 + 4 + 4 + 2 + 3 and counts["collect_study"] == 5
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
-    # every tree meshes what its runs need: main 4 models, then 2 + 4 + 4 + 2 points
-    assert counts["mesh"] == counts["topology"] == 4 + (2 * 2) + 4 + 4 + 2
+    # every tree meshes what its runs need: main 4 models, then 2 + 4 + 4 + 2 + 3 points
+    assert counts["mesh"] == counts["topology"] == 4 + (2 * 2) + 4 + 4 + 2 + 3
     assert "results/runs/flat/shear/hybrid/status.json" in res.stdout
     assert "results/studies/af_prestrain/prestrain_-0.24/runs/suspended/tension/hybrid/status.json" in res.stdout
 

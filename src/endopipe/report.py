@@ -211,24 +211,42 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
             "(if run) shows our force against G. We cannot make the paper's number agree with its own moduli.</li>")
     if "dome_vs_flat_nucleus_eps1" in differs:
         items.append("<li><b>Dome against flat nucleus strain.</b> Under the same total force, our dome's nucleus "
-                     "strains more than the flat one's. The dome's profile is our choice (the paper gives none: "
-                     "<code>geometry.dome</code>); with the force applied as a uniform traction, the raised "
-                     "centre shears over a taller, more compliant column.</li>")
+                     "strains more than the flat one's, where the paper finds 26% less. Not isolated; candidates: "
+                     "the dome's profile is our choice (the paper gives none: <code>geometry.dome</code>), and the "
+                     "paper does not say how it spread the force over the dome's top.</li>")
     ko = sorted(i for i in differs if i.startswith("ko_"))
     if ko:
-        items.append(f"<li><b>Knockout ratios</b> ({', '.join(ko)}). The paper's AF set is not fully given: "
-                     "its text's rule gives 60 AFs on the sphere where it counts 36 (<code>topology.af_pairs</code>; "
-                     "study <code>af_pairs</code> compares both). Our membrane is a tension-field layer without bending "
-                     "stiffness, which carries the compressed cell differently from the paper's shells.</li>")
+        items.append(f"<li><b>Knockout ratios</b> ({', '.join(ko)}). Not isolated; candidates: the paper's AF set "
+                     "is not fully given (its text's rule gives 60 AFs on the sphere where it counts 36: "
+                     "<code>topology.af_pairs</code>, and study <code>af_pairs</code> compares both), and our membrane "
+                     "is a tension-field layer without bending stiffness where the paper used shells.</li>")
     strains = sorted(i for i in differs if i.startswith(("nuc_eps1", "cyto_shear")))
     if strains:
         items.append(f"<li><b>Peak strains</b> ({', '.join(strains)}): maxima over elements are sensitive to the "
                      "mesh near the cytoskeleton's anchor points, where point forces act on the continuum; the "
                      "summary also has the 99th percentiles (<code>nucleus_eps1_p99</code>). See the mesh "
                      "convergence table.</li>")
+    soft = sorted(i for i in differs if i.startswith("stiffening_"))
+    if soft:
+        lines = []
+        for rid in soft:
+            r = validation[validation.id == rid].iloc[0]
+            slack = _value(summary, r["model"], r["case"], r["variant"], "AF_slack_count")
+            lines.append(f"{r['model']}/{r['case']}/{r['variant']} (ratio {float(r['ours']):.3g}"
+                         + (f", {slack:.0f} AFs slack at the end" if np.isfinite(slack) else "") + ")")
+        items.append("<li><b>Curves that do not stiffen</b>: " + ", ".join(lines) + ". The prestressed AFs carry "
+                     "force from the start; as the cell stretches, AFs across the load direction lose their "
+                     "prestress and go slack, which softens the response by about as much as the continuum "
+                     "stiffens. The knockouts without AFs stiffen.</li>")
+    not_compared = validation[validation.note.astype(str).str.contains("not compared: this config loads")]
+    if len(not_compared):
+        items.append("<li><b>Not compared</b>: " + ", ".join(not_compared["id"]) + ": this config loads those cases "
+                     "less (or more) than the paper did (see the notes in the table).</li>")
     if not items:
         return ""
-    return "<h2 id='differences'>Where we differ from the paper, and why</h2><ul>" + "".join(items) + "</ul>"
+    return ("<h2 id='differences'>Where we differ from the paper, and why</h2><ul>" + "".join(items) + "</ul>"
+            "<p class='note'>Rows that differ and are not named above differ for reasons not isolated yet. Results "
+            "on the coarse CI meshes are not expected to match the paper; the default config is the reproduction.</p>")
 
 
 def build_report(cfg: dict, results_dir, out_dir) -> Path:
@@ -394,6 +412,12 @@ def build_report(cfg: dict, results_dir, out_dir) -> Path:
     tmp.write_text(page, encoding="utf-8")
     os.replace(tmp, index)
     return index
+
+
+def _value(summary: pd.DataFrame, model, case, variant, quantity) -> float:
+    hit = summary[(summary.model == model) & (summary.case == case) & (summary.variant == variant)
+                  & (summary.quantity == quantity)]
+    return float(hit["value"].iloc[0]) if len(hit) else math.nan
 
 
 CASE_OF_OVERVIEW = {"suspended": "compression", "adherent": "compression", "flat": "shear", "dome": "shear"}

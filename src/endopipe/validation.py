@@ -37,6 +37,10 @@ QUANTITY_NAMES = {
     "force_ratio_to_hybrid": "force_ratio_to_hybrid",
 }
 MAIN_STEPS = ("compression", "stretch", "shear")
+# The load at which the paper reports each case's numbers (SPEC Load cases): a run whose own
+# max_deformation differs by more than LOAD_MATCH_TOL is not compared ("not computed").
+PAPER_LOAD = {"compression": 0.5, "tension": 0.5, "shear": 0.15}
+LOAD_MATCH_TOL = 0.02
 COLUMNS = ["id", "kind", "model", "case", "variant", "quantity", "unit", "paper_value", "paper_plus_minus", "ours",
            "difference", "relative_difference", "tolerance", "tolerance_rule", "verdict", "required",
            "source_class", "where_in_paper", "note"]
@@ -136,6 +140,13 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
             ours = _lookup(summary, t["model"], t["case"], t["variant"], QUANTITY_NAMES[t["quantity"]])
         tol, rule = _tolerance(cfg_val, t["id"], paper, pm)
         verdict, diff, rel = _numeric_verdict(ours, paper, tol)
+        load = _lookup(summary, t["model"], t["case"], "hybrid", "max_deformation")
+        # (the dome's shear is force-controlled: it takes the flat model's force)
+        if (t["case"] in PAPER_LOAD and t["model"] != "dome" and np.isfinite(load)
+                and abs(load - PAPER_LOAD[t["case"]]) > LOAD_MATCH_TOL):
+            verdict = NOT_COMPUTED
+            base["note"] = (f"{t['note']}; not compared: this config loads to {load:.3g}, the paper's number is at "
+                            f"{PAPER_LOAD[t['case']]:g}").lstrip("; ")
         computed[t["id"]] = ours
         rows.append(_row(**base, ours=ours, difference=diff, relative_difference=rel, tolerance=tol,
                          tolerance_rule=rule, verdict=verdict))
