@@ -138,7 +138,7 @@ def _contact_nodes(planes, active, residual):
 
 # ------------------------------------------------------------------------------ endopipe
 def run_endopipe(cfg, mesh, steps, planes, dm, st):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     x0 = mesh.points_um
     sets = []
     for rid, part in ((1, "cytoplasm"), (2, "nucleus")):
@@ -146,7 +146,7 @@ def run_endopipe(cfg, mesh, steps, planes, dm, st):
         m = cfg["materials"][part]
         sets.append(SolidElementSet(part, conn, x0, dm.solid_element_dofs(conn), m["shear_modulus_Pa"],
                                     m["bulk_modulus_Pa"]))
-    t_setup = time.perf_counter() - t0
+    t_setup, c_setup = time.perf_counter() - t0, time.process_time() - c0
     curve = []
 
     def record(rec, state, res):
@@ -154,10 +154,10 @@ def run_endopipe(cfg, mesh, steps, planes, dm, st):
         curve.append((rec["load_fraction"], plane_force(res, planes[0])[2], plane_force(res, planes[1])[2],
                       rec["iterations"], rec["active_set_passes"], n_act, int((pull < 0).sum()), pull[pull < 0].sum()))
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = solve(sets, dm, st, steps, SolverOptions(), on_increment=record)
-    t_solve = time.perf_counter() - t0
-    return {"setup_s": t_setup, "solve_s": t_solve, "curve": np.array(curve), "timing": res.timing,
+    t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
+    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve), "timing": res.timing,
             "iterations": int(sum(r["iterations"] for r in res.increments))}
 
 
@@ -201,13 +201,13 @@ def run_felupe_active_set(cfg, mesh, planes, support_nodes, lams, max_passes=30)
     """Same contact as endopipe: active set with prescribed z, felupe Newton per pass."""
     import felupe as fem
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     m_all, field, solids = _felupe_model(cfg, mesh)
     n = m_all.npoints
     x0 = mesh.points_um
     supports = _support_boundaries(field, n, support_nodes)
     dof0_support, _ = fem.dof.partition(field, supports)
-    t_setup = time.perf_counter() - t0
+    t_setup, c_setup = time.perf_counter() - t0, time.process_time() - c0
 
     solver = SymmetricPardiso()
     active = {p.name: set() for p in planes}
@@ -215,7 +215,7 @@ def run_felupe_active_set(cfg, mesh, planes, support_nodes, lams, max_passes=30)
         gap = p.side * (x0[p.nodes, 2] - p.position(0.0))
         active[p.name].update(int(k) for k in p.nodes[gap <= CONTACT_TOL_UM])
     curve, iterations = [], 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for lam in lams:
         pos = {p.name: p.position(lam) for p in planes}
         history = {}
@@ -273,9 +273,9 @@ def run_felupe_active_set(cfg, mesh, planes, support_nodes, lams, max_passes=30)
         n_act, pull = _contact_nodes(planes, active, r)
         curve.append((lam, forces[0], forces[1], iterations, n_pass + 1, n_act, int((pull < 0).sum()),
                       pull[pull < 0].sum()))
-    t_solve = time.perf_counter() - t0
+    t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
     solver.free()
-    return {"setup_s": t_setup, "solve_s": t_solve, "curve": np.array(curve), "iterations": iterations,
+    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve), "iterations": iterations,
             "linear_solve_s": solver.time_s, "linear_solves": solver.calls, "analyses": solver.analyses}
 
 
@@ -283,7 +283,7 @@ def run_felupe_penalty(cfg, mesh, planes, support_nodes, lams, multiplier):
     """felupe's own frictionless rigid-plane contact (penalty), run by felupe.Step."""
     import felupe as fem
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     centres = np.array([[0.0, 0.0, p.start_um] for p in planes])
     m_all, field, solids = _felupe_model(cfg, mesh, extra_points=centres)
     n = m_all.npoints
@@ -306,11 +306,11 @@ def run_felupe_penalty(cfg, mesh, planes, support_nodes, lams, multiplier):
         boundaries[p.name + "_z"] = fem.Boundary(field[0], mask=mask, skip=(1, 1, 0))
         ramp[boundaries[p.name + "_z"]] = (p.end_um - p.start_um) * np.asarray(lams)
     step = fem.Step(items=[*solids, *contacts], ramp=ramp, boundaries=boundaries)
-    t_setup = time.perf_counter() - t0
+    t_setup, c_setup = time.perf_counter() - t0, time.process_time() - c0
 
     solver = SymmetricPardiso()
     curve, iterations = [], 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for lam, res in zip(lams, step.generate(x0=field, solver=solver, tol=FELUPE_TOL, verbose=0,
                                                         plugins=[fem.LinesearchPlugin(residual=False)])):
         iterations += res.iterations
@@ -318,11 +318,11 @@ def run_felupe_penalty(cfg, mesh, planes, support_nodes, lams, multiplier):
         forces = [res.fun[3 * cid + 2] for cid in centre_ids]
         n_act = sum(int(np.sum(c.results.active)) for c in contacts)
         curve.append((lam, forces[0], forces[1], iterations, 1, n_act, 0, 0.0))
-    t_solve = time.perf_counter() - t0
+    t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
     solver.free()
     if len(curve) != len(lams):
         raise RuntimeError(f"felupe penalty run stopped after {len(curve)} of {len(lams)} increments")
-    return {"setup_s": t_setup, "solve_s": t_solve, "curve": np.array(curve), "iterations": iterations,
+    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve), "iterations": iterations,
             "linear_solve_s": solver.time_s, "linear_solves": solver.calls, "analyses": solver.analyses}
 
 
