@@ -23,7 +23,8 @@ analysis reused while the reduced pattern does not change.  Two contact treatmen
   `--penalty-multiplier` x the mean normal nodal stiffness of the candidate nodes) with a centre point per plate moved by a felupe `Boundary`, run by
   `felupe.Step`; the penalty lets nodes penetrate slightly, so forces differ a little.
 
-Reported: setup and solve wall time of each code, Newton iterations, the plates' contact
+Reported: setup and solve wall time and the CPU time of each code (the ratio is taken on CPU
+time, which other jobs on a shared machine disturb less than wall time), Newton iterations, the plates' contact
 nodes (and how many of them pull, i.e. carry a tensile reaction, and with what force), the time ratio
 endopipe/felupe (goal <= 0.5), and the two plate-force curves side by side with their largest
 relative difference (goal within 1%).  Single-threaded BLAS/MKL, one process, one after the
@@ -157,7 +158,8 @@ def run_endopipe(cfg, mesh, steps, planes, dm, st):
     t0, c0 = time.perf_counter(), time.process_time()
     res = solve(sets, dm, st, steps, SolverOptions(), on_increment=record)
     t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
-    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve), "timing": res.timing,
+    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve),
+            "timing": res.timing,
             "iterations": int(sum(r["iterations"] for r in res.increments))}
 
 
@@ -275,7 +277,8 @@ def run_felupe_active_set(cfg, mesh, planes, support_nodes, lams, max_passes=30)
                       pull[pull < 0].sum()))
     t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
     solver.free()
-    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve), "iterations": iterations,
+    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve),
+            "iterations": iterations,
             "linear_solve_s": solver.time_s, "linear_solves": solver.calls, "analyses": solver.analyses}
 
 
@@ -322,7 +325,8 @@ def run_felupe_penalty(cfg, mesh, planes, support_nodes, lams, multiplier):
     solver.free()
     if len(curve) != len(lams):
         raise RuntimeError(f"felupe penalty run stopped after {len(curve)} of {len(lams)} increments")
-    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve), "iterations": iterations,
+    return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve),
+            "iterations": iterations,
             "linear_solve_s": solver.time_s, "linear_solves": solver.calls, "analyses": solver.analyses}
 
 
@@ -342,17 +346,19 @@ def report(name, ours, theirs):
     rel_max = max(rel)
     print(f"max relative difference of the top plate force from the second increment on: {max(rel[1:]):.2e}"
           if len(rel) > 1 else "")
-    ratio = t_ours / t_theirs
-    print(f"endopipe: setup {ours['setup_s']:.2f} s + solve {ours['solve_s']:.1f} s = {t_ours:.1f} s, "
-          f"{ours['iterations']} Newton iterations ({ours['solve_s'] / ours['iterations']:.3f} s each; linear "
-          f"solves {ours['timing']['linear_solve_s']:.1f} s, assembly {ours['timing']['assembly_s']:.1f} s)")
-    print(f"felupe:   setup {theirs['setup_s']:.2f} s + solve {theirs['solve_s']:.1f} s = {t_theirs:.1f} s, "
-          f"{theirs['iterations']} Newton iterations ({theirs['solve_s'] / theirs['iterations']:.3f} s each; "
-          f"linear solves {theirs['linear_solve_s']:.1f} s in {theirs['linear_solves']} calls, "
-          f"{theirs['analyses']} PARDISO analyses)")
-    print(f"RESULT [{name}] time endopipe/felupe = {t_ours:.1f} / {t_theirs:.1f} s = {ratio:.2f} (goal <= "
-          f"{GOAL_TIME_RATIO}: {'met' if ratio <= GOAL_TIME_RATIO else 'NOT met'}); per iteration "
-          f"{(ours['solve_s'] / ours['iterations']) / (theirs['solve_s'] / theirs['iterations']):.2f}")
+    ratio_wall = t_ours / t_theirs
+    ratio = ours["cpu_s"] / theirs["cpu_s"]
+    print(f"endopipe: setup {ours['setup_s']:.2f} s + solve {ours['solve_s']:.1f} s = {t_ours:.1f} s wall "
+          f"({ours['cpu_s']:.1f} s CPU), {ours['iterations']} Newton iterations ({ours['solve_s'] / ours['iterations']:.3f} s "
+          f"each; linear solves {ours['timing']['linear_solve_s']:.1f} s, assembly {ours['timing']['assembly_s']:.1f} s)")
+    print(f"felupe:   setup {theirs['setup_s']:.2f} s + solve {theirs['solve_s']:.1f} s = {t_theirs:.1f} s wall "
+          f"({theirs['cpu_s']:.1f} s CPU), {theirs['iterations']} Newton iterations "
+          f"({theirs['solve_s'] / theirs['iterations']:.3f} s each; linear solves {theirs['linear_solve_s']:.1f} s in "
+          f"{theirs['linear_solves']} calls, {theirs['analyses']} PARDISO analyses)")
+    per_it = (ours["cpu_s"] / ours["iterations"]) / (theirs["cpu_s"] / theirs["iterations"])
+    print(f"RESULT [{name}] time endopipe/felupe (CPU) = {ours['cpu_s']:.1f} / {theirs['cpu_s']:.1f} s = {ratio:.2f} "
+          f"(goal <= {GOAL_TIME_RATIO}: {'met' if ratio <= GOAL_TIME_RATIO else 'NOT met'}); wall {ratio_wall:.2f}; "
+          f"per iteration (CPU) {per_it:.2f}; iterations {ours['iterations']} / {theirs['iterations']}")
     print(f"RESULT [{name}] max relative difference of the top plate force = {rel_max:.2e} (goal <= "
           f"{GOAL_FORCE_DIFFERENCE:g}: {'met' if rel_max <= GOAL_FORCE_DIFFERENCE else 'NOT met'})")
 

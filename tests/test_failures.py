@@ -14,20 +14,17 @@ import pytest
 
 from endopipe.cli import main
 from endopipe.config import load_config
-from endopipe.mesh import write_mesh
 from endopipe.newton import SolverError
 from endopipe.run import collect_summaries, run_job
-from endopipe.topology import write_topology
+
+from conftest import COARSE
 
 
 @pytest.fixture(scope="module")
-def sphere(tmp_path_factory):
-    d = tmp_path_factory.mktemp("faults")
-    cfg = load_config("config/ci.yaml", {"mesh.size_factor": 4.0, "mesh.order": 1})
+def sphere(coarse_sphere_frame):
+    cfg = load_config("config/ci.yaml", COARSE)
     cfg["cases"]["suspended"]["compression"].update(compression=0.98, n_increments=4, prestress_increments=1)
-    write_topology("suspended", cfg, d / "t.json", d / "t.png")
-    write_mesh("suspended", cfg, d / "t.json", d / "m.vtu", d / "m.npz", d / "q.json")
-    return cfg, d
+    return cfg, coarse_sphere_frame
 
 
 def test_a_load_no_cell_survives_fails_loudly_with_a_partial_curve(sphere):

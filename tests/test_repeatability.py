@@ -9,22 +9,15 @@ import numpy as np
 import pytest
 
 from endopipe.config import load_config
-from endopipe.mesh import write_mesh
 from endopipe.run import collect_summaries, run_job
-from endopipe.topology import write_topology
 
-
-def _frame(cfg, model, d):
-    d.mkdir()
-    write_topology(model, cfg, d / "t.json", d / "t.png")
-    write_mesh(model, cfg, d / "t.json", d / "m.vtu", d / "m.npz", d / "q.json")
-    return d
+from conftest import COARSE, write_frame
 
 
 @pytest.mark.parametrize("model", ["suspended", "adherent", "flat", "dome"])
 def test_topology_and_mesh_are_repeatable(tmp_path, model):
     cfg = load_config("config/ci.yaml", {"mesh.size_factor": 4.0})
-    a, b = _frame(cfg, model, tmp_path / "a"), _frame(cfg, model, tmp_path / "b")
+    a, b = write_frame(model, cfg, tmp_path / "a"), write_frame(model, cfg, tmp_path / "b")
     assert (a / "t.json").read_bytes() == (b / "t.json").read_bytes()
     assert (a / "m.vtu").read_bytes() == (b / "m.vtu").read_bytes()
     with np.load(a / "m.npz") as ma, np.load(b / "m.npz") as mb:
@@ -34,9 +27,9 @@ def test_topology_and_mesh_are_repeatable(tmp_path, model):
 
 
 def test_solve_and_collect_are_bitwise_repeatable(tmp_path):
-    cfg = load_config("config/ci.yaml", {"mesh.size_factor": 4.0, "mesh.order": 1})
+    cfg = load_config("config/ci.yaml", COARSE)
     cfg["cases"]["suspended"]["tension"].update(n_increments=4, prestress_increments=2, bond_increments=2)
-    frame = _frame(cfg, "suspended", tmp_path / "frame")
+    frame = write_frame("suspended", cfg, tmp_path / "frame")
     tables = []
     for name in ("first", "second"):
         out = tmp_path / name / "suspended" / "tension" / "hybrid"

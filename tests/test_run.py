@@ -11,15 +11,14 @@ from endopipe.newton import SolverError
 from endopipe.run import collect_summaries, run_job
 from endopipe.topology import write_topology
 
+from conftest import COARSE
+
 
 @pytest.fixture(scope="module")
-def coarse_sphere(tmp_path_factory):
-    d = tmp_path_factory.mktemp("sphere")
-    cfg = load_config("config/ci.yaml", {"mesh.size_factor": 4.0, "mesh.order": 1})
+def coarse_sphere(coarse_sphere_frame):
+    cfg = load_config("config/ci.yaml", COARSE)
     cfg["cases"]["suspended"]["compression"].update(compression=0.2, n_increments=4, prestress_increments=1)
-    write_topology("suspended", cfg, d / "t.json", d / "t.png")
-    write_mesh("suspended", cfg, d / "t.json", d / "m.vtu", d / "m.npz", d / "q.json")
-    return cfg, d
+    return cfg, coarse_sphere_frame
 
 
 def test_continuum_compression_job_writes_every_output(coarse_sphere):

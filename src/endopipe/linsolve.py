@@ -9,6 +9,11 @@
   ordering) is done once per pattern and reused; each Newton iteration only factorises and
   solves.  The symmetrised beam tangent is exact at equilibrium (the corotational tangent's
   skew part vanishes there), so Newton stays quadratic near the solution.
+- "pardiso-reuse": as "pardiso", but a Newton iteration first tries the last factorisation as a
+  preconditioner of CGS (PARDISO iparm[3] = 61: relative residual 1e-6) and factorises anew only
+  when that fails; the tangent changes little from one iteration to the next, so most solves
+  cost a few triangular solves instead of a factorisation.  Every solution is checked
+  (||K x - b|| <= 1e-6 ||b||, else refactorised), and Newton's own residual test is unchanged.
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
 - "superlu": scipy's SuperLU on the full matrix (always available; slow beyond ~50k DOFs).
 
@@ -39,13 +44,27 @@ class SuperLUSolver:
 class PardisoSolver:
     """MKL PARDISO through pypardiso's ctypes binding, with the analysis kept per pattern."""
 
-    def __init__(self, symmetric: bool = True):
+    # CGS stopping criterion of "pardiso-reuse" (iparm[3] = 10 L + 1: relative residual 10^-L)
+    REUSE_TOLERANCE_EXPONENT = 6
+
+    def __init__(self, symmetric: bool = True, reuse_factorization: bool = False):
         import pypardiso  # noqa: F401  (import error -> caller falls back)
 
         self.symmetric = symmetric
-        self.name = "pardiso" if symmetric else "pardiso-unsymmetric"
+        self.reuse = reuse_factorization
+        self.name = ("pardiso-reuse" if reuse_factorization else "pardiso") if symmetric else "pardiso-unsymmetric"
         self._solver = pypardiso.PyPardisoSolver(mtype=-2 if symmetric else 11)
         self._analysed_for = None
+        self.factorisations = 0  # "pardiso-reuse": solves that factorised (the others reused a factorisation)
+        self.solves = 0
+        if reuse_factorization:
+            # iparm[0] = 1: PARDISO reads every iparm, so MKL's defaults for real symmetric indefinite
+            # matrices are written out (nested-dissection ordering, pivot perturbation 1e-8,
+            # Bunch-Kaufman pivoting, no scaling or matching), plus the CGS setting.
+            ip = self._solver.iparm
+            ip[:] = 0
+            ip[0], ip[1], ip[9], ip[17], ip[20] = 1, 2, 8, -1, 1
+            ip[3] = 10 * self.REUSE_TOLERANCE_EXPONENT + 1
 
     def _matrix(self, pattern, data):
         if self.symmetric:
@@ -67,10 +86,30 @@ class PardisoSolver:
                 self._analysed_for = pattern
             s.set_phase(23)
             x = s._call_pardiso(a, b).ravel()
+            self.solves += 1
+            if self.reuse:
+                if s.iparm[19] <= 0 or not self._accurate(a, x, b):
+                    # CGS did not converge on the old factorisation: factorise this matrix
+                    ip3 = s.iparm[3]
+                    s.iparm[3] = 0
+                    s.set_phase(22)
+                    s._call_pardiso(a, b)
+                    s.set_phase(33)
+                    x = s._call_pardiso(a, b).ravel()
+                    s.iparm[3] = ip3
+                    self.factorisations += 1
+            else:
+                self.factorisations += 1
         except Exception as exc:  # PyPardisoError carries MKL's error code
             self._analysed_for = None
             raise LinearSolverError(f"PARDISO: {exc}") from exc
         return _checked(x, self.name)
+
+    def _accurate(self, a, x, b) -> bool:
+        """||A x - b|| <= 10^-L ||b|| for the matrix PARDISO solved (the upper triangle `a` of the
+        symmetrised tangent)."""
+        r = a @ x + a.T @ x - a.diagonal() * x - b.ravel()
+        return bool(np.linalg.norm(r) <= 10.0 ** -self.REUSE_TOLERANCE_EXPONENT * max(np.linalg.norm(b), 1e-300))
 
     def __del__(self):
         try:
@@ -86,7 +125,7 @@ def _checked(x: np.ndarray, name: str) -> np.ndarray:
     return x
 
 
-AVAILABLE = ("pardiso", "pardiso-unsymmetric", "superlu")
+AVAILABLE = ("pardiso", "pardiso-reuse", "pardiso-unsymmetric", "superlu")
 
 
 def make_linear_solver(name: str = "pardiso"):
@@ -95,7 +134,7 @@ def make_linear_solver(name: str = "pardiso"):
         raise ValueError(f"unknown linear solver {name!r}; choose one of {', '.join(AVAILABLE)}")
     if name.startswith("pardiso"):
         try:
-            return PardisoSolver(symmetric=(name == "pardiso"))
+            return PardisoSolver(symmetric=(name != "pardiso-unsymmetric"), reuse_factorization=(name == "pardiso-reuse"))
         except (ImportError, OSError) as exc:
             import warnings
 

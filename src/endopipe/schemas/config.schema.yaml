@@ -822,10 +822,11 @@ properties:
     additionalProperties: false
     properties:
       linear_solver:
-        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite; measured fastest), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
+        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite), pardiso-reuse (the same, reusing the last factorisation as a CGS preconditioner and factorising only when that fails), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
         type: string
         enum:
         - pardiso
+        - pardiso-reuse
         - pardiso-unsymmetric
         - superlu
         default: pardiso
