@@ -4,8 +4,8 @@ Each benchmark runs as its own process from the repository root (single-threaded
 BLAS/MKL), its output streamed as it comes; the `RESULT` lines (the figures with a goal)
 are repeated in a summary at the end, with each benchmark's wall time.
 
-    python benchmarks/run_all.py            # full: default mesh densities (about 40 min here)
-    python benchmarks/run_all.py --quick    # smoke run on coarse meshes (a few minutes)
+    python benchmarks/run_all.py            # full: default mesh densities (about 30 min here)
+    python benchmarks/run_all.py --quick    # smoke run on coarse meshes (under a minute here)
     python benchmarks/run_all.py --only felupe scaling
 """
 from __future__ import annotations
