@@ -148,6 +148,8 @@ solver:
   mt_stabilization_pN_per_um: 1.0         # pseudo-viscous force on centrosome + MT inner nodes; logged
   truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
   max_iterations: 25
+  contact_releases_per_increment: 0      # 1: no adhesive plate nodes, but coarse flat compression fails
+  contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes
 
 # ---- studies (config/README.md, "Studies"): each point is an ordinary job under results/studies/ ----
 studies:

@@ -109,6 +109,8 @@ class SolverOptions:
     max_active_set_passes: int = 30
     contact_tol_um: float = 1e-9
     contact_reactivation_um: float = 1e-4
+    contact_releases_per_increment: int = 0  # releases of a node activated in the same increment (0: none)
+    contact_pass_rtol: float = 1e-6  # residual rtol of active-set passes before the set settles (<= rtol: off)
     linear_solver: str = "pardiso"
     length_scale_um: float = 1.0
     keep_states: bool = False
@@ -377,6 +379,10 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
     total_iters = 0
     history = []
     contact_history: dict = {}
+    # With contact, the passes that still revise the active set are converged loosely
+    # (rtol = contact_pass_rtol); once a pass leaves the set unchanged, Newton goes on to the
+    # full tolerance with that set.
+    loose = bool(step.contacts) and opt.contact_pass_rtol > opt.rtol
     for pass_no in range(opt.max_active_set_passes):
         c_dofs, c_vals = targets(lam1, state)
         constrained = np.zeros(n, dtype=bool)
@@ -398,14 +404,14 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
                         "time_linear": t_lin}
             r_free = np.where(constrained, 0.0, r)
             f_ref = max(np.linalg.norm(np.where(constrained, r, 0.0)) + np.linalg.norm(f_ext), np.linalg.norm(f_abs))
-            tol = opt.rtol * f_ref + opt.atol_pN
+            tol = (opt.contact_pass_rtol if loose else opt.rtol) * f_ref + opt.atol_pN
             res = float(np.linalg.norm(r_free))
             history.append(res)
             if res <= tol and ((it == 0 and not np.any(du_c != 0.0))
                                or (it > 0 and (last_du_ok or last_work <= opt.etol * first_work))):
                 converged = True
                 break
-            if it > 0 and res <= 1e-3 * tol:
+            if it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
                 converged = True
                 break
             # K du = -r on free DOFs, du = du_c on constrained ones
@@ -480,6 +486,9 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
                     f"node {int(np.argmax(np.abs(r_free))) // 3})", "active_backup": backup,
                     "time_linear": t_lin, "residual": history[-1]}
         changed = _update_active_sets(step, lam1, state, r, active, opt, contact_history)
+        if not changed and loose:
+            loose = False  # the set has settled: converge fully with it
+            continue
         if not changed:
             return {"ok": True, "state": state, "iterations": total_iters, "history": history, "passes": pass_no + 1,
                     "residual_vector": r, "f_ext": f_ext, "time_linear": t_lin, "residual": history[-1]}
@@ -516,11 +525,13 @@ def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
     """After a converged pass: activate penetrating nodes, release frictionless nodes the plate
     would pull.  True if the active set changed.
 
-    Anti-cycling within one increment (`history`: (plane, node) -> "activated"/"released"):
-    a node activated in this increment is not released again in it, and a node released in
-    it is re-activated only if it penetrates by more than `contact_reactivation_um`.  What is
-    left (a tiny adhesive force or penetration) is below the load step's resolution; the
-    next increment starts from a clean slate.
+    Anti-cycling within one increment (`history`: (plane, node) -> "activated"/"released",
+    and ("releases", plane, node) -> count): a node activated in this increment is released
+    at most `contact_releases_per_increment` times in it (default 0: never; an intermediate
+    Newton iterate can push a node through the plate that the converged state would pull on,
+    which leaves a small adhesive force), and a node released in it is re-activated only if
+    it penetrates by more than `contact_reactivation_um`.  The next increment starts from a
+    clean slate.
     """
     changed = _activate_penetrating(step, lam, state, active, opt, history)
     for plane in step.contacts:
@@ -531,11 +542,13 @@ def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
         # means it points into the body (along +side)
         scale = opt.atol_pN + 1e-9 * np.abs(r).max()
         for node in list(act):
-            if history.get((plane.name, node)) == "activated":
+            releases = history.get(("releases", plane.name, node), 0)
+            if history.get((plane.name, node)) == "activated" and releases >= opt.contact_releases_per_increment:
                 continue
             if plane.side * r[3 * node + plane.axis] < -scale:
                 del act[node]
                 history[(plane.name, node)] = "released"
+                history[("releases", plane.name, node)] = releases + 1
                 changed = True
     return changed
 

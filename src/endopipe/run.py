@@ -41,7 +41,9 @@ def _atomic_csv(path: Path, df: pd.DataFrame):
 def solver_options(cfg: dict, log) -> SolverOptions:
     s = cfg["solver"]
     return SolverOptions(rtol=s["residual_rtol"], utol=s["increment_rtol"], max_iterations=s["max_iterations"],
-                         linear_solver=s["linear_solver"], log=log)
+                         linear_solver=s["linear_solver"], log=log,
+                         contact_releases_per_increment=s["contact_releases_per_increment"],
+                         contact_pass_rtol=s["contact_pass_rtol"])
 
 
 def _json_default(o):

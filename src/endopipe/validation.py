@@ -15,7 +15,6 @@ own +/- where it gives one, else validation.default_relative_tolerance.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
@@ -124,7 +123,6 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
     runs_dir = Path(runs_dir)
     cfg_val = cfg["validation"]
     rows = []
-    computed = {}
     for t in paper_targets():
         paper, pm = _float(t["value"]), _float(t["plus_minus"])
         base = dict(id=t["id"], kind="paper target", model=t["model"], case=t["case"], variant=t["variant"],
@@ -147,7 +145,6 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
             verdict = NOT_COMPUTED
             base["note"] = (f"{t['note']}; not compared: this config loads to {load:.3g}, the paper's number is at "
                             f"{PAPER_LOAD[t['case']]:g}").lstrip("; ")
-        computed[t["id"]] = ours
         rows.append(_row(**base, ours=ours, difference=diff, relative_difference=rel, tolerance=tol,
                          tolerance_rule=rule, verdict=verdict))
         if t["id"] == "tens_modulus_model":
@@ -301,7 +298,3 @@ def check(cfg: dict, validation_csv, run_status_csv) -> list[str]:
                             f"{r['paper_value'] or r['tolerance_rule']} ({r['tolerance_rule']})")
     return problems
 
-
-def verdict_counts(validation_csv) -> dict:
-    table = pd.read_csv(validation_csv, keep_default_na=False)
-    return json.loads(table["verdict"].value_counts().to_json())

@@ -860,6 +860,18 @@ properties:
         default: 25
         minimum: 1
         maximum: 1000
+      contact_releases_per_increment:
+        description: 'How often a node that joined a rigid plate''s active set in an increment may be released again in it (1). 0 (the default) never: then an intermediate Newton iterate that pushes a node through the plate leaves it stuck with a small pulling force (up to ~1% of the plate force mid-range on the continuum sphere; 0.03% at 50%). 1 removes that (plate forces agree with felupe''s to 1e-4) but made the coarse flat compression fail (benchmarks/RESULTS.md).'
+        type: integer
+        default: 0
+        minimum: 0
+        maximum: 10
+      contact_pass_rtol:
+        description: 'Residual rtol of the contact active-set passes that still change the set (1); once a pass leaves the set unchanged, Newton converges to residual_rtol with it. Equal to residual_rtol (the default) = off; 1e-3 cut the iterations of the continuum sphere by 30%.'
+        type: number
+        default: 1.0e-06
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
 
 
   # ------------------------------------------------------------------ studies
