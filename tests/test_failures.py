@@ -68,3 +68,17 @@ def test_an_inverted_element_fails_the_run_before_any_step(sphere, tmp_path, cap
     assert not (tmp_path / "run" / "summary.json").exists()
     assert main(args + ["--record-failure"]) == 0  # ... unless the workflow asks to record it and go on
     assert json.loads((tmp_path / "run" / "status.json").read_text())["status"] == "failed"
+
+
+def test_a_dome_whose_flat_reference_failed_is_recorded_as_failed(sphere, tmp_path):
+    cfg, d = sphere
+    ref = tmp_path / "flat_run"
+    ref.mkdir()
+    (ref / "status.json").write_text(json.dumps({"model": "flat", "case": "shear", "variant": "hybrid",
+                                                 "status": "failed", "message": "boom"}))
+    with pytest.raises(SolverError, match="reference run .* failed"):
+        # the mesh is the sphere's: the reference is checked before any dome geometry is needed
+        run_job("suspended", "compression", "no_CSK", cfg, d / "m.npz", d / "t.json", tmp_path / "dome",
+                shear_reference_json=ref / "status.json")
+    status = json.loads((tmp_path / "dome" / "status.json").read_text())
+    assert status["status"] == "failed" and status["step"] == "setup"

@@ -73,21 +73,31 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         log_file.write(f"[{time.perf_counter() - t0:8.2f} s] {msg}\n")
 
     log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
+    rows_seen = []
+
+    def fail(message: str, step: str, load_fraction: float, residual: float, result=None):
+        """Record the failure (status.json, the log) and raise it as a SolverError."""
+        log(f"FAILED: {message}")
+        log_file.close()
+        message = f"{model_name}/{case}/{variant}: {message}"
+        write_status(out, model_name, case, variant, "failed", wall_time_s=time.perf_counter() - t0, step=step,
+                     load_fraction=load_fraction, last_residual_pN=residual, message=message,
+                     newton_iterations=sum(int(r["iterations"]) for r in rows_seen))
+        return SolverError(message, step, load_fraction, residual, result)
+
     try:
         model = build_cell_model(model_name, cfg, load_mesh(mesh_npz), load_topology(topology_json), variant)
     except ValueError as exc:  # e.g. an inverted element in the mesh: the run fails before any step
-        message = f"{model_name}/{case}/{variant}: the model could not be built (step 'setup', load fraction 0): {exc}"
-        log(f"FAILED: {message}")
-        log_file.close()
-        write_status(out, model_name, case, variant, "failed", wall_time_s=time.perf_counter() - t0, step="setup",
-                     load_fraction=0.0, last_residual_pN=float("nan"), message=message, newton_iterations=0)
-        raise SolverError(message, "setup", 0.0, float("nan"), None) from exc
+        raise fail(f"the model could not be built (step 'setup', load fraction 0): {exc}", "setup", 0.0,
+                   float("nan")) from exc
     log(f"{model.dofmap.n_nodes} nodes ({model.dofmap.n_rot} with rotations), {model.dofmap.n_dofs} DOFs; element sets: "
         + ", ".join(f"{es.name} ({len(es.dofs)})" for es in model.element_sets))
     shear_force = None
     if shear_reference_json is not None:
         shear_force = _reference_shear_force_pN(Path(shear_reference_json))
-    rows_seen = []
+        if shear_force is None:
+            raise fail(f"the reference run {Path(shear_reference_json).parent} failed, so the shear force to apply "
+                       "is not known (step 'setup', load fraction 0); fix that run first", "setup", 0.0, float("nan"))
 
     def on_increment(row, rec, state, result):
         rows_seen.append(row)
@@ -99,13 +109,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     try:
         outcome = run_case(model, case, cfg, options, on_increment, shear_total_force_pN=shear_force)
     except SolverError as err:
-        message = f"{model_name}/{case}/{variant}: {err} Partial curve: {out / 'curve.partial.csv'}"
-        log(f"FAILED: {err}")
-        log_file.close()
-        write_status(out, model_name, case, variant, "failed", wall_time_s=time.perf_counter() - t0,
-                     step=err.step, load_fraction=err.load_fraction, last_residual_pN=err.residual, message=message,
-                     newton_iterations=sum(int(r["iterations"]) for r in rows_seen))
-        raise SolverError(message, err.step, err.load_fraction, err.residual, err.result) from err
+        raise fail(f"{err} Partial curve: {out / 'curve.partial.csv'}", err.step, err.load_fraction, err.residual,
+                   err.result) from err
 
     pre, res = outcome.prestressed, outcome.result
     write_state_vtu(out / "prestressed.vtu", model, pre.state, pre.load)
@@ -193,13 +198,13 @@ def write_status(out_dir, model: str, case: str, variant: str, status: str, **fi
     _atomic_write_text(Path(out_dir) / "status.json", json.dumps(record, indent=2, default=_json_default))
 
 
-def _reference_shear_force_pN(status_or_summary: Path) -> float:
-    """The flat model's shear force from its run folder (status.json or summary.json given)."""
+def _reference_shear_force_pN(status_or_summary: Path) -> float | None:
+    """The flat model's shear force from its run folder (status.json or summary.json given);
+    None when that run failed."""
     run_dir = status_or_summary.parent
     status = run_dir / "status.json"
     if status.exists() and json.loads(status.read_text())["status"] != "converged":
-        raise SolverError(f"the reference run {run_dir} failed, so its shear force is not known; fix that run first",
-                          "reference", 0.0, float("nan"))
+        return None
     summary = json.loads((run_dir / "summary.json").read_text())
     return summary["quantities"]["shear_force_pN"]["value"]
 
