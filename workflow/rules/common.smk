@@ -102,6 +102,17 @@ def shear_reference(wildcards):
     return {}
 
 
+def study_point_summaries(wildcards):
+    """summary.csv of every point of one study."""
+    return [f"{p.root}/summary.csv" for p in STUDIES[wildcards.study]]
+
+
+def convergence_changes(wildcards):
+    """changes.csv of the mesh convergence study, when the config has it."""
+    name = CFG["validation"]["mesh_convergence_study"]
+    return {"convergence": f"results/studies/{name}/changes.csv"} if name in STUDIES else {}
+
+
 def frame_targets():
     """Meshes, cytoskeletons and their tables for the models of the main config."""
     return [

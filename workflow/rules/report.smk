@@ -1,11 +1,6 @@
 # The reproduction check, the report and the final verdict of the main tree.
 
 
-def convergence_changes(wildcards):
-    name = CFG["validation"]["mesh_convergence_study"]
-    return {"convergence": f"results/studies/{name}/changes.csv"} if name in STUDIES else {}
-
-
 rule validate:
     """results/validation.csv: every paper target and check, ours beside the paper's, with a verdict."""
     input:

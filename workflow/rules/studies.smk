@@ -2,10 +2,6 @@
 # built by the ordinary rules; these rules put the points of one study side by side.
 
 
-def study_point_summaries(wildcards):
-    return [f"{p.root}/summary.csv" for p in STUDIES[wildcards.study]]
-
-
 rule collect_study:
     """One study: every point's quantities against the swept value, their change from point to
     point (mesh convergence when the sweep is mesh.size_factor), and a plot of each quantity."""
