@@ -65,10 +65,11 @@ def parse_run(text: str) -> tuple[str, str, str]:
     return model, case, variant
 
 
-def _jobs(runs: list[str]) -> tuple:
-    jobs = [parse_run(r) for r in runs]
+def with_reference_runs(jobs) -> tuple:
+    """The (model, case, variant) jobs plus flat/shear/hybrid when a dome job needs its force."""
+    jobs = list(jobs)
     if any(m == "dome" for m, c, v in jobs) and ("flat", "shear", "hybrid") not in jobs:
-        jobs.append(("flat", "shear", "hybrid"))  # the dome shear applies its force
+        jobs.append(("flat", "shear", "hybrid"))
     return tuple(jobs)
 
 
@@ -169,5 +170,6 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
             continue
         for point, value, overrides in _point_overrides(spec):
             point_cfg = validate_config(apply_overrides(_base_config(cfg), overrides))
-            points.append(StudyPoint(name, point, value, point_cfg, _jobs(spec["runs"])))
+            points.append(StudyPoint(name, point, value, point_cfg,
+                                     with_reference_runs(parse_run(r) for r in spec["runs"])))
     return points

@@ -10,7 +10,7 @@ import endopipe
 from snakemake.exceptions import WorkflowError
 
 from endopipe.config import ConfigError, validate_config, write_config
-from endopipe.studies import CASES, expand_studies
+from endopipe.studies import CASES, expand_studies, with_reference_runs
 
 try:
     CFG = validate_config(config, source="the Snakemake config (configfile + --config)")
@@ -82,17 +82,12 @@ def run_jobs(root):
             spec = CFG["cases"][model][case]
             if spec["enabled"]:
                 jobs += [(model, case, variant) for variant in spec["variants"]]
-    if any(m == "dome" for m, _, _ in jobs) and ("flat", "shear", "hybrid") not in jobs:
-        jobs.append(("flat", "shear", "hybrid"))  # the dome shear applies its force
-    return jobs
-
-
-def run_status_files(root):
-    return [f"{root}/runs/{m}/{c}/{v}/status.json" for m, c, v in run_jobs(root)]
+    return with_reference_runs(jobs)
 
 
 def run_status_files_of(wildcards):
-    return run_status_files(wildcards.root)
+    """status.json of every job of one tree."""
+    return [f"{wildcards.root}/runs/{m}/{c}/{v}/status.json" for m, c, v in run_jobs(wildcards.root)]
 
 
 def shear_reference(wildcards):
