@@ -22,8 +22,9 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
+from .atomic import write_text
 from .config import dump_config
-from .validation import AGREES, DIFFERS, NOT_COMPUTED, main_curve
+from .validation import AGREES, DIFFERS, NOT_COMPUTED, lookup, main_curve
 
 VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
 VARIANT_COLOURS = {"hybrid": "#1b1b1b", "no_AF": "#d62728", "no_MT": "#1f77b4", "no_IF": "#2ca02c", "no_CSK": "#9467bd"}
@@ -82,12 +83,8 @@ def _curve_of(run_dir: Path):
     curve = main_curve(run_dir)
     if curve is not None:
         return curve, False
-    partial = run_dir / "curve.partial.csv"
-    if partial.exists():
-        df = pd.read_csv(partial)
-        df = df[df["step"].isin(("compression", "stretch", "shear"))].dropna(subset=["deformation_1", "force_pN"])
-        return (df if len(df) else None), True
-    return None, False
+    partial = main_curve(run_dir, "curve.partial.csv", min_rows=1)
+    return partial, partial is not None
 
 
 def curves_figure(results: Path, model: str, case: str, variants, experimental, out: Path, model_diameter_um) -> list[str]:
@@ -231,7 +228,7 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
         lines = []
         for rid in soft:
             r = validation[validation.id == rid].iloc[0]
-            slack = _value(summary, r["model"], r["case"], r["variant"], "AF_slack_count")
+            slack = lookup(summary, r["model"], r["case"], r["variant"], "AF_slack_count")
             lines.append(f"{r['model']}/{r['case']}/{r['variant']} (ratio {float(r['ours']):.3g}"
                          + (f", {slack:.0f} AFs slack at the end" if np.isfinite(slack) else "") + ")")
         items.append("<li><b>Curves that do not stiffen</b>: " + ", ".join(lines) + ". The prestressed AFs carry "
@@ -408,16 +405,8 @@ def build_report(cfg: dict, results_dir, out_dir) -> Path:
     page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>endopipe report</title>"
             f"<style>{CSS}</style></head><body>{''.join(parts)}</body></html>\n")
     index = out / "index.html"
-    tmp = index.with_name("index.html.tmp")
-    tmp.write_text(page, encoding="utf-8")
-    os.replace(tmp, index)
+    write_text(index, page)
     return index
-
-
-def _value(summary: pd.DataFrame, model, case, variant, quantity) -> float:
-    hit = summary[(summary.model == model) & (summary.case == case) & (summary.variant == variant)
-                  & (summary.quantity == quantity)]
-    return float(hit["value"].iloc[0]) if len(hit) else math.nan
 
 
 CASE_OF_OVERVIEW = {"suspended": "compression", "adherent": "compression", "flat": "shear", "dome": "shear"}

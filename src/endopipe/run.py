@@ -13,7 +13,6 @@ same config gives bitwise-identical `summary.csv` files.
 from __future__ import annotations
 
 import json
-import os
 import time
 from pathlib import Path
 
@@ -21,21 +20,11 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
+from .atomic import write_csv, write_text
+from .experimental import MAIN_LOAD_STEPS
 from .loadcases import run_case, top_face_area_um2
 from .model import build_cell_model, load_mesh, load_topology
 from .newton import SolverError, SolverOptions
-
-
-def _atomic_write_text(path: Path, text: str):
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
-def _atomic_csv(path: Path, df: pd.DataFrame):
-    tmp = path.with_name(path.name + ".tmp")
-    df.to_csv(tmp, index=False)
-    os.replace(tmp, path)
 
 
 def solver_options(cfg: dict, log) -> SolverOptions:
@@ -101,7 +90,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 
     def on_increment(row, rec, state, result):
         rows_seen.append(row)
-        _atomic_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
+        write_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
 
     options = solver_options(cfg, log)
     if cfg["solver"]["mt_stabilization_pN_per_um"] > 0 and model.floating_translation_dofs().size:
@@ -116,7 +105,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     write_state_vtu(out / "prestressed.vtu", model, pre.state, pre.load)
     write_state_vtu(out / "final.vtu", model, res.state, res.load)
     filaments = post.filament_table(model, res.state, res.load)
-    _atomic_csv(out / "filaments.csv", filaments)
+    write_csv(out / "filaments.csv", filaments)
 
     quantities = {}
 
@@ -126,7 +115,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 
     curve = _curve_frame(outcome.curve)
     raw = pd.DataFrame(outcome.curve)
-    main_rows = raw[raw["step"].isin(["compression", "stretch", "shear"])]
+    main_rows = raw[raw["step"].isin(MAIN_LOAD_STEPS)]
     last = main_rows.iloc[-1] if len(main_rows) else raw.iloc[-1]
     put("max_deformation", last["deformation"], "1", outcome.summary.get("deformation_measure", ""))
     put("reaction_force_at_max", last["force_pN"], "pN")
@@ -182,11 +171,11 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     put("increments", len(outcome.curve), "1")
     summary = {"model": model_name, "case": case, "variant": variant, "endopipe_version": __version__,
                "n_dofs": model.dofmap.n_dofs, "quantities": quantities}
-    _atomic_csv(out / "curve.csv", curve)
+    write_csv(out / "curve.csv", curve)
     (out / "curve.partial.csv").unlink(missing_ok=True)
     log(f"done in {wall:.1f} s, {n_iter} Newton iterations")
     log_file.close()
-    _atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
+    write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
     write_status(out, model_name, case, variant, "converged", wall_time_s=wall, newton_iterations=n_iter,
                  n_dofs=model.dofmap.n_dofs)
     return summary
@@ -195,7 +184,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 def write_status(out_dir, model: str, case: str, variant: str, status: str, **fields):
     """The job's last file: status.json with "converged" or "failed" and the job's figures."""
     record = {"model": model, "case": case, "variant": variant, "status": status, **fields}
-    _atomic_write_text(Path(out_dir) / "status.json", json.dumps(record, indent=2, default=_json_default))
+    write_text(Path(out_dir) / "status.json", json.dumps(record, indent=2, default=_json_default))
 
 
 def _reference_shear_force_pN(status_or_summary: Path) -> float | None:
@@ -246,12 +235,12 @@ def collect_summaries(status_paths, out_csv, out_status_csv=None):
                           "value": float(grp["value"].iloc[0] / hybrid[(m, c)]), "unit": "1"})
     df = pd.concat([df, pd.DataFrame(extra, columns=df.columns)], ignore_index=True)
     df = df.sort_values(["model", "case", "variant", "quantity"], kind="stable").reset_index(drop=True)
-    _atomic_csv(Path(out_csv), df)
+    write_csv(Path(out_csv), df)
     if out_status_csv is not None:
         cols = ["model", "case", "variant", "status", "wall_time_s", "newton_iterations", "n_dofs", "step",
                 "load_fraction", "message", "run_dir"]
         table = pd.DataFrame(statuses)
-        _atomic_csv(Path(out_status_csv), table.reindex(columns=cols).sort_values(["model", "case", "variant"]))
+        write_csv(Path(out_status_csv), table.reindex(columns=cols).sort_values(["model", "case", "variant"]))
     return df
 
 

@@ -15,17 +15,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .atomic import write_csv
 from .studies import expand_studies
 
 STANDARD_QUANTITIES = ("reaction_force_at_max", "nucleus_max_eps1", "nucleus_min_eps3", "secant_modulus",
                        "shear_force_pN", "cytoplasm_max_shear_strain", "force_ratio_to_hybrid",
                        "prestress_cell_height_change_um")
-
-
-def _atomic_csv(path: Path, df: pd.DataFrame):
-    tmp = path.with_name(path.name + ".tmp")
-    df.to_csv(tmp, index=False)
-    os.replace(tmp, path)
 
 
 def study_table(cfg: dict, study: str, point_summaries) -> pd.DataFrame:
@@ -109,7 +104,7 @@ def plot_study(cfg: dict, study: str, table: pd.DataFrame, out_png) -> None:
 
 def collect_study(cfg: dict, study: str, point_summaries, out_csv, out_changes_csv, out_png) -> pd.DataFrame:
     table = study_table(cfg, study, point_summaries)
-    _atomic_csv(Path(out_csv), table)
-    _atomic_csv(Path(out_changes_csv), point_changes(table))
+    write_csv(Path(out_csv), table)
+    write_csv(Path(out_changes_csv), point_changes(table))
     plot_study(cfg, study, table, out_png)
     return table

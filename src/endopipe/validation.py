@@ -16,12 +16,13 @@ own +/- where it gives one, else validation.default_relative_tolerance.
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from .atomic import write_csv
+from .experimental import MAIN_LOAD_STEPS
 from .targets import CONSISTENCY_CHECKS, paper_targets
 
 # paper_targets.csv quantity -> our summary.csv quantity
@@ -35,7 +36,6 @@ QUANTITY_NAMES = {
     "secant_modulus": "secant_modulus",
     "force_ratio_to_hybrid": "force_ratio_to_hybrid",
 }
-MAIN_STEPS = ("compression", "stretch", "shear")
 # The load at which the paper reports each case's numbers (SPEC Load cases): a run whose own
 # max_deformation differs by more than LOAD_MATCH_TOL is not compared ("not computed").
 PAPER_LOAD = {"compression": 0.5, "tension": 0.5, "shear": 0.15}
@@ -53,20 +53,21 @@ def _float(text) -> float:
         return math.nan
 
 
-def _lookup(summary: pd.DataFrame, model, case, variant, quantity) -> float:
+def lookup(summary: pd.DataFrame, model, case, variant, quantity) -> float:
     hit = summary[(summary.model == model) & (summary.case == case) & (summary.variant == variant)
                   & (summary.quantity == quantity)]
     return float(hit["value"].iloc[0]) if len(hit) else math.nan
 
 
-def main_curve(run_dir: Path) -> pd.DataFrame | None:
-    """Rows of the loading step of a run's curve.csv (deformation_1, force_pN), or None."""
-    path = Path(run_dir) / "curve.csv"
+def main_curve(run_dir: Path, file_name: str = "curve.csv", min_rows: int = 2) -> pd.DataFrame | None:
+    """Rows of the loading step of a run's curve (deformation_1, force_pN), or None when the file
+    is missing or has fewer than `min_rows` such rows."""
+    path = Path(run_dir) / file_name
     if not path.exists():
         return None
     curve = pd.read_csv(path)
-    curve = curve[curve["step"].isin(MAIN_STEPS)].dropna(subset=["deformation_1", "force_pN"])
-    return curve if len(curve) >= 2 else None
+    curve = curve[curve["step"].isin(MAIN_LOAD_STEPS)].dropna(subset=["deformation_1", "force_pN"])
+    return curve if len(curve) >= min_rows else None
 
 
 def stiffening_ratio(deformation, force_pN) -> float:
@@ -135,10 +136,10 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
             ours, note = _mesh_refinement(convergence_changes_csv)
             base["note"] = f"{t['note']}; ours: {note}"
         else:
-            ours = _lookup(summary, t["model"], t["case"], t["variant"], QUANTITY_NAMES[t["quantity"]])
+            ours = lookup(summary, t["model"], t["case"], t["variant"], QUANTITY_NAMES[t["quantity"]])
         tol, rule = _tolerance(cfg_val, t["id"], paper, pm)
         verdict, diff, rel = _numeric_verdict(ours, paper, tol)
-        load = _lookup(summary, t["model"], t["case"], "hybrid", "max_deformation")
+        load = lookup(summary, t["model"], t["case"], "hybrid", "max_deformation")
         # (the dome's shear is force-controlled: it takes the flat model's force)
         if (t["case"] in PAPER_LOAD and t["model"] != "dome" and np.isfinite(load)
                 and abs(load - PAPER_LOAD[t["case"]]) > LOAD_MATCH_TOL):
@@ -220,14 +221,16 @@ def _stiffening_rows(summary: pd.DataFrame, runs_dir: Path) -> list[dict]:
 
 
 def _dome_vs_flat(summary: pd.DataFrame) -> dict:
-    flat = _lookup(summary, "flat", "shear", "hybrid", "nucleus_max_eps1")
-    dome = _lookup(summary, "dome", "shear", "hybrid", "nucleus_max_eps1")
+    flat = lookup(summary, "flat", "shear", "hybrid", "nucleus_max_eps1")
+    dome = lookup(summary, "dome", "shear", "hybrid", "nucleus_max_eps1")
     ratio = dome / flat if flat > 0 else math.nan
+    targets = {t["id"]: float(t["value"]) for t in paper_targets() if t["value"]}
+    paper_ratio = targets["nuc_eps1_dome_shear"] / targets["nuc_eps1_flat_shear"]
     return _row(id="dome_vs_flat_nucleus_eps1", kind="paper statement", model="dome", case="shear", variant="hybrid",
-                quantity="nucleus_max_eps1 dome / flat", unit="1", paper_value=f"{0.029 / 0.039:.3f}", ours=ratio,
+                quantity="nucleus_max_eps1 dome / flat", unit="1", paper_value=f"{paper_ratio:.3f}", ours=ratio,
                 tolerance_rule="ratio < 1", source_class="model_published_qualitative", where_in_paper="Section 3.5",
                 note="lower nucleus strain in the dome than in the flat model under the same shear force "
-                     "(paper 0.029 / 0.039)",
+                     f"(paper {targets['nuc_eps1_dome_shear']:g} / {targets['nuc_eps1_flat_shear']:g})",
                 verdict=NOT_COMPUTED if not np.isfinite(ratio) else (AGREES if ratio < 1 else DIFFERS))
 
 
@@ -253,7 +256,7 @@ def _consistency_rows(summary: pd.DataFrame, status: pd.DataFrame, runs_dir: Pat
                      tolerance=1e-3, tolerance_rule="<= 1e-3 (solver tolerance; symmetric plates)",
                      note=f"runs: {', '.join(seen)}" if seen else "no two-plate run",
                      verdict=NOT_COMPUTED if not seen else (AGREES if worst <= 1e-3 else DIFFERS)))
-    rel = _lookup(summary, "flat", "shear", "hybrid", "force_control_relative_difference")
+    rel = lookup(summary, "flat", "shear", "hybrid", "force_control_relative_difference")
     rows.append(_row(**common, id="consistency_shear_force_control", model="flat", case="shear", variant="hybrid",
                      quantity="force_control_relative_difference", unit="1", ours=rel, tolerance=1e-3,
                      tolerance_rule="<= 1e-3",
@@ -275,10 +278,7 @@ def _consistency_rows(summary: pd.DataFrame, status: pd.DataFrame, runs_dir: Pat
 
 def write_validation(cfg, summary_csv, run_status_csv, runs_dir, out_csv, convergence_changes_csv=None) -> pd.DataFrame:
     table = validate(cfg, summary_csv, run_status_csv, runs_dir, convergence_changes_csv)
-    out = Path(out_csv)
-    tmp = out.with_name(out.name + ".tmp")
-    table.to_csv(tmp, index=False)
-    os.replace(tmp, out)
+    write_csv(out_csv, table)
     return table
 
 
