@@ -85,7 +85,7 @@ def main(argv=None):
     f_bot = plane_force(res, planes[1])[2]
     print(f"mesh: {len(mesh.tets)} tet{mesh.tets.shape[1]} ({args.size_factor=}), {len(mesh.points_um)} nodes, "
           f"meshing {t_mesh:.1f} s")
-    print(f"DOFs: {dm.n_dofs}   linear solver: {args.solver}")
+    print(f"DOFs: {dm.n_dofs}   linear solver: {args.solver}, {t['factorisations']} factorisations")
     print(f"increments: {len(res.increments)}   Newton iterations: {n_iter}")
     print(f"time per iteration: assembly {t['assembly_s'] / n_iter:.3f} s, linear solve "
           f"{t['linear_solve_s'] / n_iter:.3f} s, other {(t['total_s'] - t['assembly_s'] - t['linear_solve_s']) / n_iter:.3f} s")

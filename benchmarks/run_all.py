@@ -7,6 +7,10 @@ are repeated in a summary at the end, with each benchmark's wall time.
     python benchmarks/run_all.py            # full: default mesh densities (about 30 min here)
     python benchmarks/run_all.py --quick    # smoke run on coarse meshes (under a minute here)
     python benchmarks/run_all.py --only felupe scaling
+    python benchmarks/run_all.py --default-pipeline  # and snakemake -j2 on the default config (hours)
+
+`pipeline` times `snakemake -j2` on config/ci.yaml from a clean copy of the tree (`--quick`:
+the topology and mesh jobs only).
 """
 from __future__ import annotations
 
@@ -26,13 +30,18 @@ BENCHMARKS = {
     "iteration_floor": ("bench_iteration_floor.py", [], ["--size-factor", "2.5"]),
     "felupe": ("bench_felupe.py", [], ["--size-factor", "2.5"]),
     "scaling": ("bench_scaling.py", [], ["--size-factors", "3", "2", "1.5"]),
+    "pipeline": ("bench_pipeline.py", ["--config", "ci"], ["--config", "ci", "--target", "frame"]),
 }
+# the whole default workflow takes hours on two cores: only with --default-pipeline
+DEFAULT_PIPELINE = ("bench_pipeline.py", ["--config", "default"])
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="coarse meshes only (smoke run)")
     ap.add_argument("--only", nargs="+", choices=list(BENCHMARKS), help="run these benchmarks only")
+    ap.add_argument("--default-pipeline", action="store_true",
+                    help="also time snakemake -j2 on the default config (hours on two cores)")
     args = ap.parse_args(argv)
     env = dict(os.environ)
     for key in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -40,9 +49,12 @@ def main(argv=None):
     # the package from this tree, also when it is not installed
     env["PYTHONPATH"] = os.pathsep.join(p for p in (os.path.join(ROOT, "src"), env.get("PYTHONPATH")) if p)
     summary, failed = [], []
-    for name in args.only or list(BENCHMARKS):
-        script, full, quick = BENCHMARKS[name]
-        cmd = [sys.executable, os.path.join(HERE, script), *(quick if args.quick else full)]
+    plan = [(name, BENCHMARKS[name][0], BENCHMARKS[name][2] if args.quick else BENCHMARKS[name][1])
+            for name in args.only or list(BENCHMARKS)]
+    if args.default_pipeline:
+        plan.append(("default_pipeline", *DEFAULT_PIPELINE))
+    for name, script, script_args in plan:
+        cmd = [sys.executable, os.path.join(HERE, script), *script_args]
         print(f"\n===== {name}: {' '.join(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c for c in cmd[1:])}",
               flush=True)
         t0 = time.perf_counter()

@@ -16,7 +16,7 @@ def chain_system(n_el=400, seed=0):
     return pattern, ke, rng.standard_normal(n_el + 1)
 
 
-@pytest.mark.parametrize("name", ["superlu", "pardiso", "pardiso-reuse", "pardiso-unsymmetric"])
+@pytest.mark.parametrize("name", ["superlu", "pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-unsymmetric"])
 def test_every_solver_solves_the_same_system(name):
     pattern, ke, b = chain_system()
     data = pattern.assemble_matrix_data([ke])
@@ -37,6 +37,28 @@ def test_reuse_factorises_once_for_nearby_matrices_and_again_after_a_big_change(
     data = pattern.assemble_matrix_data([wild])
     x = solver.solve(pattern, data, b)
     assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1e-6 * np.linalg.norm(b)
+
+
+def test_krylov_reuses_a_factorisation_until_gmres_misses_or_the_dirichlet_rows_change():
+    pattern, ke, b = chain_system()
+    solver = make_linear_solver("pardiso-krylov")
+    for scale in (1.0, 1.001, 1.002):  # a Newton sequence: the tangent drifts a little
+        data = pattern.assemble_matrix_data([ke * scale])
+        x = solver.solve(pattern, data, b)
+        assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1.01 * solver.rtol * np.linalg.norm(b)
+    assert (solver.solves, solver.factorisations, solver.krylov_solves) == (3, 1, 2)
+    # a node constrained now (its row and column zeroed, unit diagonal): factorise at once
+    constrained = np.zeros(pattern.n_dofs, dtype=bool)
+    constrained[7] = True
+    data = pattern.dirichlet_data(pattern.assemble_matrix_data([ke * 1.003]), constrained, 1.0)
+    x = solver.solve(pattern, data, b)
+    assert solver.factorisations == 2 and np.linalg.norm(pattern.matrix(data) @ x - b) <= 1e-10 * np.linalg.norm(b)
+    # a different matrix on the same pattern: GMRES misses the tolerance, so it factorises
+    rng = np.random.default_rng(1)
+    data = pattern.dirichlet_data(pattern.assemble_matrix_data([ke * rng.uniform(0.01, 100.0, (len(ke), 1, 1))]),
+                                  constrained, 1.0)
+    x = solver.solve(pattern, data, b)
+    assert solver.factorisations == 3 and np.linalg.norm(pattern.matrix(data) @ x - b) <= 1e-10 * np.linalg.norm(b)
 
 
 def test_unknown_solver_and_singular_matrix():

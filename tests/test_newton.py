@@ -66,7 +66,7 @@ def test_force_controlled_chain_matches_series_springs():
     assert res.complete and len(res.increments) >= 2
 
 
-@pytest.mark.parametrize("linear_solver", ["superlu", "pardiso", "pardiso-reuse", "pardiso-unsymmetric"])
+@pytest.mark.parametrize("linear_solver", ["superlu", "pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-unsymmetric"])
 def test_hardening_chain_under_prescribed_end(linear_solver):
     k, c = 10.0, 0.5
     springs, dm, st = grounded_chain(2, k=k, cubic=c)

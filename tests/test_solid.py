@@ -359,6 +359,30 @@ def test_solver_uniaxial_stretch_of_block(kind):
     np.testing.assert_allclose(out["log_strain_max"], np.log(l), rtol=1e-8)
 
 
+def test_krylov_linear_solver_gives_the_direct_solvers_result_under_a_plate():
+    """Tet10 cube on symmetry planes pressed 30% by a frictionless plate on Z = 1, then stretched
+    in x: "pardiso-krylov" (GMRES on an earlier factorisation) must reach the same state and plate
+    force as "pardiso" to the Newton tolerance, and must have solved some systems without factorising."""
+    from endopipe.newton import RigidPlane
+
+    x, conn = box_tet4(3)
+    x, conn, _ = to_tet10(x, conn)
+    es, dm = make_set(x, conn)
+    sym = Dirichlet(np.concatenate([3 * _nodes_at(x, ax, 0.0) + ax for ax in range(3)]), 0.0)
+    top = _nodes_at(x, 2, 1.0)
+    steps = [LoadStep("press", dirichlet=[sym], contacts=[RigidPlane("plate", top, 2, -1, 1.0, 0.7)], n_increments=4),
+             LoadStep("stretch", dirichlet=[sym, Dirichlet(3 * _nodes_at(x, 0, 1.0), 0.2)],
+                      contacts=[RigidPlane("plate", top, 2, -1, 0.7, 0.7)], n_increments=3)]
+    results = {name: solve([es], dm, State.initial(x, 0), steps, SolverOptions(linear_solver=name))
+               for name in ("pardiso", "pardiso-krylov")}
+    direct, krylov = results["pardiso"], results["pardiso-krylov"]
+    assert krylov.timing["factorisations"] < krylov.timing["linear_solves"]
+    scale = np.abs(direct.state.u_um).max()
+    np.testing.assert_allclose(krylov.state.u_um, direct.state.u_um, rtol=0, atol=1e-6 * scale)
+    f_direct, f_krylov = direct.reaction(3 * top + 2).sum(), krylov.reaction(3 * top + 2).sum()
+    assert f_direct < 0 and f_krylov == pytest.approx(f_direct, rel=1e-6)
+
+
 def _bending_reaction(cells, kind, K_over_G, deflection_um=0.2, length_um=4.0):
     """Beam [0, 4] x [0, 1] x [0, 1] um clamped at X = 0, end face X = 4 moved by 0.2 um in z: reaction (pN)."""
     x, conn = box_tet4(cells, (length_um, 1.0, 1.0))

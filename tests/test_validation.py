@@ -156,3 +156,37 @@ def test_a_run_loaded_less_than_the_paper_is_not_compared(tmp_path):
     assert table.loc["nuc_eps1_flat_comp", "verdict"] == NOT_COMPUTED
     assert "loads to 0.25" in table.loc["nuc_eps1_flat_comp", "note"]
     assert table.loc["nuc_eps1_susp_comp", "verdict"] == AGREES
+
+
+def test_no_study_job_runs_twice(tmp_path, monkeypatch):
+    """A point identical to the main config reads results/; points of two studies with the same
+    config share the first one's tree, which runs the union of their jobs; a point takes only its
+    own runs from its tree."""
+    from endopipe.study_results import study_table
+    from endopipe.studies import tree_jobs
+
+    cfg = validate_config({"studies": {
+        "conv": {"runs": ["flat/shear/hybrid"], "sweep": {"key": "mesh.size_factor", "values": [2.0, 1.0]}},
+        "ko": {"runs": ["suspended/tension/no_AF"], "overrides": {"mesh.size_factor": 2.0}},
+        "off_main": {"runs": ["flat/shear/hybrid"], "overrides": {"materials.cytoplasm.shear_modulus_Pa": 85.0}}}})
+    by_name = {(p.study, p.name): p for p in expand_studies(cfg)}
+    coarse, default = by_name["conv", "size_factor_2.0"], by_name["conv", "size_factor_1.0"]
+    assert default.root == "results" and coarse.root == "results/studies/conv/size_factor_2.0"
+    assert by_name["ko", "base"].root == coarse.root  # same config as conv at size 2
+    assert tree_jobs(by_name.values(), coarse.root) == (("flat", "shear", "hybrid"), ("suspended", "tension", "no_AF"))
+    assert by_name["off_main", "base"].root == "results/studies/off_main/base"
+    # a run the main config does not have (a variant left out) keeps the point off the main tree
+    cfg_hybrid_only = validate_config({"cases": {"suspended": {"tension": {"variants": ["hybrid"]}}},
+                                       "studies": {"conv": {"runs": ["suspended/tension/no_AF"],
+                                                            "sweep": {"key": "mesh.size_factor", "values": [1.0]}}}})
+    assert expand_studies(cfg_hybrid_only)[0].root == "results/studies/conv/size_factor_1.0"
+    # the table of a study takes each point's own runs, also from the shared trees
+    rows = [("flat", "shear", "hybrid", "nucleus_max_eps1", 0.03, "1"),
+            ("suspended", "tension", "no_AF", "nucleus_max_eps1", 0.2, "1")]
+    for root in ("results", coarse.root):
+        (tmp_path / root).mkdir(parents=True)
+        pd.DataFrame(rows, columns=["model", "case", "variant", "quantity", "value", "unit"]).to_csv(
+            tmp_path / root / "summary.csv", index=False)
+    monkeypatch.chdir(tmp_path)
+    conv = study_table(cfg, "conv", [f"{root}/summary.csv" for root in ("results", coarse.root)])
+    assert sorted(conv["point"]) == ["size_factor_1.0", "size_factor_2.0"] and set(conv["model"]) == {"flat"}

@@ -30,15 +30,21 @@ def test_dry_run_of_the_default_config(repo):
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
     assert set(counts) <= RULES, f"unknown rules: {set(counts) - RULES}"
-    # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves; studies: mesh_convergence 2 x 2, flat_shear_cytoplasm_modulus
-    # 4 x 1, af_prestrain 4 x 1, af_pairs 2 x 4, load_steps 3 x 2
-    assert counts["solve"] == 22 + 4 + 4 + 4 + 8 + 6
-    assert counts["collect_runs"] == 1 + 2 + 4 + 4 + 2 + 3 and counts["collect_study"] == 5
+    # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves.  Studies: no job runs twice.  mesh_convergence's
+    # size-1 point is the main config (it reads results/); its size-2 point has the config of
+    # flat_shear_cytoplasm_modulus at 170 Pa, af_prestrain at -0.24, af_pairs all_pairs and
+    # load_steps at 20 increments, so one tree runs their 6 distinct jobs; then 3 x 1 + 3 x 1
+    # (the other moduli and prestrains), 1 x 4 (af_pairs layers_and_verticals), 2 x 2 (load_steps 10, 40)
+    assert counts["solve"] == 22 + 6 + 3 + 3 + 4 + 4
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 1 + 2 and counts["collect_study"] == 5
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
-    # every tree meshes what its runs need: main 4 models, then 2 + 4 + 4 + 2 + 3 points
-    assert counts["mesh"] == counts["topology"] == 4 + (2 * 2) + 4 + 4 + 2 + 3
+    # every tree meshes what its runs need: main 4 models, the shared tree 2, then 3 + 3 + 1 + 2
+    assert counts["mesh"] == counts["topology"] == 4 + 2 + 3 + 3 + 1 + 2
+    assert "results/studies/mesh_convergence/size_factor_1.0/" not in res.stdout
+    assert "results/studies/af_prestrain/prestrain_-0.24/" not in res.stdout
     assert "results/runs/flat/shear/hybrid/status.json" in res.stdout
-    assert "results/studies/af_prestrain/prestrain_-0.24/runs/suspended/tension/hybrid/status.json" in res.stdout
+    assert "results/studies/af_prestrain/prestrain_-0.16/runs/suspended/tension/hybrid/status.json" in res.stdout
+    assert "results/studies/mesh_convergence/size_factor_2.0/runs/suspended/compression/no_CSK/status.json" in res.stdout
 
 
 def test_dry_run_of_the_load_cases(repo):

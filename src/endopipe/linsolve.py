@@ -14,6 +14,9 @@
   when that fails; the tangent changes little from one iteration to the next, so most solves
   cost a few triangular solves instead of a factorisation.  Every solution is checked
   (||K x - b|| <= 1e-6 ||b||, else refactorised), and Newton's own residual test is unchanged.
+- "pardiso-krylov": as "pardiso", but a solve first runs GMRES preconditioned by the last
+  factorisation, to ||K x - b|| <= 1e-4 ||b|| (inexact Newton), and factorises only when GMRES
+  misses that in 12 iterations or the set of Dirichlet rows (contact) changed.
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
 - "superlu": scipy's SuperLU on the full matrix (always available; slow beyond ~50k DOFs).
 
@@ -55,6 +58,7 @@ class PardisoSolver:
         self.name = ("pardiso-reuse" if reuse_factorization else "pardiso") if symmetric else "pardiso-unsymmetric"
         self._solver = pypardiso.PyPardisoSolver(mtype=-2 if symmetric else 11)
         self._analysed_for = None
+        self._factorised = None  # the (upper-triangle) matrix whose factorisation PARDISO holds
         self.factorisations = 0  # "pardiso-reuse": solves that factorised (the others reused a factorisation)
         self.solves = 0
         if reuse_factorization:
@@ -86,6 +90,8 @@ class PardisoSolver:
                 self._analysed_for = pattern
             s.set_phase(23)
             x = s._call_pardiso(a, b).ravel()
+            if not self.reuse:
+                self._factorised = a
             self.solves += 1
             if self.reuse:
                 if s.iparm[19] <= 0 or not self._accurate(a, x, b):
@@ -97,13 +103,24 @@ class PardisoSolver:
                     s.set_phase(33)
                     x = s._call_pardiso(a, b).ravel()
                     s.iparm[3] = ip3
+                    self._factorised = a
                     self.factorisations += 1
             else:
                 self.factorisations += 1
         except Exception as exc:  # PyPardisoError carries MKL's error code
             self._analysed_for = None
+            self._factorised = None
             raise LinearSolverError(f"PARDISO: {exc}") from exc
         return _checked(x, self.name)
+
+    def solve_with_factorisation(self, rhs: np.ndarray) -> np.ndarray:
+        """x = F^-1 rhs with the factorisation of the last matrix factorised (no new factorisation)."""
+        if self._factorised is None:
+            raise LinearSolverError("PARDISO: no factorisation to reuse")
+        s = self._solver
+        s.set_phase(33)
+        b = np.asfortranarray(np.asarray(rhs, dtype=np.float64).reshape(-1, 1))
+        return s._call_pardiso(self._factorised, b).ravel()
 
     def _accurate(self, a, x, b) -> bool:
         """||A x - b|| <= 10^-L ||b|| for the matrix PARDISO solved (the upper triangle `a` of the
@@ -119,13 +136,104 @@ class PardisoSolver:
             pass
 
 
+class KrylovPardisoSolver:
+    """GMRES preconditioned by the last PARDISO factorisation; factorises only when that fails.
+
+    A Newton iteration's tangent differs from the one factorised a few iterations before by a
+    small change (contact rows, slack trusses, the geometric stiffness), so F_old^-1 is a good
+    preconditioner: GMRES (right-preconditioned, restart `max_krylov`) usually reaches
+    ||K x - b|| <= rtol ||b|| in a few applications of F_old^-1 (two triangular solves each),
+    far cheaper than a factorisation.  When it does not within `max_krylov` iterations, or the
+    pattern or the set of Dirichlet rows (contact) changed, the matrix is factorised and solved
+    directly, as "pardiso" does.  The
+    matrix is the symmetrised tangent (K + K^T)/2, exactly as "pardiso" solves it; the true
+    residual of every Krylov solution is checked.  Newton's own convergence test is unchanged,
+    so the converged states agree with "pardiso" to the solver tolerance (inexact Newton).
+    """
+
+    def __init__(self, rtol: float = 1e-4, max_krylov: int = 12):
+        self.name = "pardiso-krylov"
+        self.rtol = float(rtol)
+        self.max_krylov = int(max_krylov)
+        self._direct = PardisoSolver(symmetric=True)
+        self._pattern = None
+        self._constrained = None
+        self._off_diagonal_for = None
+        self.factorisations = 0
+        self.solves = 0
+        self.krylov_solves = 0
+        self.krylov_iterations = 0
+
+    def solve(self, pattern, data, rhs):
+        self.solves += 1
+        b = np.asarray(rhs, dtype=np.float64)
+        constrained = self._dirichlet_rows(pattern, data)
+        # a changed set of Dirichlet rows (contact) is a change of rank = the rows changed,
+        # which GMRES would need as many iterations to resolve: factorise at once
+        if self._pattern is pattern and np.array_equal(constrained, self._constrained):
+            a = pattern.symmetric_upper(data)
+            x = self._gmres(a, b)
+            if x is not None:
+                self.krylov_solves += 1
+                return _checked(x, self.name)
+        x = self._direct.solve(pattern, data, rhs)
+        self._pattern, self._constrained = pattern, constrained
+        self.factorisations += 1
+        return x
+
+    def _dirichlet_rows(self, pattern, data) -> np.ndarray:
+        """Rows whose off-diagonal entries are all zero (the Dirichlet rows of the modified tangent)."""
+        if self._off_diagonal_for is not pattern:
+            self._off_diagonal = np.flatnonzero(pattern.row != pattern.col)
+            self._off_diagonal_rows = pattern.row[self._off_diagonal]
+            self._off_diagonal_for = pattern
+        coupled = np.bincount(self._off_diagonal_rows, weights=(data[self._off_diagonal] != 0.0), minlength=pattern.n_dofs)
+        return coupled == 0
+
+    def _gmres(self, a, b: np.ndarray):
+        """Right-preconditioned GMRES(m) from x = 0, one cycle; None if it misses rtol."""
+        b_norm = np.linalg.norm(b)
+        if b_norm == 0.0:
+            return np.zeros_like(b)
+        diag = a.diagonal()
+        at = a.T.tocsr()
+
+        def k_times(v):
+            return a @ v + at @ v - diag * v
+
+        m = self.max_krylov
+        basis = np.empty((m + 1, b.size))
+        z_basis = np.empty((m, b.size))
+        hess = np.zeros((m + 1, m))
+        basis[0] = b / b_norm
+        target = self.rtol * b_norm
+        for j in range(m):
+            z_basis[j] = self._direct.solve_with_factorisation(basis[j])
+            w = k_times(z_basis[j])
+            for i in range(j + 1):  # modified Gram-Schmidt
+                hess[i, j] = basis[i] @ w
+                w -= hess[i, j] * basis[i]
+            hess[j + 1, j] = np.linalg.norm(w)
+            e1 = np.zeros(j + 2)
+            e1[0] = b_norm
+            y, *_ = np.linalg.lstsq(hess[: j + 2, : j + 1], e1, rcond=None)
+            self.krylov_iterations += 1
+            if np.linalg.norm(hess[: j + 2, : j + 1] @ y - e1) <= target or hess[j + 1, j] <= 1e-300:
+                x = y @ z_basis[: j + 1]
+                if np.linalg.norm(k_times(x) - b) <= target * 1.01:  # the true residual, not the recursion's
+                    return x
+                return None
+            basis[j + 1] = w / hess[j + 1, j]
+        return None
+
+
 def _checked(x: np.ndarray, name: str) -> np.ndarray:
     if not np.all(np.isfinite(x)):
         raise LinearSolverError(f"{name} returned a non-finite solution (singular tangent?)")
     return x
 
 
-AVAILABLE = ("pardiso", "pardiso-reuse", "pardiso-unsymmetric", "superlu")
+AVAILABLE = ("pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-unsymmetric", "superlu")
 
 
 def make_linear_solver(name: str = "pardiso"):
@@ -134,6 +242,8 @@ def make_linear_solver(name: str = "pardiso"):
         raise ValueError(f"unknown linear solver {name!r}; choose one of {', '.join(AVAILABLE)}")
     if name.startswith("pardiso"):
         try:
+            if name == "pardiso-krylov":
+                return KrylovPardisoSolver()
             return PardisoSolver(symmetric=(name != "pardiso-unsymmetric"), reuse_factorization=(name == "pardiso-reuse"))
         except (ImportError, OSError) as exc:
             import warnings
@@ -141,3 +251,4 @@ def make_linear_solver(name: str = "pardiso"):
             warnings.warn(f"PARDISO unavailable ({exc}); using SuperLU, which is much slower", RuntimeWarning)
             return SuperLUSolver()
     return SuperLUSolver()
+

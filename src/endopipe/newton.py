@@ -362,7 +362,11 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         prestrain_prev = ps_end
     result.wall_time_s = time.perf_counter() - wall0
     result.complete = True
-    result.timing = {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear, "total_s": result.wall_time_s}
+    if hasattr(solver, "krylov_solves"):
+        log(f"linear solver {solver.name}: {solver.solves} solves, {solver.factorisations} factorisations, "
+            f"{solver.krylov_solves} by GMRES on an earlier factorisation ({solver.krylov_iterations} GMRES iterations)")
+    result.timing = {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear, "total_s": result.wall_time_s,
+                     "linear_solves": getattr(solver, "solves", None), "factorisations": getattr(solver, "factorisations", None)}
     return result
 
 

@@ -3,13 +3,18 @@
 A study reruns chosen (model, case, variant) jobs with its `overrides` applied to the main
 config and, with a `sweep`, once per value of one config key.  Each value is a *point* with its
 own resolved config and its own results tree `results/studies/{study}/{point}/` (config,
-meshes, topology, runs, summary.csv), built by the same workflow rules as `results/`.  A
-point's config is validated like the main one, so a sweep value out of range stops the run
-before any job, naming the study, the value and the bound.
+meshes, topology, runs, summary.csv), built by the same workflow rules as `results/`.  No job
+runs twice: a point whose config is the main config and whose runs are all main runs (e.g.
+the default-size point of a mesh-convergence study) reads the main tree `results/`, and
+points of different studies with the same config share the tree of the first of them, which
+runs the union of their jobs; each point takes only its own runs from its tree.  A point's
+config is validated like the main one, so a sweep value out of range stops the run before
+any job, naming the study, the value and the bound.
 """
 from __future__ import annotations
 
 import copy
+import json
 import re
 from dataclasses import dataclass
 
@@ -18,6 +23,7 @@ from .config import ConfigError, _show, apply_overrides, load_schema, validate_c
 # Cases of each model (as endopipe.loadcases.CASES, kept import-light for the Snakefile).
 CASES = {"suspended": ("compression", "tension"), "adherent": ("compression",),
          "flat": ("compression", "shear"), "dome": ("shear",)}
+MAIN_ROOT = "results"
 STUDY_ROOT = "results/studies"
 NOT_OVERRIDABLE = ("studies", "validation")
 
@@ -31,10 +37,16 @@ class StudyPoint:
     value: object
     config: dict
     runs: tuple  # ((model, case, variant), ...), dependencies included
+    shared_root: str = ""  # the tree of an identical config (results/ or an earlier point's), if any
+
+    @property
+    def folder(self) -> str:
+        return f"{STUDY_ROOT}/{self.study}/{self.name}"
 
     @property
     def root(self) -> str:
-        return f"{STUDY_ROOT}/{self.study}/{self.name}"
+        """The results tree the point's runs live in."""
+        return self.shared_root or self.folder
 
 
 def config_leaf_paths() -> set[str]:
@@ -71,6 +83,17 @@ def with_reference_runs(jobs) -> tuple:
     if any(m == "dome" for m, c, v in jobs) and ("flat", "shear", "hybrid") not in jobs:
         jobs.append(("flat", "shear", "hybrid"))
     return tuple(jobs)
+
+
+def main_jobs(cfg: dict) -> tuple:
+    """(model, case, variant) of every job of the main tree: the enabled cases of the config."""
+    jobs = []
+    for model in cfg["models"]:
+        for case in CASES[model]:
+            spec = cfg["cases"][model][case]
+            if spec["enabled"]:
+                jobs += [(model, case, variant) for variant in spec["variants"]]
+    return with_reference_runs(jobs)
 
 
 def _base_config(cfg: dict) -> dict:
@@ -165,11 +188,30 @@ def _point_label(where: str, spec: dict, value, problem: str) -> str:
 def expand_studies(cfg: dict) -> list[StudyPoint]:
     """Every point of every enabled study of a validated config, in config order."""
     points = []
+    base = _base_config(cfg)
+    main_key = _config_key(validate_config(copy.deepcopy(base)))
+    on_main = set(main_jobs(cfg))
+    first_tree: dict[str, str] = {}  # config -> folder of the first point with it
     for name, spec in (cfg.get("studies") or {}).items():
         if not spec.get("enabled", True):
             continue
         for point, value, overrides in _point_overrides(spec):
-            point_cfg = validate_config(apply_overrides(_base_config(cfg), overrides))
-            points.append(StudyPoint(name, point, value, point_cfg,
-                                     with_reference_runs(parse_run(r) for r in spec["runs"])))
+            point_cfg = validate_config(apply_overrides(copy.deepcopy(base), overrides))
+            runs = with_reference_runs(parse_run(r) for r in spec["runs"])
+            key = _config_key(point_cfg)
+            if key == main_key and set(runs) <= on_main:
+                shared = MAIN_ROOT
+            else:
+                shared = first_tree.setdefault(key, f"{STUDY_ROOT}/{name}/{point}")
+            folder = f"{STUDY_ROOT}/{name}/{point}"
+            points.append(StudyPoint(name, point, value, point_cfg, runs, "" if shared == folder else shared))
     return points
+
+
+def tree_jobs(points, root: str) -> tuple:
+    """(model, case, variant) of every job of the study tree `root`: the union of its points' runs."""
+    return tuple(dict.fromkeys(job for p in points if p.root == root for job in p.runs))
+
+
+def _config_key(cfg: dict) -> str:
+    return json.dumps(cfg, sort_keys=True, default=str)

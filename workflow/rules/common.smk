@@ -10,7 +10,7 @@ import endopipe
 from snakemake.exceptions import WorkflowError
 
 from endopipe.config import ConfigError, validate_config, write_config
-from endopipe.studies import CASES, expand_studies, with_reference_runs
+from endopipe.studies import expand_studies, main_jobs, tree_jobs
 
 try:
     CFG = validate_config(config, source="the Snakemake config (configfile + --config)")
@@ -31,8 +31,9 @@ MODELS = CFG["models"]
 VERSION = endopipe.__version__
 MAIN = "results"
 STUDY_POINTS = expand_studies(CFG)
-# root -> resolved config of that tree
-CONFIGS = {MAIN: CFG, **{p.root: p.config for p in STUDY_POINTS}}
+# root -> resolved config of that tree (points with the same config share one tree, and a point
+# identical to the main config reads `results`: endopipe.studies)
+CONFIGS = {MAIN: CFG, **{p.root: p.config for p in STUDY_POINTS if p.root != MAIN}}
 STUDIES = {}  # study name -> [points]
 for _p in STUDY_POINTS:
     STUDIES.setdefault(_p.study, []).append(_p)
@@ -75,14 +76,8 @@ def run_jobs(root):
     """(model, case, variant) of every job of a tree: the enabled cases of the main config, or
     the runs of a study point."""
     if root != MAIN:
-        return [job for p in STUDY_POINTS if p.root == root for job in p.runs]
-    jobs = []
-    for model in MODELS:
-        for case in CASES[model]:
-            spec = CFG["cases"][model][case]
-            if spec["enabled"]:
-                jobs += [(model, case, variant) for variant in spec["variants"]]
-    return with_reference_runs(jobs)
+        return tree_jobs(STUDY_POINTS, root)
+    return main_jobs(CFG)
 
 
 def run_status_files_of(wildcards):

@@ -822,10 +822,11 @@ properties:
     additionalProperties: false
     properties:
       linear_solver:
-        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite), pardiso-reuse (the same, reusing the last factorisation as a CGS preconditioner and factorising only when that fails), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
+        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite), pardiso-krylov (GMRES preconditioned by the last PARDISO factorisation, factorising only when GMRES misses 1e-4 in 12 iterations), pardiso-reuse (the same, reusing the last factorisation as a CGS preconditioner and factorising only when that fails), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
         type: string
         enum:
         - pardiso
+        - pardiso-krylov
         - pardiso-reuse
         - pardiso-unsymmetric
         - superlu
