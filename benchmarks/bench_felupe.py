@@ -30,7 +30,11 @@ endopipe/felupe (goal <= 0.5), and the two plate-force curves side by side with 
 relative difference (goal within 1%).  Single-threaded BLAS/MKL, one process, one after the
 other.
 
+endopipe runs once per `--linear-solvers` entry (default: pardiso, then pardiso-krylov, which
+reuses factorisations through GMRES); each is compared with each felupe run.
+
     python benchmarks/bench_felupe.py [--size-factor 1.0] [--contact both|active-set|penalty]
+                                      [--linear-solvers pardiso pardiso-krylov]
 """
 from __future__ import annotations
 
@@ -53,6 +57,7 @@ from bench_sphere_compression import sphere_compression_problem  # noqa: E402
 
 from endopipe.config import load_config  # noqa: E402
 from endopipe.elements.solid import SolidElementSet  # noqa: E402
+from endopipe.linsolve import AVAILABLE  # noqa: E402
 from endopipe.materials import NeoHookean  # noqa: E402
 from endopipe.newton import SolverOptions, plane_force, solve  # noqa: E402
 
@@ -138,7 +143,7 @@ def _contact_nodes(planes, active, residual):
 
 
 # ------------------------------------------------------------------------------ endopipe
-def run_endopipe(cfg, mesh, steps, planes, dm, st):
+def run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver="pardiso"):
     t0, c0 = time.perf_counter(), time.process_time()
     x0 = mesh.points_um
     sets = []
@@ -156,7 +161,7 @@ def run_endopipe(cfg, mesh, steps, planes, dm, st):
                       rec["iterations"], rec["active_set_passes"], n_act, int((pull < 0).sum()), pull[pull < 0].sum()))
 
     t0, c0 = time.perf_counter(), time.process_time()
-    res = solve(sets, dm, st, steps, SolverOptions(), on_increment=record)
+    res = solve(sets, dm, st, steps, SolverOptions(linear_solver=linear_solver), on_increment=record)
     t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
     return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve),
             "timing": res.timing,
@@ -334,7 +339,7 @@ def report(name, ours, theirs):
     t_ours = ours["setup_s"] + ours["solve_s"]
     t_theirs = theirs["setup_s"] + theirs["solve_s"]
     co, ct = ours["curve"], theirs["curve"]
-    print(f"\n--- endopipe vs felupe ({name} contact) ---")
+    print(f"\n--- endopipe vs felupe ({name}) ---")
     print(f"{'plate travel':>12s} {'endopipe top pN':>16s} {'felupe top pN':>14s} {'rel. diff':>10s} "
           f"{'endopipe |bottom|':>18s} {'felupe |bottom|':>16s}   contact nodes, both plates (pulling, their pN): endopipe | felupe")
     rel = []
@@ -368,6 +373,8 @@ def main(argv=None):
     ap.add_argument("--config", default="config/config.yaml")
     ap.add_argument("--size-factor", type=float, default=1.0)
     ap.add_argument("--contact", default="both", choices=("active-set", "penalty", "both"))
+    ap.add_argument("--linear-solvers", nargs="+", default=["pardiso", "pardiso-krylov"], choices=AVAILABLE,
+                    help="endopipe's linear solvers to time (felupe gets the load fractions of the first)")
     ap.add_argument("--penalty-multiplier", type=float, default=100.0,
                     help="felupe ContactRigidPlane multiplier (x the mean nodal stiffness)")
     args = ap.parse_args(argv)
@@ -382,16 +389,26 @@ def main(argv=None):
         d = check_same_material(m["shear_modulus_Pa"], m["bulk_modulus_Pa"])
         print(f"material {part}: felupe NeoHooke vs endopipe NeoHookean, largest relative difference of W, P, A "
               f"at a random F: {d:.1e}")
-    ours = run_endopipe(cfg, mesh, steps, planes, dm, st)
-    lams = list(ours["curve"][:, 0])
-    print(f"endopipe: {len(lams)} increments ({ours['iterations']} iterations), {ours['solve_s']:.1f} s; "
-          f"load fractions {', '.join(f'{v:.4f}' for v in lams)}", flush=True)
+    ours_by_solver = {}
+    for linear_solver in args.linear_solvers:
+        ours = run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver)
+        ours_by_solver[linear_solver] = ours
+        print(f"endopipe ({linear_solver}, {ours['timing']['factorisations']} factorisations): "
+              f"{len(ours['curve'])} increments ({ours['iterations']} iterations), {ours['solve_s']:.1f} s "
+              f"({ours['cpu_s']:.1f} s CPU); load fractions {', '.join(f'{v:.4f}' for v in ours['curve'][:, 0])}",
+              flush=True)
+    lams = list(ours_by_solver[args.linear_solvers[0]]["curve"][:, 0])
+    for linear_solver, ours in ours_by_solver.items():
+        if list(ours["curve"][:, 0]) != lams:
+            print(f"note: endopipe with {linear_solver} took other load fractions than with "
+                  f"{args.linear_solvers[0]}; its forces are compared increment by increment all the same")
     runs = {"active-set": lambda: run_felupe_active_set(cfg, mesh, planes, support_nodes, lams),
             "penalty": lambda: run_felupe_penalty(cfg, mesh, planes, support_nodes, lams, args.penalty_multiplier)}
     names = ["active-set", "penalty"] if args.contact == "both" else [args.contact]
     for name in names:
         theirs = runs[name]()
-        report(name, ours, theirs)
+        for linear_solver, ours in ours_by_solver.items():
+            report(f"{name} contact; endopipe {linear_solver}", ours, theirs)
     print(f"peak memory (RSS) of the process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
     return 0
 

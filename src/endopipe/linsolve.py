@@ -145,10 +145,11 @@ class KrylovPardisoSolver:
     ||K x - b|| <= rtol ||b|| in a few applications of F_old^-1 (two triangular solves each),
     far cheaper than a factorisation.  When it does not within `max_krylov` iterations, or the
     pattern or the set of Dirichlet rows (contact) changed, the matrix is factorised and solved
-    directly, as "pardiso" does.  The
-    matrix is the symmetrised tangent (K + K^T)/2, exactly as "pardiso" solves it; the true
-    residual of every Krylov solution is checked.  Newton's own convergence test is unchanged,
-    so the converged states agree with "pardiso" to the solver tolerance (inexact Newton).
+    directly, as "pardiso" does.  The matrix is the symmetrised tangent (K + K^T)/2, exactly as
+    "pardiso" solves it; the true residual of every Krylov solution is checked.  Newton's own
+    convergence test is unchanged (inexact Newton), so a run converges to the same tolerance;
+    where the contact active set is path-dependent, the slightly different iterates can settle
+    another set (docs/solver.md).  It pays from about 40k DOFs on (README, Performance).
     """
 
     def __init__(self, rtol: float = 1e-4, max_krylov: int = 12):
