@@ -198,12 +198,8 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
         for point, value, overrides in _point_overrides(spec):
             point_cfg = validate_config(apply_overrides(copy.deepcopy(base), overrides))
             runs = with_reference_runs(parse_run(r) for r in spec["runs"])
-            key = _config_key(point_cfg)
-            if key == main_key and set(runs) <= on_main:
-                shared = MAIN_ROOT
-            else:
-                shared = first_tree.setdefault(key, f"{STUDY_ROOT}/{name}/{point}")
-            folder = f"{STUDY_ROOT}/{name}/{point}"
+            key, folder = _config_key(point_cfg), f"{STUDY_ROOT}/{name}/{point}"
+            shared = MAIN_ROOT if key == main_key and set(runs) <= on_main else first_tree.setdefault(key, folder)
             points.append(StudyPoint(name, point, value, point_cfg, runs, "" if shared == folder else shared))
     return points
 

@@ -35,7 +35,7 @@ def study_table(cfg: dict, study: str, point_summaries) -> pd.DataFrame:
         if p.root not in by_root:
             raise ValueError(f"studies.{study}: no summary.csv given for point {p.name} ({p.root})")
         df = pd.read_csv(by_root[p.root])
-        # a point that reads the main tree takes only its own runs from it
+        # a point whose tree is shared (the main one, or another study's) takes only its own runs
         ran = pd.Series(list(zip(df["model"], df["case"], df["variant"])), index=df.index).isin(set(p.runs))
         df = df[ran].reset_index(drop=True)
         df.insert(0, "swept_value", p.value if p.value is not None else "")

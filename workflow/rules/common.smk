@@ -10,7 +10,7 @@ import endopipe
 from snakemake.exceptions import WorkflowError
 
 from endopipe.config import ConfigError, validate_config, write_config
-from endopipe.studies import expand_studies, main_jobs, tree_jobs
+from endopipe.studies import MAIN_ROOT, expand_studies, main_jobs, tree_jobs
 
 try:
     CFG = validate_config(config, source="the Snakemake config (configfile + --config)")
@@ -29,7 +29,7 @@ EXPERIMENTAL_FILES = sorted(str(c.path) for c in EXPERIMENTAL_CURVES)
 
 MODELS = CFG["models"]
 VERSION = endopipe.__version__
-MAIN = "results"
+MAIN = MAIN_ROOT
 STUDY_POINTS = expand_studies(CFG)
 # root -> resolved config of that tree (points with the same config share one tree, and a point
 # identical to the main config reads `results`: endopipe.studies)
