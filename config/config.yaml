@@ -103,6 +103,7 @@ cases:
       prestress_increments: 4
       n_increments: 20
       compression: 0.5             # plate travel / diameter
+      pole_support: pinned         # or free: no pin at the top pole (config/README.md; README, known limitations)
     tension:
       enabled: true
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
@@ -146,6 +147,7 @@ solver:
   residual_rtol: 1.0e-6
   increment_rtol: 1.0e-6
   mt_stabilization_pN_per_um: 1.0         # pseudo-viscous force on centrosome + MT inner nodes; logged
+  sphere_tilt_stabilization_pN_per_um: 1.0  # the same on the sphere's top pole (x, y) between plates/pipettes
   truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
   max_iterations: 25
   contact_releases_per_increment: 0      # 1: no adhesive plate nodes, but coarse flat compression fails

@@ -6,7 +6,15 @@ sets that the symmetric solution does not load) unless the paper fixes a face:
 
 - suspended: the node nearest the centre (x, y, z), the node nearest (R, 0, 0) (y, z) and the
   node nearest (0, R, 0) (z) -- consistent with the cell's symmetry about z = 0, x = 0, y = 0
-  (the paper fixes the centre node only, which leaves the rotation about z free);
+  (the paper fixes the centre node only, which leaves the rotation about z free).  Between
+  frictionless plates only the in-plane modes need supports (centre (x, y), (R, 0, 0) (y): a
+  determinate set, whose reactions vanish at equilibrium); the tilts, free while the plates
+  touch the poles only, are held by a pin of the top pole in x and y
+  (`cases.suspended.compression.pole_support: pinned`, the default; it over-constrains the
+  cell, and the nucleus's peak strain sits at the centre node) or, with `free`, by a
+  pseudo-viscous force at the pole only, so that the cell may reorient.  In tension the bond
+  step has the determinate set and the pole force; bonded pipettes then hold the cell, so
+  pull-back and stretch have no supports;
 - adherent: the base face fixed to the substrate (all three directions);
 - flat/dome: bottom face fixed (shear); for compression a determinate set on the bottom
   (prestress), then the plates take over z and only the in-plane modes stay supported.
@@ -16,7 +24,7 @@ the load-deformation curve at every converged step.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -98,22 +106,44 @@ def _case_cfg(cfg, model_name, case):
 
 
 # --------------------------------------------------------------------------------------------
-def _sphere_supports(model, with_z: bool = True):
+def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False):
     """Supports of the sphere.
 
     with_z (prestress): a determinate set, the centre node (x, y, z), the node nearest
     (R, 0, 0) (y, z) and the node nearest (0, R, 0) (z).  Between plates (with_z False) the
-    plates hold z, and no support may carry z (top and bottom forces then balance): the
-    centre node (x, y), the (R, 0, 0) node (y) and the top pole node (x, y), which removes the
-    tilts while the plates touch only the poles (frictionless contact alone leaves them free).
+    plates hold z and no support may carry z (top and bottom forces then balance): the centre
+    node (x, y) and the (R, 0, 0) node (y), the three in-plane rigid modes (determinate: no
+    reaction at equilibrium); `pin_pole` adds the top pole node (x, y), which holds the tilts
+    while the plates touch only the poles but over-constrains the cell afterwards.  Without
+    it the tilts are left to the plates and to `_with_tilt_stabilization`.
     """
     x0 = model.state0.x0_um[: model.n_mesh_nodes]
     radius = np.abs(x0).max()
     c, a, b = _nearest(x0, [0, 0, 0]), _nearest(x0, [radius, 0, 0]), _nearest(x0, [0, radius, 0])
     if not with_z:
-        pole = _nearest(x0, [0, 0, radius])
-        return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,))), Dirichlet(_dofs(pole, (0, 1)))]
+        pins = [Dirichlet(_dofs(_nearest(x0, [0, 0, radius]), (0, 1)))] if pin_pole else []
+        return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,))), *pins]
     return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
+
+
+def _with_tilt_stabilization(model, cfg, options: SolverOptions) -> SolverOptions:
+    """Options whose pseudo-viscous stabilisation also acts on the top pole node (x, y).
+
+    Between frictionless plates that touch only the poles the sphere's tilts about x and y
+    have no stiffness; a force c (u - u_increment_start) at the pole (c =
+    solver.sphere_tilt_stabilization_pN_per_um) removes them from the tangent without holding
+    the cell: it vanishes as increments shrink and is summarised with the MT network's.
+    """
+    c = float(cfg["solver"]["sphere_tilt_stabilization_pN_per_um"])
+    if c <= 0.0:
+        return options
+    x0 = model.state0.x0_um[: model.n_mesh_nodes]
+    pole_dofs = np.array(_dofs(_nearest(x0, [0, 0, np.abs(x0).max()]), (0, 1)), dtype=np.int64)
+    if options.stabilization is None:
+        return replace(options, stabilization=(pole_dofs, c))
+    dofs = np.asarray(options.stabilization[0], dtype=np.int64).reshape(-1)
+    c_dofs = np.broadcast_to(np.asarray(options.stabilization[1], dtype=float), dofs.shape)
+    return replace(options, stabilization=(np.concatenate([dofs, pole_dofs]), np.concatenate([c_dofs, [c, c]])))
 
 
 def _extent(state, nodes, axis):
@@ -139,9 +169,11 @@ def _suspended_compression(model, cfg, options, on_increment, _):
                 "force_pN": -plane_force(res, top)[2], "force_bottom_pN": plane_force(res, bottom)[2]}
 
     rec.measure = measure
-    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False), contacts=[top, bottom],
-                    n_increments=int(cc["n_increments"]))
-    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+    pinned = cc["pole_support"] == "pinned"
+    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False, pin_pole=pinned),
+                    contacts=[top, bottom], n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step],
+                options if pinned else _with_tilt_stabilization(model, cfg, options), rec, resume=pre)
     return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed diameter"})
 
 
@@ -170,12 +202,14 @@ def _suspended_tension(model, cfg, options, on_increment, _):
         return {"plate_gap_um": gap, "force_pN": plane_force(res, t)[2], "deformation": np.nan}
 
     rec.measure = measure
-    supports = _sphere_supports(model, with_z=False)
-    press = LoadStep("bond", dirichlet=supports, contacts=[RigidPlane("top", outer, 2, -1, zmax, press_half, "bonded"),
-                                                             RigidPlane("bottom", outer, 2, +1, zmin, -press_half, "bonded")],
+    options = _with_tilt_stabilization(model, cfg, options)
+    press = LoadStep("bond", dirichlet=_sphere_supports(model, with_z=False),
+                     contacts=[RigidPlane("top", outer, 2, -1, zmax, press_half, "bonded"),
+                               RigidPlane("bottom", outer, 2, +1, zmin, -press_half, "bonded")],
                      n_increments=int(cc["bond_increments"]))
     planes["top"] = press.contacts[0]
     res = solve(model.element_sets, model.dofmap, model.state0, [press], options, rec, resume=pre)
+    supports = []  # bonded to both pipettes, the cell needs no support: one would only over-constrain it
     # pull back until the pipette force changes sign (bonded: the force turns tensile)
     half = press_half
     l0 = None

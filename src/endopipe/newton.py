@@ -152,11 +152,12 @@ class SolveResult:
 class _Evaluator:
     """Sums the element sets' contributions on a fixed sparsity pattern.
 
-    Optional stabilisation (`stabilization = (translational dofs, c_pN_per_um)`): a spring of
-    stiffness c from every listed DOF to its value at the start of the increment, i.e. a
-    pseudo-viscous force c (u - u_start) that vanishes as the increment shrinks.  It pins the
-    nearly neutral modes of a buckled microtubule star (centrosome and MT inner nodes, held
-    by nothing else) so that Newton can converge; its largest force is logged per increment.
+    Optional stabilisation (`stabilization = (translational dofs, c_pN_per_um)`, c one value
+    or one per DOF): a spring of stiffness c from every listed DOF to its value at the start of
+    the increment, i.e. a pseudo-viscous force c (u - u_start) that vanishes as the increment
+    shrinks.  It pins nearly neutral modes (a buckled microtubule star: centrosome and MT inner
+    nodes, held by nothing else; a sphere's tilt between plates touching its poles) so that
+    Newton can converge; its largest force is logged per increment.
     """
 
     def __init__(self, element_sets, dofmap: DofMap, stabilization=None):
@@ -166,12 +167,15 @@ class _Evaluator:
         self.pattern = SparsePattern(self.dof_maps, self.n)
         self.time_assembly_s = 0.0
         self.stab_dofs = np.zeros(0, dtype=np.int64)
-        self.stab_c = 0.0
-        if stabilization is not None and stabilization[1] > 0.0:
-            self.stab_dofs = np.asarray(stabilization[0], dtype=np.int64)
-            if self.stab_dofs.size and self.stab_dofs.max() >= 3 * dofmap.n_nodes:
+        self.stab_c = np.zeros(0)
+        if stabilization is not None:
+            dofs = np.asarray(stabilization[0], dtype=np.int64).reshape(-1)
+            c = np.broadcast_to(np.asarray(stabilization[1], dtype=float), dofs.shape)
+            if np.unique(dofs).size != dofs.size:
+                raise ValueError("stabilization: a DOF is listed twice")
+            if dofs.size and dofs.max() >= 3 * dofmap.n_nodes:
                 raise ValueError("stabilization acts on translational DOFs only")
-            self.stab_c = float(stabilization[1])
+            self.stab_dofs, self.stab_c = dofs[c > 0.0], c[c > 0.0].copy()
         self.stab_ref = None
 
     def start_increment(self, state: State):

@@ -222,7 +222,14 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
         items.append(f"<li><b>Peak strains</b> ({', '.join(strains)}): maxima over elements are sensitive to the "
                      "mesh near the cytoskeleton's anchor points, where point forces act on the continuum; the "
                      "summary also has the 99th percentiles (<code>nucleus_eps1_p99</code>). See the mesh "
-                     "convergence table.</li>")
+                     "convergence table."
+                     + (" In suspended compression the top pole is pinned "
+                        "(<code>cases.suspended.compression.pole_support: pinned</code>), which over-constrains the "
+                        "cell: the pins carry load and the nucleus's peak strain sits next to the centre support "
+                        "node; <code>free</code> leaves only determinate supports (README, known limitations)."
+                        if "nuc_eps1_susp_comp" in strains
+                        and cfg["cases"]["suspended"]["compression"]["pole_support"] == "pinned" else "")
+                     + "</li>")
     soft = sorted(i for i in differs if i.startswith("stiffening_"))
     if soft:
         lines = []

@@ -164,7 +164,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
             put("MT_max_axial_force_pN", sub["axial_force_pN"].abs().max(), "pN")
             put("MT_max_bending_moment_pN_um", np.nanmax(sub[["bending_moment_a_pN_um", "bending_moment_b_pN_um"]].to_numpy()), "pN um")
     put("stabilization_force_max_pN", max(r["stabilization_force_max_pN"] for r in outcome.curve), "pN",
-        "largest pseudo-viscous force on the MT network nodes over all increments (solver.mt_stabilization_pN_per_um)")
+        "largest pseudo-viscous force on the MT network nodes and the sphere's top pole over all increments (solver.mt_stabilization_pN_per_um, solver.sphere_tilt_stabilization_pN_per_um)")
     n_iter = sum(int(r["iterations"]) for r in outcome.curve)
     wall = time.perf_counter() - t0
     put("newton_iterations", n_iter, "1")

@@ -605,6 +605,11 @@ properties:
                 default: 0.5
                 exclusiveMinimum: 0
                 exclusiveMaximum: 1
+              pole_support:
+                description: 'How the sphere''s tilts are held between the plates: pinned = the top pole node fixed in x and y besides the centre (x, y) and (R, 0, 0) (y) supports (over-constrains the cell: the pins carry load and the nucleus''s peak strain sits at the centre node); free = only those determinate supports, the tilts held by the plates and a pseudo-viscous force at the pole (solver.sphere_tilt_stabilization_pN_per_um), so the cell may reorient between the frictionless plates (slower, and less robust on coarse meshes).'
+                type: string
+                enum: [pinned, free]
+                default: pinned
           tension:
             description: 'Micropipette tension (Section 2.2.2): bond by pressing, pull back to zero force (L0), stretch.'
             type: object
@@ -845,6 +850,12 @@ properties:
         exclusiveMaximum: 1
       mt_stabilization_pN_per_um:
         description: 'Pseudo-viscous stabilisation of the microtubule network (pN/um): a force c (u - u at the increment start) on the centrosome and the MT inner nodes, which are held by nothing but the slender, buckling MTs (EI = 18 pN um^2 against nN prestress). It vanishes as increments shrink; its largest value is logged per increment and written to the summary. 0 = off.'
+        type: number
+        minimum: 0
+        maximum: 1000
+        default: 1.0
+      sphere_tilt_stabilization_pN_per_um:
+        description: 'Pseudo-viscous force c (u - u at the increment start) on the top pole node (x, y) of the suspended cell between plates or pipettes (pN/um): the tilts have no stiffness while the plates touch only the poles, and a pin there would over-constrain the cell. It vanishes as increments shrink and is summarised with the MT stabilisation; equal to mt_stabilization_pN_per_um (one constant) or 0 = off.'
         type: number
         minimum: 0
         maximum: 1000

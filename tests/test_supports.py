@@ -1,0 +1,52 @@
+"""What the suspended cell's supports carry between the plates.
+
+A support that carries force puts a point load on the continuum and, with it, a strain
+concentration at the supported node.  With `pole_support: free` the in-plane supports are a
+determinate set (centre (x, y), (R, 0, 0) (y)), so their reactions must vanish at equilibrium
+up to the pseudo-viscous force that stands in for a pole pin; with the default `pinned` the
+pins carry the load that keeps the cell from reorienting (here measured, not bounded).
+"""
+import numpy as np
+
+from endopipe.config import load_config
+from endopipe.loadcases import _sphere_supports, run_case
+from endopipe.model import build_cell_model, load_mesh, load_topology
+from endopipe.run import solver_options
+
+from conftest import COARSE
+
+
+def compress(frame, variant: str, pole_support: str):
+    cfg = load_config("config/ci.yaml", COARSE)
+    cfg["cases"]["suspended"]["compression"].update(compression=0.3, n_increments=4, prestress_increments=2,
+                                                     pole_support=pole_support)
+    model = build_cell_model("suspended", cfg, load_mesh(frame / "m.npz"), load_topology(frame / "t.json"), variant)
+    options = solver_options(cfg, lambda msg: None)
+    if model.floating_translation_dofs().size:
+        options.stabilization = (model.floating_translation_dofs(), cfg["solver"]["mt_stabilization_pN_per_um"])
+    return model, run_case(model, "compression", cfg, options)
+
+
+def support_reactions_pN(model, outcome, pole_support: str):
+    dofs = np.concatenate([np.asarray(bc.dofs) for bc in
+                           _sphere_supports(model, with_z=False, pin_pole=pole_support == "pinned")])
+    return np.abs(outcome.result.residual[dofs])
+
+
+def test_free_pole_supports_carry_no_load_between_plates(coarse_sphere_frame):
+    model, outcome = compress(coarse_sphere_frame, "no_AF", "free")
+    plate = abs(outcome.curve[-1]["force_pN"])
+    reactions = support_reactions_pN(model, outcome, "free")
+    print("free, no_AF: support reactions / plate force", reactions.max() / plate)
+    assert plate > 100.0  # the plates press the cell
+    # the supports balance only the pseudo-viscous forces (MT network and pole), each < 1 pN
+    assert reactions.max() <= 1e-3 * plate, (reactions, plate)
+
+
+def test_pinned_pole_carries_load(coarse_sphere_frame):
+    """The default pin holds the hybrid cell (asymmetric cytoskeleton) against reorienting."""
+    model, outcome = compress(coarse_sphere_frame, "hybrid", "pinned")
+    reactions = support_reactions_pN(model, outcome, "pinned")
+    plate = abs(outcome.curve[-1]["force_pN"])
+    print("pinned, hybrid: support reactions / plate force", reactions.max() / plate)
+    assert reactions.max() > 1e-2 * plate
