@@ -15,7 +15,7 @@ The machine may be shared: the 1-minute load average is sampled every 30 s and i
 
     python benchmarks/bench_pipeline.py                    # config/ci.yaml (minutes)
     python benchmarks/bench_pipeline.py --config default   # config/config.yaml (hours on 2 cores)
-    python benchmarks/bench_pipeline.py --target frame     # topology and meshes only (seconds)
+    python benchmarks/bench_pipeline.py --target collect_frame   # topology and meshes only (seconds)
 """
 from __future__ import annotations
 
@@ -127,9 +127,9 @@ def main(argv=None) -> int:
             return 2
         workdir.mkdir(parents=True, exist_ok=True)
     copy_tracked_tree(workdir)
-    cmd = [sys.executable, "-m", "snakemake", f"-j{args.jobs}", *CONFIGS[args.config]]
-    if args.target:
-        cmd.append(args.target)
+    # the target before --configfile, which takes every argument after it
+    cmd = [sys.executable, "-m", "snakemake", f"-j{args.jobs}", *([args.target] if args.target else []),
+           *CONFIGS[args.config]]
     print(f"workdir: {workdir}")
     print(f"command: {' '.join(cmd[1:])}   (config: {args.config})", flush=True)
     env = dict(os.environ)
