@@ -25,6 +25,7 @@ The default is chosen by measurement (docs/solver.md, benchmarks/bench_linear_so
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 
@@ -125,7 +126,7 @@ class PardisoSolver:
     def _accurate(self, a, x, b) -> bool:
         """||A x - b|| <= 10^-L ||b|| for the matrix PARDISO solved (the upper triangle `a` of the
         symmetrised tangent)."""
-        r = a @ x + a.T @ x - a.diagonal() * x - b.ravel()
+        r = _symmetric_from_upper(a) @ x - b.ravel()
         return bool(np.linalg.norm(r) <= 10.0 ** -self.REUSE_TOLERANCE_EXPONENT * max(np.linalg.norm(b), 1e-300))
 
     def __del__(self):
@@ -196,12 +197,7 @@ class KrylovPardisoSolver:
         b_norm = np.linalg.norm(b)
         if b_norm == 0.0:
             return np.zeros_like(b)
-        diag = a.diagonal()
-        at = a.T.tocsr()
-
-        def k_times(v):
-            return a @ v + at @ v - diag * v
-
+        k = _symmetric_from_upper(a)
         m = self.max_krylov
         basis = np.empty((m + 1, b.size))
         z_basis = np.empty((m, b.size))
@@ -210,7 +206,7 @@ class KrylovPardisoSolver:
         target = self.rtol * b_norm
         for j in range(m):
             z_basis[j] = self._direct.solve_with_factorisation(basis[j])
-            w = k_times(z_basis[j])
+            w = k @ z_basis[j]
             for i in range(j + 1):  # modified Gram-Schmidt
                 hess[i, j] = basis[i] @ w
                 w -= hess[i, j] * basis[i]
@@ -221,11 +217,16 @@ class KrylovPardisoSolver:
             self.krylov_iterations += 1
             if np.linalg.norm(hess[: j + 2, : j + 1] @ y - e1) <= target or hess[j + 1, j] <= 1e-300:
                 x = y @ z_basis[: j + 1]
-                if np.linalg.norm(k_times(x) - b) <= target * 1.01:  # the true residual, not the recursion's
+                if np.linalg.norm(k @ x - b) <= target * 1.01:  # the true residual, not the recursion's
                     return x
                 return None
             basis[j + 1] = w / hess[j + 1, j]
         return None
+
+
+def _symmetric_from_upper(a):
+    """The full symmetric matrix whose upper triangle (CSR, as the symmetric solvers take it) is `a`."""
+    return (a + a.T - sp.diags(a.diagonal())).tocsr()
 
 
 def _checked(x: np.ndarray, name: str) -> np.ndarray:
