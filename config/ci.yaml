@@ -8,15 +8,6 @@ mesh:
   size_factor: 2.5   # element sizes 2.5x the default
                      # (gap_elements becomes max(1, 2 / 2.5) = 1 across the slab gaps)
 
-cases:
-  flat:
-    compression:
-      # The coarse CI slab (one element across the 0.05 um gaps above and below the nucleus)
-      # inverts elements in those gaps somewhere between 30% and 46% compression, depending on
-      # the variant; 25% keeps the CI check of this case going.  The paper's 50% is for the
-      # default mesh (config/config.yaml).
-      compression: 0.25
-
 # Studies on the CI meshes: small versions of the default ones (a few minutes in all).  Snakemake
 # merges this file into config/config.yaml key by key, so the default studies not wanted here
 # are switched off by name.

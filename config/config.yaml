@@ -129,6 +129,7 @@ cases:
       prestress_increments: 4
       n_increments: 20
       compression: 0.5
+      plates: held                 # faces follow the plates in z from the start; or contact (config/README.md)
     shear:
       enabled: true
       variants: [hybrid]

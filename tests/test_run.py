@@ -93,3 +93,58 @@ def test_force_controlled_shear_reproduces_the_displacement_controlled_state(coa
     curve = pd.read_csv(d / "dome_run" / "curve.csv")
     assert curve["force_pN"].iloc[-1] == pytest.approx(q["shear_force_pN"]["value"], rel=1e-9)
     assert dome["quantities"]["shear_force_pN"]["value"] == pytest.approx(q["shear_force_pN"]["value"])
+
+
+def _flat_compression(d, cfg, variant: str, **case):
+    """run_case of the flat compression on the coarse slab, with `case` keys overriding the CI's."""
+    from endopipe.loadcases import run_case
+    from endopipe.model import build_cell_model, load_mesh, load_topology
+    from endopipe.run import solver_options
+
+    cfg = json.loads(json.dumps(cfg))
+    cfg["cases"]["flat"]["compression"].update(n_increments=4, prestress_increments=2, **case)
+    model = build_cell_model("flat", cfg, load_mesh(d / "flat.npz"), load_topology(d / "flat.json"), variant)
+    options = solver_options(cfg, lambda msg: None)
+    if model.floating_translation_dofs().size:
+        options.stabilization = (model.floating_translation_dofs(), cfg["solver"]["mt_stabilization_pN_per_um"])
+    return model, run_case(model, "compression", cfg, options)
+
+
+def test_flat_compression_prescribes_the_faces(coarse_slabs):
+    """Paper 2.4.1 (`plates: held`): the top plate holds the top face at z = t through the
+    prestress, the bottom stays bonded, both faces then travel symmetrically to 50%; the plate
+    forces balance and every converged increment is on the curve."""
+    cfg, d = coarse_slabs
+    t = cfg["geometry"]["flat"]["thickness_um"]
+    model, out = _flat_compression(d, cfg, "hybrid", compression=0.5, plates="held")
+    top, bottom = model.face_nodes("top"), model.face_nodes("bottom")
+    x0 = model.state0.x0_um
+    pre, res = out.prestressed.state, out.result.state
+    assert np.allclose(pre.x_um[top, 2], t, atol=1e-12) and np.allclose(pre.x_um[bottom], x0[bottom], atol=1e-12)
+    assert np.abs(pre.x_um[top, :2] - x0[top, :2]).max() > 1e-3  # the top slides under the AF prestress
+    assert np.allclose(res.x_um[top, 2], 0.75 * t, atol=1e-12) and np.allclose(res.x_um[bottom, 2], 0.25 * t, atol=1e-12)
+    assert np.allclose(res.x_um[bottom, :2], x0[bottom, :2], atol=1e-12)
+    rows = [r for r in out.curve if r["step"] == "compression"]
+    assert len(out.curve) == len(out.prestressed.increments) + len(out.result.increments)
+    assert rows[-1]["deformation"] == pytest.approx(0.5) and rows[-1]["plate_gap_um"] == pytest.approx(0.5 * t)
+    assert np.all(np.diff([r["plate_gap_um"] for r in rows]) < 0)
+    force = np.array([r["force_pN"] for r in rows])
+    assert force[-1] > 0 and np.all(np.diff(force) > 0)  # the plates press harder as they close
+    # equal and opposite plate forces, up to the MT network's pseudo-viscous force (< 1 pN)
+    assert np.allclose(force, [r["force_bottom_pN"] for r in rows], rtol=0.0, atol=1.0)
+    assert 0.0 <= out.summary["plate_pulling_force_pN"] < force[-1]
+
+
+def test_flat_compression_by_contact_plates(coarse_slabs):
+    """`plates: contact`: the free slab prestressed alone, then unilateral frictionless plates;
+    their forces balance, and nodes that pull on a plate (kept by the anti-cycling rule) carry
+    little of the force."""
+    cfg, d = coarse_slabs
+    model, out = _flat_compression(d, cfg, "no_CSK", compression=0.1, plates="contact")
+    rows = [r for r in out.curve if r["step"] == "compression"]
+    assert rows[-1]["deformation"] == pytest.approx(0.1)
+    assert rows[-1]["force_pN"] > 0
+    assert rows[-1]["force_pN"] == pytest.approx(rows[-1]["force_bottom_pN"], rel=1e-6)
+    top = np.array(sorted(out.result.contact_active["top"]))
+    pulling = np.clip(out.result.residual[3 * top + 2], 0.0, None).sum()
+    assert top.size and pulling <= 0.02 * rows[-1]["force_pN"]

@@ -16,8 +16,10 @@ sets that the symmetric solution does not load) unless the paper fixes a face:
   step has the determinate set and the pole force; bonded pipettes then hold the cell, so
   pull-back and stretch have no supports;
 - adherent: the base face fixed to the substrate (all three directions);
-- flat/dome: bottom face fixed (shear); for compression a determinate set on the bottom
-  (prestress), then the plates take over z and only the in-plane modes stay supported.
+- flat/dome: bottom face fixed (shear, and compression with `cases.flat.compression.plates:
+  held`, where the top plate holds the top face in z from the start); with `plates: contact` a
+  determinate set on the bottom (prestress of the free slab), then contact plates take over z
+  and only the in-plane modes stay supported.
 
 Each case returns increments with a deformation measure and a force, so the runner can write
 the load-deformation curve at every converged step.
@@ -275,7 +277,18 @@ def _slab_in_plane_supports(model, with_z: bool):
 
 
 def _slab_compression(model, cfg, options, on_increment, _):
+    """Flat: top and bottom compressed symmetrically (paper 2.4.1; SPEC load case 4).
+
+    `cases.flat.compression.plates`: `held` (default) -- prescribed face displacements, the
+    paper's own method: the bottom bonded to the substrate, the top plate resting on the top
+    face from the start (prestress included), every top node following it in z and sliding
+    freely in x and y (the plate may pull; the pulling force is reported); `contact` -- the free
+    slab is prestressed alone (it wrinkles under the AF prestrain), then two plates come in by
+    unilateral frictionless contact.
+    """
     cc = _case_cfg(cfg, model.name, "compression")
+    if cc["plates"] == "held":
+        return _slab_compression_held(model, cc, cfg["geometry"]["flat"]["thickness_um"], options, on_increment)
     t = cfg["geometry"]["flat"]["thickness_um"]
     outer = model.outer_nodes()
     rec = _Recorder(_at_rest, on_increment)
@@ -296,6 +309,41 @@ def _slab_compression(model, cfg, options, on_increment, _):
                     n_increments=int(cc["n_increments"]))
     res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
     return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed thickness"})
+
+
+def _slab_compression_held(model, cc, thickness_um, options, on_increment):
+    """Flat compression with prescribed face displacements (`plates: held`; paper 2.4.1).
+
+    The bottom face is bonded to the substrate (all three directions, as in the shear case) and
+    the top plate rests on the top face from the start: through the prestress every top node is
+    held at z = t and slides freely in x and y.  Compression: the faces' z displacements ramp
+    symmetrically to +/- compression t / 2 (the bottom's x, y stay fixed).  Force = -sum of the
+    top face's z reactions; `plate_pulling_force_pN` sums the top reactions that pull the face up.
+    """
+    bottom = model.face_nodes("bottom")
+    top_z = 3 * model.face_nodes("top") + 2
+    bottom_xy, bottom_z = (3 * bottom[:, None] + np.arange(2)).ravel(), 3 * bottom + 2
+    travel_um = 0.5 * thickness_um * cc["compression"]
+    rec = _Recorder(_at_rest, on_increment)
+    held = [Dirichlet(bottom_xy, 0.0), Dirichlet(bottom_z, 0.0), Dirichlet(top_z, 0.0)]
+    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, held)], options, rec)
+
+    def pulling_pN(res):
+        return float(np.clip(res.residual[top_z], 0.0, None).sum())
+
+    def measure(r, s, res):
+        gap = thickness_um - 2.0 * travel_um * r["load_fraction"]
+        return {"deformation": 1.0 - gap / thickness_um, "plate_gap_um": gap,
+                "force_pN": -float(res.residual[top_z].sum()), "force_bottom_pN": float(res.residual[bottom_z].sum()),
+                "plate_pulling_force_pN": pulling_pN(res)}
+
+    rec.measure = measure
+    squeeze = [Dirichlet(bottom_xy, 0.0), Dirichlet(bottom_z, travel_um), Dirichlet(top_z, -travel_um)]
+    step = LoadStep("compression", dirichlet=squeeze, n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+    summary = {"deformation_measure": "1 - plate gap / undeformed thickness",
+               "plate_pulling_force_pN": pulling_pN(res), "prestress_plate_force_pN": -float(pre.residual[top_z].sum())}
+    return CaseOutcome(rec.rows, res, pre, summary)
 
 
 def _top_face_node_weights_um2(model) -> np.ndarray:

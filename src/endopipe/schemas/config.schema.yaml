@@ -748,6 +748,11 @@ properties:
                 minimum: 1
                 maximum: 10000
               compression: *id002
+              plates:
+                description: 'How the plates load the faces: held = prescribed face displacements (the paper''s method): the bottom bonded to the substrate as in shear, the top plate resting on the top face from the start (prestress included), every top node following it in z and sliding freely in x and y (the plate may pull; the pulling force is reported); contact = the free slab is prestressed alone (it wrinkles under the AF prestrain), then two plates press it by unilateral frictionless contact (slow, and it fails before 50% at the paper''s density).'
+                type: string
+                enum: [held, contact]
+                default: held
           shear:
             description: Bottom fixed, top face displaced in x, then the same load as forces (Sections 2.4.1, 3.5).
             type: object
