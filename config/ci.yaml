@@ -15,6 +15,7 @@ studies:
   flat_shear_cytoplasm_modulus: {enabled: false}
   af_pairs: {enabled: false}
   load_steps: {enabled: false}
+  flat_compression_membrane: {enabled: false}
   mesh_convergence:
     description: Element size halved, size_factor 3 -> 1.5 (CI meshes).
     runs: [flat/shear/hybrid]
@@ -24,3 +25,8 @@ studies:
     runs: [suspended/tension/hybrid]
     overrides: {mesh.size_factor: 3.0}
     sweep: {key: materials.actin_filament.prestrain, values: [0.0, -0.24]}
+  flat_compression_faces:
+    description: Flat compression with the bottom bonded or sliding (CI meshes).
+    runs: [flat/compression/hybrid, flat/compression/no_CSK]
+    overrides: {mesh.size_factor: 3.0}
+    sweep: {key: cases.flat.compression.plates, values: [bonded_bottom, sliding]}

@@ -129,7 +129,7 @@ cases:
       prestress_increments: 4
       n_increments: 20
       compression: 0.5
-      plates: held                 # faces follow the plates in z from the start; or contact (config/README.md)
+      plates: bonded_bottom        # prescribed faces, bottom bonded; or sliding, contact (config/README.md)
     shear:
       enabled: true
       variants: [hybrid]
@@ -183,6 +183,18 @@ studies:
     overrides: {mesh.size_factor: 2.0}
     sweep: {key: cases.suspended.compression.n_increments, values: [10, 20, 40]}
     quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3, newton_iterations]
+  flat_compression_faces:          # the paper: "symmetrically on top and on the bottom side", no word on sliding
+    description: Flat compression with the bottom bonded to the substrate (default) or sliding like the top.
+    runs: [flat/compression/hybrid, flat/compression/no_CSK]
+    overrides: {mesh.size_factor: 2.0}
+    sweep: {key: cases.flat.compression.plates, values: [bonded_bottom, sliding]}
+    quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3, prestress_cell_volume_change]
+  flat_compression_membrane:       # why our flat nucleus strain is about a third of the paper's 0.25
+    description: Flat compression (faces sliding) against the membrane's shear modulus, which holds the slab's lateral expansion.
+    runs: [flat/compression/hybrid]
+    overrides: {mesh.size_factor: 2.0, cases.flat.compression.plates: sliding}
+    sweep: {key: materials.membrane.shear_modulus_Pa, values: [3.3e+1, 3.3e+3, 3.3e+5]}
+    quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3]
 
 # ---- the reproduction check (results/validation.csv); every tolerance with its reason ----
 validation:

@@ -193,7 +193,7 @@ CATALOGUE = [
     Bad("unknown_name", "linear-solver-choice", at("solver.linear_solver", "mumps"), "solver.linear_solver",
         "'mumps'", "must be one of 'pardiso'"),
     Bad("unknown_name", "flat-compression-plates-choice", at("cases.flat.compression.plates", "glued"),
-        "cases.flat.compression.plates", "'glued'", "must be one of 'held', 'contact'"),
+        "cases.flat.compression.plates", "'glued'", "must be one of 'bonded_bottom', 'sliding', 'contact'"),
 
     # ---------------------------------------------------------------- studies
     Bad("studies", "override-key-does-not-exist", study(overrides={"materials.nope": 1}),

@@ -111,12 +111,12 @@ def _flat_compression(d, cfg, variant: str, **case):
 
 
 def test_flat_compression_prescribes_the_faces(coarse_slabs):
-    """Paper 2.4.1 (`plates: held`): the top plate holds the top face at z = t through the
-    prestress, the bottom stays bonded, both faces then travel symmetrically to 50%; the plate
-    forces balance and every converged increment is on the curve."""
+    """Paper 2.4.1 (`plates: bonded_bottom`): the top plate holds the top face at z = t through
+    the prestress, the bottom stays bonded, both faces then travel symmetrically to 50%; the
+    plate forces balance and every converged increment is on the curve."""
     cfg, d = coarse_slabs
     t = cfg["geometry"]["flat"]["thickness_um"]
-    model, out = _flat_compression(d, cfg, "hybrid", compression=0.5, plates="held")
+    model, out = _flat_compression(d, cfg, "hybrid", compression=0.5, plates="bonded_bottom")
     top, bottom = model.face_nodes("top"), model.face_nodes("bottom")
     x0 = model.state0.x0_um
     pre, res = out.prestressed.state, out.result.state
@@ -148,3 +148,21 @@ def test_flat_compression_by_contact_plates(coarse_slabs):
     top = np.array(sorted(out.result.contact_active["top"]))
     pulling = np.clip(out.result.residual[3 * top + 2], 0.0, None).sum()
     assert top.size and pulling <= 0.02 * rows[-1]["force_pN"]
+
+
+def test_flat_compression_with_sliding_faces(coarse_slabs):
+    """`plates: sliding`: both faces held in z only; the slab expands in plane, and the
+    determinate in-plane supports carry nothing (nothing else pushes in plane)."""
+    from endopipe.loadcases import _slab_in_plane_supports
+
+    cfg, d = coarse_slabs
+    t = cfg["geometry"]["flat"]["thickness_um"]
+    model, out = _flat_compression(d, cfg, "no_CSK", compression=0.3, plates="sliding")
+    bottom = model.face_nodes("bottom")
+    res = out.result
+    assert np.allclose(res.state.x_um[bottom, 2], 0.15 * t, atol=1e-12)
+    assert np.abs(res.state.u_um[bottom, :2]).max() > 1e-3  # the bottom slides outwards
+    force = out.curve[-1]["force_pN"]
+    assert force > 0 and force == pytest.approx(out.curve[-1]["force_bottom_pN"], rel=1e-9)
+    supports = np.concatenate([np.asarray(bc.dofs) for bc in _slab_in_plane_supports(model, with_z=False)])
+    assert np.abs(res.residual[supports]).max() <= 1e-6 * force

@@ -17,7 +17,8 @@ sets that the symmetric solution does not load) unless the paper fixes a face:
   pull-back and stretch have no supports;
 - adherent: the base face fixed to the substrate (all three directions);
 - flat/dome: bottom face fixed (shear, and compression with `cases.flat.compression.plates:
-  held`, where the top plate holds the top face in z from the start); with `plates: contact` a
+  bonded_bottom`, where the top plate holds the top face in z from the start); with `sliding`
+  both faces are held in z only and the in-plane modes by a determinate set; with `contact` a
   determinate set on the bottom (prestress of the free slab), then contact plates take over z
   and only the in-plane modes stay supported.
 
@@ -279,16 +280,16 @@ def _slab_in_plane_supports(model, with_z: bool):
 def _slab_compression(model, cfg, options, on_increment, _):
     """Flat: top and bottom compressed symmetrically (paper 2.4.1; SPEC load case 4).
 
-    `cases.flat.compression.plates`: `held` (default) -- prescribed face displacements, the
-    paper's own method: the bottom bonded to the substrate, the top plate resting on the top
-    face from the start (prestress included), every top node following it in z and sliding
-    freely in x and y (the plate may pull; the pulling force is reported); `contact` -- the free
-    slab is prestressed alone (it wrinkles under the AF prestrain), then two plates come in by
-    unilateral frictionless contact.
+    `cases.flat.compression.plates` -- prescribed face displacements, the paper's method, in
+    two readings: `bonded_bottom` (default), the bottom bonded to the substrate as in shear;
+    `sliding`, both faces free in x and y.  In both the plates rest on the faces from the start
+    (prestress included) and may pull on them (the pulling force is reported).  `contact`: the
+    free slab is prestressed alone (it wrinkles under the AF prestrain), then two plates come
+    in by unilateral frictionless contact.
     """
     cc = _case_cfg(cfg, model.name, "compression")
-    if cc["plates"] == "held":
-        return _slab_compression_held(model, cc, cfg["geometry"]["flat"]["thickness_um"], options, on_increment)
+    if cc["plates"] != "contact":
+        return _slab_compression_prescribed(model, cc, cfg["geometry"]["flat"]["thickness_um"], options, on_increment)
     t = cfg["geometry"]["flat"]["thickness_um"]
     outer = model.outer_nodes()
     rec = _Recorder(_at_rest, on_increment)
@@ -311,21 +312,26 @@ def _slab_compression(model, cfg, options, on_increment, _):
     return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed thickness"})
 
 
-def _slab_compression_held(model, cc, thickness_um, options, on_increment):
-    """Flat compression with prescribed face displacements (`plates: held`; paper 2.4.1).
+def _slab_compression_prescribed(model, cc, thickness_um, options, on_increment):
+    """Flat compression by prescribed face displacements (`plates: bonded_bottom | sliding`).
 
-    The bottom face is bonded to the substrate (all three directions, as in the shear case) and
-    the top plate rests on the top face from the start: through the prestress every top node is
-    held at z = t and slides freely in x and y.  Compression: the faces' z displacements ramp
-    symmetrically to +/- compression t / 2 (the bottom's x, y stay fixed).  Force = -sum of the
-    top face's z reactions; `plate_pulling_force_pN` sums the top reactions that pull the face up.
+    Through the prestress every face node is held at its z (z = t on top, 0 at the bottom) and
+    the top face slides freely in x and y; the bottom is bonded (`bonded_bottom`) or slides too,
+    the in-plane rigid modes then held by the determinate set of `_slab_in_plane_supports`
+    (`sliding`).  Compression: the faces' z displacements ramp symmetrically to
+    -/+ compression t / 2.  Force = -sum of the top face's z reactions;
+    `plate_pulling_force_pN` sums the top reactions that pull the face up.
     """
     bottom = model.face_nodes("bottom")
     top_z = 3 * model.face_nodes("top") + 2
-    bottom_xy, bottom_z = (3 * bottom[:, None] + np.arange(2)).ravel(), 3 * bottom + 2
+    bottom_z = 3 * bottom + 2
+    if cc["plates"] == "bonded_bottom":
+        in_plane = [Dirichlet((3 * bottom[:, None] + np.arange(2)).ravel(), 0.0)]
+    else:
+        in_plane = _slab_in_plane_supports(model, with_z=False)
     travel_um = 0.5 * thickness_um * cc["compression"]
     rec = _Recorder(_at_rest, on_increment)
-    held = [Dirichlet(bottom_xy, 0.0), Dirichlet(bottom_z, 0.0), Dirichlet(top_z, 0.0)]
+    held = in_plane + [Dirichlet(bottom_z, 0.0), Dirichlet(top_z, 0.0)]
     pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, held)], options, rec)
 
     def pulling_pN(res):
@@ -338,7 +344,7 @@ def _slab_compression_held(model, cc, thickness_um, options, on_increment):
                 "plate_pulling_force_pN": pulling_pN(res)}
 
     rec.measure = measure
-    squeeze = [Dirichlet(bottom_xy, 0.0), Dirichlet(bottom_z, travel_um), Dirichlet(top_z, -travel_um)]
+    squeeze = in_plane + [Dirichlet(bottom_z, travel_um), Dirichlet(top_z, -travel_um)]
     step = LoadStep("compression", dirichlet=squeeze, n_increments=int(cc["n_increments"]))
     res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
     summary = {"deformation_measure": "1 - plate gap / undeformed thickness",

@@ -749,10 +749,10 @@ properties:
                 maximum: 10000
               compression: *id002
               plates:
-                description: 'How the plates load the faces: held = prescribed face displacements (the paper''s method): the bottom bonded to the substrate as in shear, the top plate resting on the top face from the start (prestress included), every top node following it in z and sliding freely in x and y (the plate may pull; the pulling force is reported); contact = the free slab is prestressed alone (it wrinkles under the AF prestrain), then two plates press it by unilateral frictionless contact (slow, and it fails before 50% at the paper''s density).'
+                description: 'How the plates load the faces.  bonded_bottom = prescribed face displacements (the paper''s method) with the bottom bonded to the substrate as in shear: the top plate rests on the top face from the start (prestress included), every top node following it in z and sliding freely in x and y (the plate may pull; the pulling force is reported); sliding = the same with the bottom face sliding too (held in z only; the in-plane rigid modes by a determinate set), the literal reading of "vertical displacements"; contact = the free slab is prestressed alone (it wrinkles under the AF prestrain), then two plates press it by unilateral frictionless contact (slow, and it fails before 50% at the paper''s density).'
                 type: string
-                enum: [held, contact]
-                default: held
+                enum: [bonded_bottom, sliding, contact]
+                default: bonded_bottom
           shear:
             description: Bottom fixed, top face displaced in x, then the same load as forces (Sections 2.4.1, 3.5).
             type: object
