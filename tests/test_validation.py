@@ -190,3 +190,19 @@ def test_no_study_job_runs_twice(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     conv = study_table(cfg, "conv", [f"{root}/summary.csv" for root in ("results", coarse.root)])
     assert sorted(conv["point"]) == ["size_factor_1.0", "size_factor_2.0"] and set(conv["model"]) == {"flat"}
+
+
+def test_report_explains_a_low_flat_compression_strain(tmp_path):
+    """A differing flat-compression nucleus strain gets the constant-volume closed form
+    eps1 = -eps3 / 2 from the run's own eps3 beside it."""
+    tree = _write_tree(tmp_path, scale=0.3)
+    summary = pd.read_csv(tree / "summary.csv")
+    extra = pd.DataFrame([("flat", "compression", "hybrid", "nucleus_min_eps3", -0.52, "1")], columns=summary.columns)
+    pd.concat([summary, extra]).to_csv(tree / "summary.csv", index=False)
+    cfg = _cfg()
+    table = validate(cfg, tree / "summary.csv", tree / "run_status.csv", tree / "runs")
+    assert table.set_index("id").loc["nuc_eps1_flat_comp", "verdict"] == DIFFERS
+    table.to_csv(tree / "validation.csv", index=False)
+    page = build_report(cfg, tree, tree / "report").read_text()
+    assert "Flat compression nucleus strain</b> (ours 0.075, paper 0.25)" in page
+    assert "= 0.26, which is about the paper" in page

@@ -211,6 +211,22 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
                      "strains more than the flat one's, where the paper finds 26% less. Not isolated; candidates: "
                      "the dome's profile is our choice (the paper gives none: <code>geometry.dome</code>), and the "
                      "paper does not say how it spread the force over the dome's top.</li>")
+    if "nuc_eps1_flat_comp" in differs:
+        eps1 = lookup(summary, "flat", "compression", "hybrid", "nucleus_max_eps1")
+        eps3 = lookup(summary, "flat", "compression", "hybrid", "nucleus_min_eps3")
+        membrane = cfg["materials"]["membrane"]
+        mu_t = membrane["shear_modulus_Pa"] * membrane["thickness_um"]
+        slab = cfg["materials"]["cytoplasm"]["shear_modulus_Pa"] * flat["thickness_um"]
+        items.append(
+            f"<li><b>Flat compression nucleus strain</b> (ours {eps1:.3g}, paper 0.25). Our nucleus is squeezed to "
+            f"&epsilon;<sub>3</sub> = {eps3:.3g}; were it free to widen at constant volume, &epsilon;<sub>1</sub> would "
+            f"be &minus;&epsilon;<sub>3</sub>/2 = {-eps3 / 2:.3g}, which is about the paper's value. Ours widens much "
+            f"less: the slab is held in plane by the membrane on its faces (&mu;t = {mu_t:.4g} pN/um per face against "
+            f"the slab's G t = {slab:.3g} pN/um) and by the bottom bonded to the substrate "
+            f"(<code>cases.flat.compression.plates: {cfg['cases']['flat']['compression']['plates']}</code>), so it is "
+            "squeezed nearly in volume. Studies <code>flat_compression_faces</code> and "
+            "<code>flat_compression_membrane</code> (if run) show the nucleus strain with a sliding bottom and a "
+            "softer membrane.</li>")
     ko = sorted(i for i in differs if i.startswith("ko_"))
     if ko:
         items.append(f"<li><b>Knockout ratios</b> ({', '.join(ko)}). Not isolated; candidates: the paper's AF set "
