@@ -166,3 +166,46 @@ def test_flat_compression_with_sliding_faces(coarse_slabs):
     assert force > 0 and force == pytest.approx(out.curve[-1]["force_bottom_pN"], rel=1e-9)
     supports = np.concatenate([np.asarray(bc.dofs) for bc in _slab_in_plane_supports(model, with_z=False)])
     assert np.abs(res.residual[supports]).max() <= 1e-6 * force
+
+
+def test_pipette_tension_protocol(coarse_sphere):
+    """Paper 2.2.2: bond by pressing, pull back until the force turns tensile (L0 at zero force,
+    interpolated), then stretch to 50% of L0; the force is tensile and grows along the stretch."""
+    cfg, d = coarse_sphere
+    cfg = json.loads(json.dumps(cfg))
+    cfg["cases"]["suspended"]["tension"].update(n_increments=4, prestress_increments=1, bond_increments=4,
+                                                pullback_increments=2)
+    out = d / "run_tension"
+    q = run_job("suspended", "tension", "no_CSK", cfg, d / "m.npz", d / "t.json", out)["quantities"]
+    curve = pd.read_csv(out / "curve.csv")
+    assert list(dict.fromkeys(curve["step"])) == ["prestress", "bond", "pull_back", "stretch"]
+    l0 = q["reference_length_L0_um"]["value"]
+    bonded_gap = 7.4 * (1 - cfg["cases"]["suspended"]["tension"]["bond_compression"])
+    pulled = curve[curve["step"] == "pull_back"]
+    assert bonded_gap < l0 <= pulled["plate_gap_um"].max()
+    assert pulled["force_pN"].iloc[0] < 0 < pulled["force_pN"].iloc[-1]  # pressing, then pulling
+    stretch = curve[curve["step"] == "stretch"]
+    assert stretch["deformation_1"].iloc[-1] == pytest.approx(0.5)
+    assert np.all(np.diff(stretch["force_pN"]) > 0) and q["reaction_force_at_max"]["value"] > 0
+    area = np.pi * 3.7**2
+    assert q["secant_modulus"]["value"] == pytest.approx(q["reaction_force_at_max"]["value"] / area / 0.5, rel=1e-9)
+
+
+def test_adherent_compression_balances_the_base(tmp_path_factory):
+    """Base fixed, a plate on top: the plate force is carried by the base's reactions."""
+    from endopipe.loadcases import run_case
+    from endopipe.model import build_cell_model, load_mesh, load_topology
+    from endopipe.run import solver_options
+
+    from conftest import write_frame
+
+    cfg = load_config("config/ci.yaml", COARSE)
+    cfg["cases"]["adherent"]["compression"].update(compression=0.2, n_increments=4, prestress_increments=1)
+    d = write_frame("adherent", cfg, tmp_path_factory.mktemp("adherent"))
+    model = build_cell_model("adherent", cfg, load_mesh(d / "m.npz"), load_topology(d / "t.json"), "no_CSK")
+    out = run_case(model, "compression", cfg, solver_options(cfg, lambda msg: None))
+    rows = [r for r in out.curve if r["step"] == "compression"]
+    assert rows[-1]["deformation"] == pytest.approx(0.2)
+    force = rows[-1]["force_pN"]
+    base = model.face_nodes("base")
+    assert force > 0 and float(out.result.residual[3 * base + 2].sum()) == pytest.approx(force, rel=1e-6)
