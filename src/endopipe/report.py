@@ -222,9 +222,10 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
             f"&epsilon;<sub>3</sub> = {eps3:.3g}; were it free to widen at constant volume, &epsilon;<sub>1</sub> would "
             f"be &minus;&epsilon;<sub>3</sub>/2 = {-eps3 / 2:.3g}, which is about the paper's value. Ours widens much "
             f"less: the slab is held in plane by the membrane on its faces (&mu;t = {mu_t:.4g} pN/um per face against "
-            f"the slab's G t = {slab:.3g} pN/um) and by the bottom bonded to the substrate "
-            f"(<code>cases.flat.compression.plates: {cfg['cases']['flat']['compression']['plates']}</code>), so it is "
-            "squeezed nearly in volume. Studies <code>flat_compression_faces</code> and "
+            f"the slab's G t = {slab:.3g} pN/um)"
+            + (" and by the bottom bonded to the substrate (<code>cases.flat.compression.plates: bonded_bottom</code>)"
+               if cfg["cases"]["flat"]["compression"]["plates"] == "bonded_bottom" else "")
+            + ", so it is squeezed nearly in volume. Studies <code>flat_compression_faces</code> and "
             "<code>flat_compression_membrane</code> (if run) show the nucleus strain with a sliding bottom and a "
             "softer membrane.</li>")
     ko = sorted(i for i in differs if i.startswith("ko_"))
