@@ -878,7 +878,7 @@ properties:
         minimum: 1
         maximum: 1000
       contact_releases_per_increment:
-        description: 'How often a node that joined a rigid plate''s active set in an increment may be released again in it (1). 0 (the default) never: then an intermediate Newton iterate that pushes a node through the plate leaves it stuck with a small pulling force (up to ~1% of the plate force mid-range on the continuum sphere; 0.03% at 50%). 1 removes that (plate forces agree with felupe''s to 1e-4) but made the coarse flat compression fail (benchmarks/RESULTS.md).'
+        description: 'How often a node that joined a rigid plate''s active set in an increment may be released again in it (1). 0 (the default) never: then an intermediate Newton iterate that pushes a node through the plate leaves it stuck with a small pulling force (up to ~1% of the plate force mid-range on the continuum sphere; 0.03% at 50%). 1 removes that (plate forces agree with felupe''s to 1e-4) but made the coarse flat compression by contact plates fail and takes 1.7x the iterations of the CI sphere compression no_MT (benchmarks/RESULTS.md).'
         type: integer
         default: 0
         minimum: 0
