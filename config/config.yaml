@@ -190,8 +190,8 @@ studies:
     sweep: {key: cases.flat.compression.plates, values: [bonded_bottom, sliding]}
     quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3, prestress_cell_volume_change]
   flat_compression_membrane:       # why our flat nucleus strain is about a third of the paper's 0.25
-    description: Flat compression (faces sliding) against the membrane's shear modulus, which holds the slab's lateral expansion.
-    runs: [flat/compression/hybrid]
+    description: Flat compression (faces sliding, no cytoskeleton) against the membrane's shear modulus, which holds the slab's lateral expansion.
+    runs: [flat/compression/no_CSK]  # hybrid with a softer membrane fails at 46-54% (sliding faces, size factor 2)
     overrides: {mesh.size_factor: 2.0, cases.flat.compression.plates: sliding}
     sweep: {key: materials.membrane.shear_modulus_Pa, values: [3.3e+1, 3.3e+3, 3.3e+5]}
     quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3]
