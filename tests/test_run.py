@@ -104,9 +104,7 @@ def _flat_compression(d, cfg, variant: str, **case):
     cfg = json.loads(json.dumps(cfg))
     cfg["cases"]["flat"]["compression"].update(n_increments=4, prestress_increments=2, **case)
     model = build_cell_model("flat", cfg, load_mesh(d / "flat.npz"), load_topology(d / "flat.json"), variant)
-    options = solver_options(cfg, lambda msg: None)
-    if model.floating_translation_dofs().size:
-        options.stabilization = (model.floating_translation_dofs(), cfg["solver"]["mt_stabilization_pN_per_um"])
+    options = solver_options(cfg, lambda msg: None, model)
     return model, run_case(model, "compression", cfg, options)
 
 
@@ -203,7 +201,7 @@ def test_adherent_compression_balances_the_base(tmp_path_factory):
     cfg["cases"]["adherent"]["compression"].update(compression=0.2, n_increments=4, prestress_increments=1)
     d = write_frame("adherent", cfg, tmp_path_factory.mktemp("adherent"))
     model = build_cell_model("adherent", cfg, load_mesh(d / "m.npz"), load_topology(d / "t.json"), "no_CSK")
-    out = run_case(model, "compression", cfg, solver_options(cfg, lambda msg: None))
+    out = run_case(model, "compression", cfg, solver_options(cfg, lambda msg: None, model))
     rows = [r for r in out.curve if r["step"] == "compression"]
     assert rows[-1]["deformation"] == pytest.approx(0.2)
     force = rows[-1]["force_pN"]

@@ -21,9 +21,7 @@ def compress(frame, variant: str, pole_support: str):
     cfg["cases"]["suspended"]["compression"].update(compression=0.3, n_increments=4, prestress_increments=2,
                                                      pole_support=pole_support)
     model = build_cell_model("suspended", cfg, load_mesh(frame / "m.npz"), load_topology(frame / "t.json"), variant)
-    options = solver_options(cfg, lambda msg: None)
-    if model.floating_translation_dofs().size:
-        options.stabilization = (model.floating_translation_dofs(), cfg["solver"]["mt_stabilization_pN_per_um"])
+    options = solver_options(cfg, lambda msg: None, model)
     return model, run_case(model, "compression", cfg, options)
 
 

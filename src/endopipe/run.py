@@ -27,12 +27,17 @@ from .model import build_cell_model, load_mesh, load_topology
 from .newton import SolverError, SolverOptions
 
 
-def solver_options(cfg: dict, log) -> SolverOptions:
+def solver_options(cfg: dict, log, model=None) -> SolverOptions:
+    """Newton options from cfg["solver"]; with `model`, also the pseudo-viscous stabilisation of
+    its floating MT-network nodes (solver.mt_stabilization_pN_per_um), as every job runs."""
     s = cfg["solver"]
-    return SolverOptions(rtol=s["residual_rtol"], utol=s["increment_rtol"], max_iterations=s["max_iterations"],
-                         linear_solver=s["linear_solver"], log=log,
-                         contact_releases_per_increment=s["contact_releases_per_increment"],
-                         contact_pass_rtol=s["contact_pass_rtol"])
+    options = SolverOptions(rtol=s["residual_rtol"], utol=s["increment_rtol"], max_iterations=s["max_iterations"],
+                            linear_solver=s["linear_solver"], log=log,
+                            contact_releases_per_increment=s["contact_releases_per_increment"],
+                            contact_pass_rtol=s["contact_pass_rtol"])
+    if model is not None and s["mt_stabilization_pN_per_um"] > 0 and model.floating_translation_dofs().size:
+        options.stabilization = (model.floating_translation_dofs(), s["mt_stabilization_pN_per_um"])
+    return options
 
 
 def _json_default(o):
@@ -92,9 +97,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         rows_seen.append(row)
         write_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
 
-    options = solver_options(cfg, log)
-    if cfg["solver"]["mt_stabilization_pN_per_um"] > 0 and model.floating_translation_dofs().size:
-        options.stabilization = (model.floating_translation_dofs(), cfg["solver"]["mt_stabilization_pN_per_um"])
+    options = solver_options(cfg, log, model)
     try:
         outcome = run_case(model, case, cfg, options, on_increment, shear_total_force_pN=shear_force)
     except SolverError as err:
