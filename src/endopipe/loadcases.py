@@ -124,9 +124,15 @@ def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False):
     radius = np.abs(x0).max()
     c, a, b = _nearest(x0, [0, 0, 0]), _nearest(x0, [radius, 0, 0]), _nearest(x0, [0, radius, 0])
     if not with_z:
-        pins = [Dirichlet(_dofs(_nearest(x0, [0, 0, radius]), (0, 1)))] if pin_pole else []
+        pins = [Dirichlet(_dofs(_top_pole_node(model), (0, 1)))] if pin_pole else []
         return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,))), *pins]
     return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
+
+
+def _top_pole_node(model) -> int:
+    """The sphere's mesh node nearest (0, 0, R)."""
+    x0 = model.state0.x0_um[: model.n_mesh_nodes]
+    return _nearest(x0, [0, 0, np.abs(x0).max()])
 
 
 def _with_tilt_stabilization(model, cfg, options: SolverOptions) -> SolverOptions:
@@ -140,8 +146,7 @@ def _with_tilt_stabilization(model, cfg, options: SolverOptions) -> SolverOption
     c = float(cfg["solver"]["sphere_tilt_stabilization_pN_per_um"])
     if c <= 0.0:
         return options
-    x0 = model.state0.x0_um[: model.n_mesh_nodes]
-    pole_dofs = np.array(_dofs(_nearest(x0, [0, 0, np.abs(x0).max()]), (0, 1)), dtype=np.int64)
+    pole_dofs = np.array(_dofs(_top_pole_node(model), (0, 1)), dtype=np.int64)
     if options.stabilization is None:
         return replace(options, stabilization=(pole_dofs, c))
     dofs = np.asarray(options.stabilization[0], dtype=np.int64).reshape(-1)
@@ -288,9 +293,9 @@ def _slab_compression(model, cfg, options, on_increment, _):
     in by unilateral frictionless contact.
     """
     cc = _case_cfg(cfg, model.name, "compression")
-    if cc["plates"] != "contact":
-        return _slab_compression_prescribed(model, cc, cfg["geometry"]["flat"]["thickness_um"], options, on_increment)
     t = cfg["geometry"]["flat"]["thickness_um"]
+    if cc["plates"] != "contact":
+        return _slab_compression_prescribed(model, cc, t, options, on_increment)
     outer = model.outer_nodes()
     rec = _Recorder(_at_rest, on_increment)
     pre = solve(model.element_sets, model.dofmap, model.state0,
