@@ -136,6 +136,7 @@ cases:
       prestress_increments: 4
       n_increments: 20
       top_displacement_fraction: 0.15
+      top_face: x_increment        # x from the prestressed state, y and z free; or rigid_increment, x_total (config/README.md)
   dome:
     shear:
       enabled: true
@@ -189,6 +190,12 @@ studies:
     overrides: {mesh.size_factor: 2.0}
     sweep: {key: cases.flat.compression.plates, values: [bonded_bottom, sliding]}
     quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3, prestress_cell_volume_change]
+  flat_shear_top_face:             # the paper: "prescribed displacements ... in x-direction", from which state it does not say
+    description: Flat shear with the top face moved in x from the prestressed state (default), rigidly from it, or to a total x displacement from the undeformed mesh.
+    runs: [flat/shear/hybrid, flat/shear/no_CSK, dome/shear/hybrid]
+    overrides: {mesh.size_factor: 2.0}
+    sweep: {key: cases.flat.shear.top_face, values: [x_increment, rigid_increment, x_total]}
+    quantities: [shear_force_pN, nucleus_max_eps1, cytoplasm_max_shear_strain]
   flat_compression_membrane:       # why our flat nucleus strain is about a third of the paper's 0.25
     description: Flat compression (faces sliding, no cytoskeleton) against the membrane's shear modulus, which holds the slab's lateral expansion.
     runs: [flat/compression/no_CSK]  # hybrid with a softer membrane fails at 46-54% (sliding faces, size factor 2)

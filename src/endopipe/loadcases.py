@@ -109,7 +109,7 @@ def _case_cfg(cfg, model_name, case):
 
 
 # --------------------------------------------------------------------------------------------
-def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False):
+def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False, held=None):
     """Supports of the sphere.
 
     with_z (prestress): a determinate set, the centre node (x, y, z), the node nearest
@@ -117,14 +117,18 @@ def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False):
     plates hold z and no support may carry z (top and bottom forces then balance): the centre
     node (x, y) and the (R, 0, 0) node (y), the three in-plane rigid modes (determinate: no
     reaction at equilibrium); `pin_pole` adds the top pole node (x, y), which holds the tilts
-    while the plates touch only the poles but over-constrains the cell afterwards.  Without
-    it the tilts are left to the plates and to `_with_tilt_stabilization`.
+    while the plates touch only the poles but over-constrains the cell afterwards.  The pole is
+    free through the prestress, so it is pinned where the state `held` left it (not pulled
+    back to its undeformed x, y).  Without it the tilts are left to the plates and to
+    `_with_tilt_stabilization`.
     """
     x0 = model.state0.x0_um[: model.n_mesh_nodes]
     radius = np.abs(x0).max()
     c, a, b = _nearest(x0, [0, 0, 0]), _nearest(x0, [radius, 0, 0]), _nearest(x0, [0, radius, 0])
     if not with_z:
-        pins = [Dirichlet(_dofs(_top_pole_node(model), (0, 1)))] if pin_pole else []
+        pole = _top_pole_node(model)
+        pole_xy_um = held.u_um[pole, :2] if held is not None else 0.0
+        pins = [Dirichlet(_dofs(pole, (0, 1)), pole_xy_um)] if pin_pole else []
         return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,))), *pins]
     return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
 
@@ -178,7 +182,7 @@ def _suspended_compression(model, cfg, options, on_increment, _):
 
     rec.measure = measure
     pinned = cc["pole_support"] == "pinned"
-    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False, pin_pole=pinned),
+    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False, pin_pole=pinned, held=pre.state),
                     contacts=[top, bottom], n_increments=int(cc["n_increments"]))
     res = solve(model.element_sets, model.dofmap, model.state0, [step],
                 options if pinned else _with_tilt_stabilization(model, cfg, options), rec, resume=pre)
@@ -388,9 +392,31 @@ def top_face_traction_forces(model, total_force_pN: float, axis: int = 0) -> tup
     return 3 * nodes + axis, total_force_pN * w[nodes] / w.sum()
 
 
+def _top_face_shear_displacement(top, prestressed, reading: str, shear_um: float) -> tuple[Dirichlet, np.ndarray]:
+    """The flat shear's prescribed top-face displacements and their DOFs (paper 2.4.1).
+
+    x_increment: u_x = u_x(prestressed) + shear, y and z free.  rigid_increment: u = u(prestressed)
+    + (shear, 0, 0), all three prescribed.  x_total: u_x = shear from the undeformed mesh, y and z
+    free (this also undoes the prestress's contraction of the face in x).
+    """
+    u_pre = prestressed.u_um[top]
+    if reading == "x_increment":
+        return Dirichlet(3 * top, u_pre[:, 0] + shear_um), 3 * top
+    if reading == "rigid_increment":
+        dofs = (3 * top[:, None] + np.arange(3)).ravel()
+        return Dirichlet(dofs, (u_pre + [shear_um, 0.0, 0.0]).ravel()), dofs
+    if reading == "x_total":
+        return Dirichlet(3 * top, np.full(top.size, shear_um)), 3 * top
+    raise ValueError(f"cases.flat.shear.top_face: unknown reading {reading!r}; "
+                     "choose x_increment, rigid_increment or x_total")
+
+
 def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
     """Flat: top face displaced in x by a fraction of the height, then the reactions as forces.
-    Dome: the flat model's shear force as a uniform traction on the top face (paper 2.4.1, 3.5)."""
+    Dome: the flat model's shear force as a uniform traction on the top face (paper 2.4.1, 3.5).
+
+    Flat: the top face moved as `cases.flat.shear.top_face` says (`_top_face_shear_displacement`);
+    the force-controlled rerun applies the reactions of exactly the prescribed DOFs."""
     cc = _case_cfg(cfg, model.name, "shear")
     t = cfg["geometry"]["flat"]["thickness_um"]
     bottom = model.face_nodes("bottom")
@@ -405,18 +431,17 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
         return {"deformation": float(ux.mean() / t), "top_ux_mean_um": float(ux.mean()),
                 "force_pN": float((res.residual[3 * top] + res.f_ext[3 * top]).sum())}
 
-    summary = {"deformation_measure": "mean x displacement of the top face / undeformed thickness"}
+    summary = {"deformation_measure": "mean x displacement of the top face from the prestressed state / undeformed thickness"}
     if model.name == "flat":
         rec.measure = shear_measure
-        disp = Dirichlet(3 * top, cc["top_displacement_fraction"] * t)
+        disp, top_dofs = _top_face_shear_displacement(top, pre.state, cc["top_face"], cc["top_displacement_fraction"] * t)
         step = LoadStep("shear", dirichlet=supports + [disp], n_increments=int(cc["n_increments"]))
         res_d = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
-        reactions = res_d.residual[3 * top]
-        f_total = float(reactions.sum())
+        f_total = float(res_d.residual[3 * top].sum())
         summary.update(shear_force_pN=f_total)
-        # the same load as forces: the top nodes' reactions applied as nodal forces
+        # the same load as forces: the prescribed DOFs' reactions applied as nodal forces
         rec_f = _Recorder(shear_measure, None)
-        step_f = LoadStep("shear_force", dirichlet=supports, forces=[NodalForce(3 * top, reactions)],
+        step_f = LoadStep("shear_force", dirichlet=supports, forces=[NodalForce(top_dofs, res_d.residual[top_dofs])],
                           n_increments=int(cc["n_increments"]))
         res_f = solve(model.element_sets, model.dofmap, model.state0, [step_f], options, rec_f, resume=pre)
         # compared on the cell (mesh nodes); the MT network nodes lag by the stabilisation
