@@ -220,7 +220,7 @@ validation:
     cyto_shear_flat: {relative: 0.15, reason: "peak of a field over the mesh: as the nucleus strains"}
     cyto_shear_dome: {relative: 0.15, reason: "as cyto_shear_flat"}
     tens_force_max: {relative: 0.1, reason: "force at 50% of L0; L0 comes from an interpolated zero crossing (pipette protocol)"}
-    tens_area: {relative: 0.01, reason: "geometry only: pi R^2 of the 7.4 um sphere"}
+    tens_area: {relative: 0.01, reason: "the meshed sphere's section through the centre against the paper's meshed section (0.05% below pi R^2): a check of the geometry and of the mesh's faceting"}
     tens_modulus_model: {relative: 0.1, reason: "as tens_force_max"}
     tens_modulus_exp: {absolute: 700.0, reason: "the experimental spread 2.6 +/- 0.7 kPa as the paper quotes it"}
     ko_susp_comp_nocsk: {absolute: 0.05, reason: "ratio of two forces on the same mesh: mesh errors largely cancel; 0.05 separates 'some 32%' from a different effect"}

@@ -75,9 +75,39 @@ def test_hardening_chain_under_prescribed_end(linear_solver):
     # symmetric chain: each spring stretches 1 um; force k (1 + c)
     assert res.state.u_um[1, 0] == pytest.approx(1.0, rel=1e-8)
     assert res.reaction([6])[0] == pytest.approx(k * (1 + c), rel=1e-8)
-    # quadratic convergence: the last residual of each increment is far below the first
+    # Quadratic convergence, from the residual norms of every iteration (residual_history_pN;
+    # entry 0 is the previous equilibrium, before the prescribed increment is applied).  By
+    # symmetry the first correction already solves this chain exactly (nothing to observe), so
+    # the rate is measured on the same chain with the second spring twice as stiff.  One free
+    # DOF u (node 1 x) with the end at U: g(u) = k f(u) - 2 k f(U - u), f(d) = d + c d^3; Newton
+    # on a scalar equation gives r_{j+1} = |g''| / (2 g'^2) r_j^2 + O(r_j^3) (e.g. Dennis &
+    # Schnabel, Numerical Methods for Unconstrained Optimization, 2.4).  The linear systems
+    # differ between iterations in one entry, so the inexact solvers ("pardiso-krylov",
+    # "pardiso-reuse") solve them to round-off here and keep the rate too.
+    stiffer = Springs([[3, 6]], k, c, name="stiffer")  # in parallel with spring 1 -> 2: 2 k
+    springs, dm, st = grounded_chain(2, k=k, cubic=c)
+    res = solve([springs, stiffer], dm, st, [step], SolverOptions(linear_solver=linear_solver))
+    # equilibrium k f(d1) = 2 k f(2 - d1): the real root of a cubic in d1
+    poly = np.polynomial.Polynomial([0.0, 1.0, 0.0, c])
+    roots = (poly - 2.0 * poly(np.polynomial.Polynomial([2.0, -1.0]))).roots()
+    d1 = float(roots[np.abs(roots.imag) < 1e-12].real[0])
+    assert res.state.u_um[1, 0] == pytest.approx(d1, rel=1e-8)
+    assert res.reaction([6])[0] == pytest.approx(k * poly(d1), rel=1e-8)
+    floor = 1e-12 * k * poly(d1)  # round-off of the residual
+    orders = []
     for rec in res.increments:
-        assert rec["iterations"] <= 8
+        r = np.asarray(rec["residual_history_pN"][1:])
+        r = r[: np.flatnonzero(r <= floor)[0]] if np.any(r <= floor) else r  # iterates above round-off
+        # order estimate log(r_{j+1} / r_j) / log(r_j / r_{j-1}) of three consecutive iterates
+        orders += [np.log(r[j + 1] / r[j]) / np.log(r[j] / r[j - 1]) for j in range(1, len(r) - 1)]
+    assert len(orders) >= 2 and min(orders) >= 1.8
+    # and the last increment's asymptotic constant is the closed form at the solution (rel 1e-2:
+    # the iterate before the last is ~1e-5 um off the solution, so g', g'' differ by ~1e-5 there)
+    d2 = 2.0 - d1
+    g1 = k * (1 + 3 * c * d1**2) + 2 * k * (1 + 3 * c * d2**2)
+    g2 = k * 6 * c * d1 - 2 * k * 6 * c * d2
+    r = np.asarray(res.increments[-1]["residual_history_pN"][1:])
+    assert r[-1] > floor and r[-1] / r[-2] ** 2 == pytest.approx(abs(g2) / (2 * g1**2), rel=1e-2)
 
 
 def test_steps_ramp_from_previous_state_and_forces_ramp_to_zero():

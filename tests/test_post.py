@@ -388,3 +388,34 @@ def test_state_summary_scalars():
     assert {"AF_n_slack", "IF_n_slack", "MT_max_force_pN", "nucleus_eps1_p99"} <= set(s)
     assert all(np.ndim(v) == 0 for v in s.values())
     assert isinstance(pd.Series(s), pd.Series)
+
+
+def test_cross_section_of_a_faceted_surface():
+    """The section through the centre of an octahedron with vertices at +-1 on the axes is the
+    square of diagonal 2 (area 2), with the equator's vertices lying in the plane; at z = 0.5 the
+    square of area 0.5; the same surface as tri6 with straight edges gives the same."""
+    from types import SimpleNamespace
+
+    from endopipe.post import cross_section_area_um2
+
+    v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+    tris = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+    octa = SimpleNamespace(state0=SimpleNamespace(x0_um=v), mesh={"surface_tris": tris})
+    assert cross_section_area_um2(octa, axis=2) == pytest.approx(2.0, rel=1e-12)
+    assert cross_section_area_um2(octa, axis=2, level_um=0.5) == pytest.approx(0.5, rel=1e-12)  # (1 - z)^2 * 2
+    assert cross_section_area_um2(octa, axis=0) == pytest.approx(2.0, rel=1e-12)
+    # tri6: mid-edge nodes at the edge midpoints, vertices 0-2, then (0,1), (1,2), (2,0)
+    edges = {}
+    x6 = list(v)
+    conn6 = []
+    for t in tris:
+        mids = []
+        for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])):
+            key = (min(a, b), max(a, b))
+            if key not in edges:
+                edges[key] = len(x6)
+                x6.append(0.5 * (v[a] + v[b]))
+            mids.append(edges[key])
+        conn6.append([*t, *mids])
+    octa6 = SimpleNamespace(state0=SimpleNamespace(x0_um=np.array(x6)), mesh={"surface_tris": np.array(conn6)})
+    assert cross_section_area_um2(octa6, axis=2) == pytest.approx(2.0, rel=1e-12)

@@ -383,35 +383,46 @@ def test_krylov_linear_solver_gives_the_direct_solvers_result_under_a_plate():
     assert f_direct < 0 and f_krylov == pytest.approx(f_direct, rel=1e-6)
 
 
-def _bending_reaction(cells, kind, K_over_G, deflection_um=0.2, length_um=4.0):
-    """Beam [0, 4] x [0, 1] x [0, 1] um clamped at X = 0, end face X = 4 moved by 0.2 um in z: reaction (pN)."""
+def _bending_reaction(cells, kind, K_over_G, deflection_um=0.05, length_um=8.0):
+    """Beam [0, 8] x [0, 1] x [0, 1] um clamped at X = 0, end face X = 8 moved by 0.05 um in z: reaction (pN)."""
     x, conn = box_tet4(cells, (length_um, 1.0, 1.0))
     if kind == "tet10":
         x, conn, _ = to_tet10(x, conn)
     es, dm = make_set(x, conn, G=G_PA, K=G_PA * K_over_G)
     clamp = dm.translation_dofs(_nodes_at(x, 0, 0.0)).ravel()
     tip_z = 3 * _nodes_at(x, 0, length_um) + 2
-    step = LoadStep("bend", dirichlet=[Dirichlet(clamp, 0.0), Dirichlet(tip_z, deflection_um)], n_increments=2)
+    step = LoadStep("bend", dirichlet=[Dirichlet(clamp, 0.0), Dirichlet(tip_z, deflection_um)], n_increments=1)
     result = solve([es], dm, State.initial(x, 0), [step], SolverOptions(linear_solver="superlu"))
     return float(result.reaction(tip_z).sum())
 
 
+def _timoshenko_cantilever_pN(K_over_G, deflection_um=0.05, length_um=8.0):
+    """Tip force of a cantilever of unit square section whose free end (rotation free) deflects
+    by d: P = d / (L^3 / (3 E I) + L / (kappa G A)), I = 1/12 um^4, A = 1 um^2, Cowper's shear
+    coefficient kappa = 10 (1 + nu) / (12 + 11 nu) of a rectangle (Timoshenko & Gere)."""
+    G = G_PA
+    K = G * K_over_G
+    E, nu = 9 * K * G / (3 * K + G), (3 * K - 2 * G) / (2 * (3 * K + G))
+    kappa = 10 * (1 + nu) / (12 + 11 * nu)
+    return deflection_um / (length_um**3 / (3 * E / 12.0) + length_um / (kappa * G))
+
+
 @pytest.mark.parametrize("K_over_G", [K_PA / G_PA, 1000.0])
 def test_linear_tet_locking_in_bending(K_over_G):
-    """Nearly incompressible cantilever (K/G = 16.3 as the paper's cytoplasm, and 1000): the same
-    8 x 2 x 2-cell mesh with tet4 and tet10 against a 12 x 3 x 3-cell tet10 reference.
+    """Nearly incompressible cantilever, L/h = 8 (K/G = 16.3 as the paper's cytoplasm, and 1000),
+    the same 24 x 3 x 3-cell mesh with tet4 and tet10, against Timoshenko's closed form.
 
-    Measured (reaction force error vs the reference): K/G = 16.3: tet4 +290%, tet10 +2.6%;
-    K/G = 1000: tet4 +1400%, tet10 +4.6% (the reference itself is within ~1-2% of a
-    16 x 4 x 4-cell tet10 solution).
+    Measured (reaction force error vs the closed form): K/G = 16.3: tet4 +168%, tet10 +3.5%;
+    K/G = 1000: tet4 +3600%, tet10 +5.1%.  The tet10 error is mostly the clamp: the 3D root also
+    holds the section's Poisson contraction, which beam theory leaves free (on 16 x 2 x 2 cells
+    tet10 is +4.8% / +7.6%, so the mesh part shrinks with h).
     """
-    ref = _bending_reaction((12, 3, 3), "tet10", K_over_G)
-    err4 = _bending_reaction((8, 2, 2), "tet4", K_over_G) / ref - 1.0
-    err10 = _bending_reaction((8, 2, 2), "tet10", K_over_G) / ref - 1.0
-    print(f"K/G = {K_over_G:.1f}: reference {ref:.4f} pN, tet4 error {err4:+.3f}, tet10 error {err10:+.3f}")
+    closed = _timoshenko_cantilever_pN(K_over_G)
+    err4 = _bending_reaction((24, 3, 3), "tet4", K_over_G) / closed - 1.0
+    err10 = _bending_reaction((24, 3, 3), "tet10", K_over_G) / closed - 1.0
+    print(f"K/G = {K_over_G:.1f}: closed form {closed:.5f} pN, tet4 error {err4:+.3f}, tet10 error {err10:+.3f}")
     assert err4 > 1.0  # linear tetrahedra lock: more than twice too stiff
-    assert abs(err10) < 0.08
-    assert abs(err10) < 0.05 * err4
+    assert 0.0 < err10 < 0.06  # the clamped root can only stiffen the beam
 
 
 def test_block_pressed_by_a_frictionless_rigid_plate():

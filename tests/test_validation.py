@@ -205,4 +205,10 @@ def test_report_explains_a_low_flat_compression_strain(tmp_path):
     table.to_csv(tree / "validation.csv", index=False)
     page = build_report(cfg, tree, tree / "report").read_text()
     assert "Flat compression nucleus strain</b> (ours 0.075, paper 0.25)" in page
-    assert "= 0.26, which is about the paper" in page
+    assert "= 0.26, within the comparison's tolerance of the paper's 0.25 (+4%)" in page
+    # an eps3 whose constant-volume eps1 is far from the paper's is not called "about the paper's value"
+    summary = pd.read_csv(tree / "summary.csv")
+    summary.loc[summary.quantity == "nucleus_min_eps3", "value"] = -0.2
+    summary.to_csv(tree / "summary.csv", index=False)
+    page = build_report(cfg, tree, tree / "report").read_text()
+    assert "= 0.1, not the paper's 0.25 either (-60%)" in page

@@ -181,6 +181,39 @@ def cell_volume_um3(model, state) -> float:
     return total
 
 
+def cross_section_area_um2(model, axis=2, level_um: float = 0.0) -> float:
+    """Area (um^2) of the undeformed meshed cell's section by the plane x[axis] = level_um.
+
+    The outer surface's facets (tri3, or each tri6 split into its four corner/mid-edge triangles)
+    are cut by the plane; each cut gives a chord (p, q) of the section's boundary, and the
+    section, star-shaped about the chords' centroid c (the sphere's is), has area
+    sum |(p - c) x (q - c)| / 2.  The paper's a = 42.9866 um^2 (Section 3.2) is this area of its
+    meshed 7.4 um sphere: pi R^2 is 43.0084 um^2.
+    """
+    a = axis_index(axis)
+    x = np.asarray(model.state0.x0_um)
+    tris = np.asarray(model.mesh["surface_tris"])
+    if tris.shape[1] == 6:  # vertices 0-2, mid-edge nodes 3:(0,1) 4:(1,2) 5:(2,0)
+        tris = tris[:, [0, 3, 5, 3, 1, 4, 5, 4, 2, 3, 4, 5]].reshape(-1, 3)
+    d = x[tris, a] - level_um  # (t, 3) signed distances of the corners
+    below = d < 0.0  # a corner on the plane counts as above: a facet edge in the plane is cut once
+    chords = []
+    for tri, dist, low in zip(tris, d, below):
+        if low.all() or not low.any():
+            continue
+        cuts = []
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            if low[i] != low[j]:
+                s = dist[i] / (dist[i] - dist[j])
+                cuts.append(x[tri[i]] + s * (x[tri[j]] - x[tri[i]]))
+        chords.append(cuts[:2])
+    if not chords:
+        return 0.0
+    pq = np.delete(np.asarray(chords), a, axis=2)  # (n, 2 points, 2 in-plane coordinates)
+    rel = pq - pq.reshape(-1, 2).mean(axis=0)
+    return float(0.5 * np.abs(rel[:, 0, 0] * rel[:, 1, 1] - rel[:, 0, 1] * rel[:, 1, 0]).sum())
+
+
 def cell_height_um(model, state, axis=2) -> float:
     """Extent of the deformed mesh along `axis` (um): max - min of the mesh nodes' coordinate."""
     a = axis_index(axis)

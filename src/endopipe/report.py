@@ -217,10 +217,17 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
         membrane = cfg["materials"]["membrane"]
         mu_t = membrane["shear_modulus_Pa"] * membrane["thickness_um"]
         slab = cfg["materials"]["cytoplasm"]["shear_modulus_Pa"] * flat["thickness_um"]
+        row = validation.set_index("id").loc["nuc_eps1_flat_comp"]
+        paper, tol = float(row["paper_value"]), float(row["tolerance"])
+        free = -eps3 / 2.0
+        against = (f"within the comparison's tolerance of the paper's {paper:g} ({free / paper - 1:+.0%})"
+                   if abs(free - paper) <= tol else
+                   f"not the paper's {paper:g} either ({free / paper - 1:+.0%}), so the in-plane hold below does not "
+                   f"explain the whole difference")
         items.append(
-            f"<li><b>Flat compression nucleus strain</b> (ours {eps1:.3g}, paper 0.25). Our nucleus is squeezed to "
+            f"<li><b>Flat compression nucleus strain</b> (ours {eps1:.3g}, paper {paper:g}). Our nucleus is squeezed to "
             f"&epsilon;<sub>3</sub> = {eps3:.3g}; were it free to widen at constant volume, &epsilon;<sub>1</sub> would "
-            f"be &minus;&epsilon;<sub>3</sub>/2 = {-eps3 / 2:.3g}, which is about the paper's value. Ours widens much "
+            f"be &minus;&epsilon;<sub>3</sub>/2 = {free:.3g}, {against}. Ours widens much "
             f"less: the slab is held in plane by the membrane on its faces (&mu;t = {mu_t:.4g} pN/um per face against "
             f"the slab's G t = {slab:.3g} pN/um)"
             + (" and by the bottom bonded to the substrate (<code>cases.flat.compression.plates: bonded_bottom</code>)"

@@ -140,6 +140,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         area = np.pi * radius**2
         strain = float(last["deformation"])
         put("reference_area_um2", area, "um^2", "largest undeformed cross-section pi R^2")
+        put("meshed_cross_section_area_um2", post.cross_section_area_um2(model, axis=2), "um^2",
+            "the meshed cell's undeformed section normal to the pull axis through the centre (the paper's a)")
         put("secant_modulus", last["force_pN"] / area / strain, "Pa", "sigma / eps with sigma = f / a at the last step")
         put("reference_length_L0_um", l0, "um")
     if case == "shear":

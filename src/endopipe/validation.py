@@ -32,7 +32,7 @@ QUANTITY_NAMES = {
     "shear_stress": "shear_stress",
     "cytoplasm_max_shear_strain": "cytoplasm_max_shear_strain",
     "reaction_force_at_max": "reaction_force_at_max",
-    "reference_area": "reference_area_um2",
+    "reference_area": "meshed_cross_section_area_um2",
     "secant_modulus": "secant_modulus",
     "force_ratio_to_hybrid": "force_ratio_to_hybrid",
 }

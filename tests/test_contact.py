@@ -1,0 +1,396 @@
+"""Frictionless rigid-plate contact: Hertz, releases, the contact options, the stabilisation.
+
+Small problems are a linear substructure (a fixed stiffness matrix on the z DOFs of a few
+nodes, x and y held), so that every active-set pass is one linear solve and every expected
+number is a closed form: with active set A (z prescribed to the plate) the free nodes F sit
+at u_F = -K_FF^-1 K_FA u_A and the plate's reactions are r = K u.  The continuum problems are
+a ball meshed directly with gmsh (an eighth of it on the three symmetry planes).
+
+Sign convention (newton.py): the reaction r = f_int - f_ext at a contact DOF is the force the
+plate exerts on the body; a plate with `side` s pushes when s r > 0 and pulls when s r < 0.
+Units: um, pN, Pa.
+"""
+import numpy as np
+import pytest
+
+from endopipe.elements.solid import SolidElementSet
+from endopipe.materials import NeoHookean
+from endopipe.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve
+from endopipe.state import DofMap, State
+
+from conftest import COARSE, REPO
+
+GMSH_TO_VTK_TET10 = np.array([0, 1, 2, 3, 4, 5, 6, 7, 9, 8])
+
+
+# ---- helpers ----------------------------------------------------------------------------------
+
+
+class LinearSubstructure:
+    """One 'element' with a constant symmetric stiffness K on the given DOFs: f = K u."""
+
+    name = "substructure"
+
+    def __init__(self, dofs, K):
+        self.dofs = np.asarray(dofs, dtype=np.int64)[None, :]
+        self.K = np.asarray(K, dtype=float)
+
+    def evaluate(self, state, load):
+        u = state.u_um.reshape(-1)[self.dofs[0]]
+        return (self.K @ u)[None], self.K[None]
+
+    def admissible(self, state):
+        return True
+
+
+def z_nodes(z0, K):
+    """Nodes at (0, 0, z0[i]) coupled in z by K; their x and y held by a Dirichlet set."""
+    n = len(z0)
+    x0 = np.column_stack([np.zeros(n), np.zeros(n), np.asarray(z0, float)])
+    held = Dirichlet(np.concatenate([3 * np.arange(n), 3 * np.arange(n) + 1]), 0.0)
+    return [LinearSubstructure(3 * np.arange(n) + 2, K)], DofMap(n, []), State.initial(x0, 0), held
+
+
+def with_active_set(K, z0, plate_z, active):
+    """Closed form for a given active set: z of every node and the z reactions (linear algebra)."""
+    K = np.asarray(K, float)
+    n = len(z0)
+    a = np.asarray(sorted(active), dtype=np.int64)
+    f = np.setdiff1d(np.arange(n), a)
+    u = np.zeros(n)
+    u[a] = plate_z - np.asarray(z0, float)[a]
+    if f.size:
+        u[f] = -np.linalg.solve(K[np.ix_(f, f)], K[np.ix_(f, a)] @ u[a])
+    return np.asarray(z0, float) + u, K @ u
+
+
+def release_threshold(result, opt):
+    """The pulling force below which newton.py releases a frictionless node (its `scale`)."""
+    return opt.atol_pN + 1e-9 * np.abs(result.residual).max()
+
+
+def pushes(result, plane, nodes):
+    """side * reaction of `nodes` along the plate normal (> 0: pushing)."""
+    return plane.side * result.residual[3 * np.asarray(nodes, dtype=np.int64) + plane.axis]
+
+
+def eighth_ball(radius, h_fine, h_coarse, r_fine, order):
+    """Ball x, y, z >= 0 of `radius` (gmsh OCC), element size h_fine within r_fine of the pole
+    (0, 0, R), growing by 0.5 per unit distance to h_coarse; order 2: curved tet10 (VTK order)."""
+    import gmsh
+
+    gmsh.initialize(interruptible=False)
+    try:
+        opt = gmsh.option.setNumber
+        for name, value in (("General.Terminal", 0), ("General.NumThreads", 1), ("Mesh.RandomSeed", 0),
+                            ("Mesh.Algorithm", 6), ("Mesh.Algorithm3D", 1), ("Mesh.Optimize", 1),
+                            ("Mesh.SecondOrderLinear", 0), ("Mesh.MeshSizeFromPoints", 0),
+                            ("Mesh.MeshSizeFromCurvature", 0), ("Mesh.MeshSizeExtendFromBoundary", 0),
+                            ("Mesh.MeshSizeMax", h_coarse)):
+            opt(name, value)
+        gmsh.model.add("eighth_ball")
+        occ = gmsh.model.occ
+        occ.intersect([(3, occ.addSphere(0, 0, 0, radius))], [(3, occ.addBox(0, 0, 0, 2 * radius, 2 * radius, 2 * radius))])
+        occ.synchronize()
+        field = gmsh.model.mesh.field
+        field.add("MathEval", 1)
+        dist = f"Sqrt(x*x + y*y + (z - {radius})*(z - {radius}))"
+        field.setString(1, "F", f"Min({h_coarse}, {h_fine} + 0.5 * Max(0, {dist} - {r_fine}))")
+        field.setAsBackgroundMesh(1)
+        gmsh.model.mesh.generate(3)
+        if order == 2:
+            gmsh.model.mesh.setOrder(2)
+        tags, xyz, _ = gmsh.model.mesh.getNodes()
+        _, enodes = gmsh.model.mesh.getElementsByType(11 if order == 2 else 4)
+    finally:
+        gmsh.finalize()
+    xyz = np.asarray(xyz).reshape(-1, 3)
+    row = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    row[np.asarray(tags, dtype=np.int64)] = np.arange(len(tags))
+    conn = row[np.asarray(enodes, dtype=np.int64).reshape(-1, 10 if order == 2 else 4)]
+    if order == 2:
+        conn = conn[:, GMSH_TO_VTK_TET10]
+    used = np.unique(conn)
+    new = np.full(len(xyz), -1, dtype=np.int64)
+    new[used] = np.arange(used.size)
+    return xyz[used], new[conn]
+
+
+def ball_problem(radius, G, K, h_fine, h_coarse, r_fine, order):
+    """Eighth ball on the symmetry planes x = 0, y = 0, z = 0; candidates: its spherical surface."""
+    x, conn = eighth_ball(radius, h_fine, h_coarse, r_fine, order)
+    dm = DofMap(len(x), [])
+    es = SolidElementSet("ball", conn, x, dm.solid_element_dofs(conn), G, K)
+    sym = Dirichlet(np.concatenate([3 * np.flatnonzero(np.abs(x[:, a]) < 1e-9 * radius) + a for a in range(3)]), 0.0)
+    surface = np.flatnonzero(np.abs(np.linalg.norm(x, axis=1) - radius) < 1e-6 * radius)
+    return es, dm, State.initial(x, 0), sym, surface
+
+
+# ---- 1. Hertz -----------------------------------------------------------------------------------
+
+
+def test_hertz_sphere_between_frictionless_plates():
+    """Ball of radius R = 5 um (neo-Hookean G = 170 Pa, K = 2 G / 3: small-strain E = 2 G = 340 Pa,
+    nu = 0) squeezed between two frictionless rigid plates, each moving in by d (plate travel
+    2 d in total), modelled as an eighth on the symmetry planes with the top plate only.
+
+    Hertz (Johnson, Contact Mechanics, 1985, eqs. 4.22-4.23; Timoshenko & Goodier sec. 140)
+    for each sphere-plate contact: F = (4/3) E* sqrt(R_eff) d^(3/2), E* = E / (1 - nu^2)
+    against a rigid plate, R_eff = R, contact radius a = sqrt(R d).  The eighth carries F / 4.
+
+    Mesh: curved tet10 (gmsh, order 2), size 0.1 um within 0.3 um of the pole, growing to 1 um;
+    a / h = 5 and 7 at d / R = 0.01 and 0.02 (1% and 2% of the diameter), 1542 nodes.
+    Measured: F / F_Hertz = 1.012 and 1.021 (a finer mesh, 0.06 um: 1.006 and 1.019), the
+    exponent d log F / d log d between the two = 1.513.  The deviation grows like a / R (finite
+    size of the sphere and finite strain, both neglected by Hertz) and with nu: the same mesh
+    with nu = 0.3 gives 1.052 and 1.071, so nu = 0 is the cleanest check of the contact itself.
+    """
+    R, G = 5.0, 170.0
+    K = 2.0 * G / 3.0
+    es, dm, st, sym, surface = ball_problem(R, G, K, h_fine=0.1, h_coarse=1.0, r_fine=0.3, order=2)
+    mat = NeoHookean(G, K)
+    e_star = mat.youngs_modulus_Pa / (1.0 - mat.poisson_ratio**2)
+    approaches = [0.01 * R, 0.02 * R]
+    steps, start = [], R
+    for i, d in enumerate(approaches):
+        steps.append(LoadStep(f"press{i}", dirichlet=[sym], contacts=[RigidPlane("top", surface, 2, -1, start, R - d)],
+                              n_increments=2))
+        start = R - d
+    forces = []
+
+    def record(rec, state, result):
+        if rec["load_fraction"] == 1.0:
+            plate = steps[rec["step_index"]].contacts[0]
+            nodes = np.array(sorted(result.contact_active["top"]))
+            # active nodes lie on the plate and every one pushes
+            np.testing.assert_allclose(state.x_um[nodes, 2], plate.end_um, rtol=0, atol=1e-12)
+            forces.append((4.0 * -plane_force(result, plate)[2], nodes.size))
+
+    solve([es], dm, st, steps, SolverOptions(linear_solver="pardiso"), on_increment=record)
+    assert len(forces) == 2
+    for d, (force, n_active) in zip(approaches, forces):
+        hertz = 4.0 / 3.0 * e_star * np.sqrt(R) * d**1.5
+        print(f"d/R = {d / R:.3f}: F = {force:.4f} pN, Hertz {hertz:.4f} pN, ratio {force / hertz:.4f}, {n_active} active nodes")
+        assert n_active >= 30  # the patch spans several elements
+        assert force == pytest.approx(hertz, rel=0.03)
+    exponent = np.log(forces[1][0] / forces[0][0]) / np.log(approaches[1] / approaches[0])
+    assert exponent == pytest.approx(1.5, abs=0.03)
+
+
+# ---- 2. releases --------------------------------------------------------------------------------
+
+# Nodes B (z = 1) and C (z = 0.95) on ground springs k_B = 2, k_C = 1, coupled by k_BC = 4.
+# The plate comes down from z = 1.2 to 0.8 in one increment.  Pass 1 (nothing active) ends at
+# u = 0 with both nodes through the plate; with both on the plate C is pulled:
+# r_C = -k_BC (-0.2) + (k_C + k_BC)(-0.15) = +0.05 pN (side -1: pulling), r_B = -0.6 pN.
+# Released, C hangs at u_C = k_BC u_B / (k_C + k_BC) = -0.16 (z = 0.79, off the plate) and
+# r_B = (k_B + k_BC)(-0.2) - k_BC (-0.16) = -0.56 pN.
+SPRINGS_K = np.array([[2.0 + 4.0, -4.0], [-4.0, 1.0 + 4.0]])
+SPRINGS_Z0 = [1.0, 0.95]
+
+
+def test_default_keeps_a_node_activated_in_the_same_increment():
+    """contact_releases_per_increment = 0 (default): newton._update_active_sets promises that a
+    node activated in an increment is not released in it (it may pull: a small adhesive
+    force), and that the next increment starts from a clean slate (then it is released)."""
+    sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
+    press = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8)
+    hold = RigidPlane("plate", [0, 1], 2, -1, 0.8, 0.8)
+    opt = SolverOptions(linear_solver="superlu")
+    assert opt.contact_releases_per_increment == 0
+    seen = []
+    solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[press], n_increments=1),
+                         LoadStep("hold", dirichlet=[held], contacts=[hold], n_increments=1)], opt,
+          on_increment=lambda rec, s, r: seen.append((set(r.contact_active["plate"]), s.x_um[:, 2].copy(),
+                                                      r.residual[[2, 5]].copy())))
+    (act1, z1, r1), (act2, z2, r2) = seen
+    z_both, r_both = with_active_set(SPRINGS_K, SPRINGS_Z0, 0.8, {0, 1})
+    assert act1 == {0, 1}
+    np.testing.assert_allclose(z1, z_both, atol=1e-12)
+    np.testing.assert_allclose(r1, r_both, atol=1e-9)
+    assert r1[1] == pytest.approx(0.05, abs=1e-9) and r1[0] == pytest.approx(-0.6, abs=1e-9)  # C pulls, B pushes
+    z_b, r_b = with_active_set(SPRINGS_K, SPRINGS_Z0, 0.8, {0})
+    assert act2 == {0}  # the next increment releases C
+    np.testing.assert_allclose(z2, z_b, atol=1e-12)
+    assert z2[1] == pytest.approx(0.79, abs=1e-12) and r2[0] == pytest.approx(-0.56, abs=1e-9)
+
+
+def test_one_release_leaves_no_pulling_node():
+    """contact_releases_per_increment = 1 on the two springs: C is released in the increment
+    that activated it (closed form above)."""
+    sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
+    plate = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8)
+    opt = SolverOptions(linear_solver="superlu", contact_releases_per_increment=1)
+    res = solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=1)], opt)
+    assert set(res.contact_active["plate"]) == {0}
+    assert res.state.x_um[1, 2] == pytest.approx(0.79, abs=1e-12)
+    assert res.residual[2] == pytest.approx(-0.56, abs=1e-9) and plane_force(res, plate)[2] == pytest.approx(-0.56, abs=1e-9)
+    assert res.increments[-1]["active_set_passes"] == 3  # none, {B, C}, {B}
+
+
+def test_released_ball_never_pulls_on_the_plate_while_loaded_and_unloaded():
+    """Eighth ball (R = 5 um, G = 170 Pa, K = 368.3 Pa: nu = 0.3; linear tets, 130 nodes) pressed
+    by d = 0.2 um and partly unloaded to d = 0.05 um; with one release per increment, at the end
+    of every increment every active node lies on the plate and pushes (side r >= -the release
+    threshold), and the patch shrinks on unloading (nodes are released)."""
+    R = 5.0
+    es, dm, st, sym, surface = ball_problem(R, 170.0, 368.3, h_fine=0.25, h_coarse=1.5, r_fine=0.5, order=1)
+    down = RigidPlane("top", surface, 2, -1, R, R - 0.2)
+    up = RigidPlane("top", surface, 2, -1, R - 0.2, R - 0.05)
+    opt = SolverOptions(linear_solver="pardiso", contact_releases_per_increment=1)
+    seen = []
+
+    def check(rec, state, result):
+        plate = down if rec["step"] == "down" else up
+        nodes = np.array(sorted(result.contact_active["top"]))
+        np.testing.assert_allclose(state.x_um[nodes, 2], plate.position(rec["load_fraction"]), rtol=0, atol=1e-12)
+        push = pushes(result, plate, nodes)
+        seen.append((rec["step"], nodes.size, push.min()))
+        assert push.min() >= -release_threshold(result, opt), (rec["step"], rec["load_fraction"], push.min())
+
+    solve([es], dm, st, [LoadStep("down", dirichlet=[sym], contacts=[down], n_increments=3),
+                         LoadStep("up", dirichlet=[sym], contacts=[up], n_increments=3)], opt, on_increment=check)
+    loaded = max(n for step, n, _ in seen if step == "down")
+    assert seen[-1][0] == "up" and 0 < seen[-1][1] < loaded
+
+
+# ---- 3. options ---------------------------------------------------------------------------------
+
+
+def test_loose_active_set_passes_end_at_the_strict_tolerance():
+    """contact_pass_rtol = 1e-2 (passes that still revise the active set converge loosely) on the
+    released ball: the final state of every increment meets the strict residual criterion
+    |R_free| <= rtol F_ref + atol (F_ref = max(|R_constrained| + |f_ext|, |f_int|_abs), newton.py),
+    equals the strict-pass result to the solver tolerance, and costs fewer Newton iterations."""
+    R = 5.0
+    es, dm, st, sym, surface = ball_problem(R, 170.0, 368.3, h_fine=0.25, h_coarse=1.5, r_fine=0.5, order=1)
+    plate = RigidPlane("top", surface, 2, -1, R, R - 0.2)
+    step = LoadStep("down", dirichlet=[sym], contacts=[plate], n_increments=3)
+    results = {}
+    for rtol_pass in (1e-6, 1e-2):
+        opt = SolverOptions(linear_solver="pardiso", contact_releases_per_increment=1, contact_pass_rtol=rtol_pass)
+        final_residuals = []
+
+        def check(rec, state, result, opt=opt, final_residuals=final_residuals):
+            nodes = np.array(sorted(result.contact_active["top"]), dtype=np.int64)
+            constrained = np.zeros(dm.n_dofs, dtype=bool)
+            constrained[sym.dofs] = True
+            constrained[3 * nodes + 2] = True
+            r = result.residual
+            fe, _ = es.evaluate(state, {})
+            f_abs = np.zeros(dm.n_dofs)
+            np.add.at(f_abs, es.dofs, np.abs(fe))
+            f_ref = max(np.linalg.norm(r[constrained]) + np.linalg.norm(result.f_ext), np.linalg.norm(f_abs))
+            final_residuals.append(np.linalg.norm(r[~constrained]) / (opt.rtol * f_ref + opt.atol_pN))
+
+        res = solve([es], dm, st, [step], opt, on_increment=check)
+        results[rtol_pass] = (res, final_residuals)
+    (strict, strict_ratio), (loose, loose_ratio) = results[1e-6], results[1e-2]
+    assert max(strict_ratio) <= 1.0 and max(loose_ratio) <= 1.0
+    assert any(rec["active_set_passes"] > 1 for rec in loose.increments)
+    assert set(loose.contact_active["top"]) == set(strict.contact_active["top"])
+    scale = np.abs(strict.state.u_um).max()
+    np.testing.assert_allclose(loose.state.u_um, strict.state.u_um, rtol=0, atol=1e-5 * scale)
+    assert plane_force(loose, plate)[2] == pytest.approx(plane_force(strict, plate)[2], rel=1e-5)
+    assert sum(r["iterations"] for r in loose.increments) < sum(r["iterations"] for r in strict.increments)
+
+
+def test_contact_tol_um_sets_the_penetration_that_activates_a_node():
+    """One node on a ground spring k = 2 at z = 1; the plate comes down to z = 1 - 0.005.  A node
+    joins the active set when it penetrates by more than contact_tol_um: with the default 1e-9
+    it is pushed down, force k 0.005 = 0.01 pN; with 0.01 um it is left 0.005 um inside the
+    plate with no force.  A bonded plate within contact_tol_um of a node where the step starts
+    ties the node from the first solve (newton.solve, `touching`): lifted by 0.1 um, the node
+    follows and the plate pulls k 0.1 = 0.2 pN; beyond the tolerance nothing is tied."""
+    k, pen = 2.0, 0.005
+    K = np.array([[k]])
+    for tol, active, z, r in ((1e-9, {0}, 1.0 - pen, -k * pen), (0.01, set(), 1.0, 0.0)):
+        sets, dm, st, held = z_nodes([1.0], K)
+        plate = RigidPlane("plate", [0], 2, -1, 1.2, 1.0 - pen)
+        res = solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=2)],
+                    SolverOptions(linear_solver="superlu", contact_tol_um=tol))
+        assert set(res.contact_active["plate"]) == active, tol
+        assert res.state.x_um[0, 2] == pytest.approx(z, abs=1e-12)
+        assert res.residual[2] == pytest.approx(r, abs=1e-9)
+    gap = 0.003
+    for tol, tied in ((0.01, True), (1e-3, False)):
+        sets, dm, st, held = z_nodes([1.0], K)
+        pipette = RigidPlane("pip", [0], 2, -1, 1.0 + gap, 1.1, "bonded")
+        res = solve(sets, dm, st, [LoadStep("lift", dirichlet=[held], contacts=[pipette], n_increments=2)],
+                    SolverOptions(linear_solver="superlu", contact_tol_um=tol))
+        assert (0 in res.contact_active["pip"]) == tied, tol
+        assert res.state.x_um[0, 2] == pytest.approx(1.1 if tied else 1.0, abs=1e-12)
+        assert res.residual[2] == pytest.approx(k * 0.1 if tied else 0.0, abs=1e-9)
+
+
+# Three nodes coupled by an SPD stiffness (a linear substructure), plate from z = 1.5 to 0.7 in
+# one increment, one release allowed.  Pass 2 (all three on the plate): nodes 0 and 2 pull and
+# are released together; with node 1 alone on the plate node 0 then sits 0.0375 um inside it:
+# z = 0.7375 (K_FF u_F = -K_FA u_A, F = {0, 2}).
+LEVER_K = np.array([[13.0, -6.0, 2.0], [-6.0, 18.0, -7.0], [2.0, -7.0, 4.0]])
+LEVER_Z0 = [0.8, 1.0, 0.9]
+
+
+def _lever(reactivation_um):
+    sets, dm, st, held = z_nodes(LEVER_Z0, LEVER_K)
+    plate = RigidPlane("plate", [0, 1, 2], 2, -1, 1.5, 0.7)
+    opt = SolverOptions(linear_solver="superlu", contact_releases_per_increment=1, contact_reactivation_um=reactivation_um)
+    return solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=1)], opt), plate
+
+
+def test_released_node_within_the_reactivation_depth_stays_released():
+    """contact_reactivation_um = 0.1 > 0.0375: node 0, released in this increment, is not put back
+    (anti-cycling, newton._activate_penetrating): it is left 0.0375 um inside the plate."""
+    z_all, r_all = with_active_set(LEVER_K, LEVER_Z0, 0.7, {0, 1, 2})
+    assert r_all[0] > 0 and r_all[2] > 0 and r_all[1] < 0  # side -1: nodes 0 and 2 pull
+    z1, r1 = with_active_set(LEVER_K, LEVER_Z0, 0.7, {1})
+    assert z1[0] - 0.7 == pytest.approx(0.0375, abs=1e-12)
+    res, plate = _lever(0.1)
+    assert set(res.contact_active["plate"]) == {1}
+    np.testing.assert_allclose(res.state.x_um[:, 2], z1, atol=1e-12)
+    np.testing.assert_allclose(res.residual[2::3], r1, atol=1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason="newton._solve_increment accepts the pass by its residual shortcut "
+                   "(res <= 1e-3 tol) right after a node is activated inside Newton, before the node's "
+                   "prescribed displacement is applied: the node is active but stays inside the plate")
+def test_released_node_beyond_the_reactivation_depth_is_put_back_on_the_plate():
+    """contact_reactivation_um = 1e-3 < 0.0375: node 0 is re-activated, so nodes 0 and 1 lie on
+    the plate (z = 0.7) and node 0 pushes: r = K u with active set {0, 1}, r_0 = -0.45 pN."""
+    z01, r01 = with_active_set(LEVER_K, LEVER_Z0, 0.7, {0, 1})
+    assert r01[0] == pytest.approx(-0.45, abs=1e-12)
+    res, plate = _lever(1e-3)
+    assert set(res.contact_active["plate"]) == {0, 1}
+    np.testing.assert_allclose(res.state.x_um[:, 2], z01, atol=1e-12)
+    np.testing.assert_allclose(res.residual[2::3], r01, atol=1e-9)
+
+
+# ---- 4. the pseudo-viscous stabilisation on a coarse cell ---------------------------------------
+
+
+def test_stabilization_is_negligible_against_the_plate_force(coarse_sphere_frame):
+    """Suspended hybrid cell (config/ci.yaml with COARSE: linear tets, size factor 4) compressed
+    by 20% in 4 increments with the job's solver options (run.solver_options: MT-network
+    stabilisation, 1 pN/um) and pinned poles: at the end of every compression increment the
+    largest pseudo-viscous force (curve column stabilization_force_max_pN) is below 1e-3 of
+    the plate force.  Measured: 1.9e-4 at the first increment, 2e-5 to 5e-5 after."""
+    from endopipe.config import load_config
+    from endopipe.loadcases import run_case
+    from endopipe.model import build_cell_model, load_mesh, load_topology
+    from endopipe.run import solver_options
+
+    cfg = load_config(REPO / "config" / "ci.yaml", COARSE)
+    cfg["cases"]["suspended"]["compression"].update(compression=0.2, n_increments=4, prestress_increments=1)
+    d = coarse_sphere_frame
+    model = build_cell_model("suspended", cfg, load_mesh(d / "m.npz"), load_topology(d / "t.json"), "hybrid")
+    options = solver_options(cfg, lambda msg: None, model)
+    assert options.stabilization is not None
+    out = run_case(model, "compression", cfg, options)
+    rows = [r for r in out.curve if r["step"] == "compression"]
+    assert len(rows) >= 4 and rows[-1]["deformation"] == pytest.approx(0.2)
+    for r in rows:
+        print(f"lam {r['load_fraction']:.3f}: plate force {r['force_pN']:.2f} pN, stabilisation "
+              f"{r['stabilization_force_max_pN']:.3e} pN, ratio {r['stabilization_force_max_pN'] / r['force_pN']:.2e}")
+        assert r["force_pN"] > 0
+        assert r["stabilization_force_max_pN"] > 0  # the MT network is stabilised
+        assert r["stabilization_force_max_pN"] < 1e-3 * r["force_pN"]
