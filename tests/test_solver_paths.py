@@ -125,7 +125,7 @@ def test_tension_only_brace_goes_slack_inside_a_newton_increment():
     delta = 1e-4), pulled apart along the brace 0-2 by P (node 0 pinned, node 2 on a roller,
     all z held).  By the two mirror symmetries the square stays a rhombus of half-diagonals
     a (along 0-2) and b; with c = sqrt(a^2 + b^2) the side length, equilibrium of node 3 and
-    node 2 in the deformed geometry gives, exactly,
+    node 2 in the deformed geometry (method of joints) gives, exactly,
 
         N_side = -N_13 c / (2 b),        P = N_02 - N_13 a / b,
 
