@@ -351,12 +351,13 @@ def test_released_node_within_the_reactivation_depth_stays_released():
     np.testing.assert_allclose(res.residual[2::3], r1, atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="newton._solve_increment accepts the pass by its residual shortcut "
-                   "(res <= 1e-3 tol) right after a node is activated inside Newton, before the node's "
-                   "prescribed displacement is applied: the node is active but stays inside the plate")
 def test_released_node_beyond_the_reactivation_depth_is_put_back_on_the_plate():
     """contact_reactivation_um = 1e-3 < 0.0375: node 0 is re-activated, so nodes 0 and 1 lie on
-    the plate (z = 0.7) and node 0 pushes: r = K u with active set {0, 1}, r_0 = -0.45 pN."""
+    the plate (z = 0.7) and node 0 pushes: r = K u with active set {0, 1}, r_0 = -0.45 pN.
+
+    This failed before Newton refused to converge with a prescribed move still pending: the
+    node was re-activated inside Newton when the free residual was already tiny, and the pass
+    was accepted with the node active but 0.0375 um inside the plate."""
     z01, r01 = with_active_set(LEVER_K, LEVER_Z0, 0.7, {0, 1})
     assert r01[0] == pytest.approx(-0.45, abs=1e-12)
     res, plate = _lever(1e-3)

@@ -415,11 +415,12 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             tol = (opt.contact_pass_rtol if loose else opt.rtol) * f_ref + opt.atol_pN
             res = float(np.linalg.norm(r_free))
             history.append(res)
-            if res <= tol and ((it == 0 and not np.any(du_c != 0.0))
-                               or (it > 0 and (last_du_ok or last_work <= opt.etol * first_work))):
+            # a prescribed move still to impose (a node activated inside Newton) is never converged
+            pending = bool(np.any(du_c != 0.0))
+            if not pending and res <= tol and (it == 0 or last_du_ok or last_work <= opt.etol * first_work):
                 converged = True
                 break
-            if it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
+            if not pending and it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
                 converged = True
                 break
             # K du = -r on free DOFs, du = du_c on constrained ones
