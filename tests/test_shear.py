@@ -8,10 +8,10 @@ rectangles whose in-plane directions make the angles theta = 0, 60, 120, 180, 24
 with x, so that sum cos^2 theta = 3 and sum sin^2 theta = 3.
 """
 import copy
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from types import SimpleNamespace
 
 from endopipe.config import load_config
 from endopipe.loadcases import _top_face_node_weights_um2, run_case, top_face_traction_forces
@@ -107,8 +107,8 @@ def _cfg(flat, homogeneous=False, **membrane):
     return cfg
 
 
-def _model(flat, cfg, variant, with_membrane=True):
-    model = build_cell_model("flat", cfg, flat.mesh, flat.topology, variant)
+def _model(flat, cfg, variant, with_membrane=True, quadrature_degree=None):
+    model = build_cell_model("flat", cfg, flat.mesh, flat.topology, variant, quadrature_degree=quadrature_degree)
     if not with_membrane:
         model.element_sets = [es for es in model.element_sets if es.name != "membrane"]
     assert [es.name for es in model.element_sets if es.name in ("cytoplasm", "nucleus")] == ["cytoplasm", "nucleus"]
@@ -240,11 +240,12 @@ def test_membrane_share_of_the_shear_force(flat, continuum_plate_force, wrinklin
     15%).  The membrane meets the continuum only along the strip about t wide under the side
     faces, where it may restore the continuum's free-edge deficit of test 2 (at most 3 G gamma L t)
     and load it at the corners, so dF is within 3 G gamma L t of the closed form (2.5-3%).
-    Measured dF / closed form: 0.9978 (wrinkling), 1.0005 (taut).
+    Measured dF / closed form: 0.9978 (wrinkling), 0.9995 (taut).
 
-    Not under the paper's conditions (run_case, top y and z free): the side membranes' tension
-    then pulls the top edge down and sideways (by ~0.6 f t) and dF falls to ~40% of the closed
-    form, a coupled edge problem without a closed form.
+    Not under the paper's conditions (`top_face: x_increment`, top y and z free): the side
+    membranes' tension then pulls the top edge down (by up to ~0.6 f t) and sideways, and dF
+    falls to 42% (wrinkling) / 78% (taut) of the closed form, a coupled edge problem without a
+    closed form.
     """
     gamma = 0.15
     cfg = _cfg(flat, homogeneous=True, wrinkling=wrinkling)
@@ -271,9 +272,12 @@ def test_top_face_weights_are_the_shape_function_integrals():
     """w_a = int_top N_a dA, and a uniform traction of total F gives f_a = F w_a / sum(w).
 
     Flat triangles of area A_e: tri3 w_a = sum A_e / 3 over its triangles; tri6 corners 0 and
-    mid-edge nodes A_e / 3 (exact).  Curved tri6 (a cap of a sphere of radius R, element size h):
-    against a 144-point rule of our own; the face's rule integrates N_a times the area element,
-    which is not a polynomial on a curved triangle, with an error of order (h/R)^2 A_e.
+    mid-edge nodes A_e / 3 (exact).  Curved tri6 (six triangles on a sphere of radius R, element
+    size h, mid-edge nodes on the sphere): against a 144-point rule of our own; the face's rule
+    integrates N_a times the area element, which is not a polynomial on a curved triangle, with an
+    error of order (h/R)^2 A_e (measured 1.7e-4 A_e at h/R = 0.1; the corners then get ~1e-4 A_e,
+    not 0).  The patch's area is the spherical hexagon's, R^2 times the spherical excess, up to
+    (h/R)^4.
     Nodes off the face get no weight and no force.
     """
     rng = np.random.default_rng(7)
@@ -302,7 +306,9 @@ def test_top_face_weights_are_the_shape_function_integrals():
     on_sphere = lambda p: radius * p / np.linalg.norm(p, axis=1, keepdims=True)  # noqa: E731
     xc, tc = _to_tri6(np.vstack([pole, ring]), np.array([[0, 1 + i, 1 + (i + 1) % 6] for i in range(6)]), on_sphere)
     w_exact = _shape_integrals(xc, tc)
-    assert w_exact.sum() == pytest.approx(2 * np.pi * radius**2 * (1 - np.cos(polar)), rel=polar**2)  # ~ cap area
+    u = xc / radius  # the six spherical triangles' area R^2 E, E = 2 atan2(|a.(b x c)|, 1 + a.b + b.c + c.a)
+    excess = sum(2 * np.arctan2(abs(a @ np.cross(b, c)), 1 + a @ b + b @ c + c @ a) for a, b, c in u[tc[:, :3]])
+    assert w_exact.sum() == pytest.approx(radius**2 * excess, rel=polar**4)  # quadratic patch ~ sphere
     w = _top_face_node_weights_um2(_face(xc, tc))
     a_elem = w_exact.sum() / len(tc)
     np.testing.assert_allclose(w, w_exact, rtol=0.0, atol=(h / radius) ** 2 * a_elem)
@@ -342,14 +348,18 @@ def test_uniform_top_traction_gives_homogeneous_simple_shear(flat):
     P = G J^-2/3 (F - I1/3 F^-T) + K J (J - 1) F^-T = G (F - (1 + gamma^2/3) F^-T): P_xz = G gamma,
     P_xx = -G gamma^2 / 3, P_xy = 0.  With the side faces' x traction P_xx n_x applied as dead
     loads (consistent nodal forces), that state satisfies every x equation exactly, at finite
-    strain, with tau = G gamma: every node has u_x = (tau / G) z, the top tau t / G.  A mesh of
-    straight-edged tet10 reproduces it to the solver's tolerance.
+    strain, with tau = G gamma: every node has u_x = (tau / G) z, the top tau t / G.  The tet10
+    reproduce the linear field exactly (isoparametric), and at constant P their nodal forces
+    int grad N_a . P dV have the integrand cof(J) grad_xi N_a, cubic on the tets whose mid-edge
+    nodes sit on the curved nucleus surface: with a degree-3 rule the discrete equations hold
+    exactly, and the solve reproduces the state to the solver's tolerance.  (The default degree-2
+    rule misses it there by ~3e-5 of the top displacement: a quadrature error.)
     """
     cfg = _cfg(flat, homogeneous=True)
     g = cfg["materials"]["cytoplasm"]["shear_modulus_Pa"]
     gamma = 0.15
     tau = g * gamma
-    model = _model(flat, cfg, "no_CSK", with_membrane=False)
+    model = _model(flat, cfg, "no_CSK", with_membrane=False, quadrature_degree=3)
     x0 = model.state0.x0_um
     nodes = np.arange(model.dofmap.n_nodes)
     bottom = model.face_nodes("bottom")

@@ -209,9 +209,9 @@ def test_report_explains_a_low_flat_compression_strain(tmp_path):
     # the differing shear force: G gamma A and the side faces' membrane share, each in closed form
     m = cfg["materials"]["membrane"]
     g_gamma_a = cfg["materials"]["cytoplasm"]["shear_modulus_Pa"] * 0.15 * 1.5 * 3**0.5 * 12.5**2
-    share = 2 * m["shear_modulus_Pa"] * m["thickness_um"] * 0.15 * 12.5
-    assert f"= {g_gamma_a:.4g} pN, already" in page and f"adds, in closed form, {share:.4g} pN" in page
-    assert f"alone give {g_gamma_a + share:.4g} pN" in page
+    share = (2.25 if m["wrinkling"] else 3.0) * m["shear_modulus_Pa"] * m["thickness_um"] * 0.15 * 12.5
+    assert f"= {g_gamma_a:.4g} pN, already" in page and f"adds in closed form {share:.4g} pN" in page
+    assert f"alone give about {g_gamma_a + share:.4g} pN" in page and "an upper bound of their share" in page
     # an eps3 whose constant-volume eps1 is far from the paper's is not called "about the paper's value"
     summary = pd.read_csv(tree / "summary.csv")
     summary.loc[summary.quantity == "nucleus_min_eps3", "value"] = -0.2

@@ -200,20 +200,22 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
         ours = validation.loc[validation.id == "shear_force_flat", "ours"].astype(float).iloc[0]
         paper = validation.loc[validation.id == "shear_force_flat", "paper_value"].astype(float).iloc[0]
         membrane = cfg["materials"]["membrane"]
-        mu_t_gamma_l = membrane["shear_modulus_Pa"] * membrane["thickness_um"] * gamma * flat["edge_um"]
-        if cfg["cases"]["flat"]["shear"]["top_face"] == "rigid_increment":
-            # the four faces at 60 degrees to x shear by gamma cos 60 in plane, pulling cos 60 of it along x
-            membrane_share, sides = 3.0 * mu_t_gamma_l, "&mu;t &gamma; L on each face parallel to x, a quarter of it on each of the four others"
-        else:
-            # y free: the faces at 60 degrees to x slide their top edge along y and carry no in-plane shear
-            membrane_share, sides = 2.0 * mu_t_gamma_l, "&mu;t &gamma; L on each of the two faces parallel to x; the four others, their top edges free in y, slide out of shear"
+        # the six side faces under a rigid top plate, first order in gamma: sum of cos^2 = 3 (taut),
+        # 3/4 of it where the membrane wrinkles and carries only the tension diagonal
+        k = 2.25 if membrane["wrinkling"] else 3.0
+        membrane_share = k * membrane["shear_modulus_Pa"] * membrane["thickness_um"] * gamma * flat["edge_um"]
+        rigid = cfg["cases"]["flat"]["shear"]["top_face"] == "rigid_increment"
+        sides = (f"{k:g} &mu;t &gamma; L over the six faces" + ("" if rigid else
+                 "; this run's top face is free in y and z, so the side faces ease their shear by moving their "
+                 "top edge, and this is an upper bound of their share"))
         items.append(
             f"<li><b>Flat-cell shear force</b> (ours {ours:.4g} pN, paper {paper:.4g} pN). A closed form bounds it "
             f"from below: the cytoplasm alone in simple shear carries G &gamma; A = {g:g} Pa &times; {gamma:g} &times; "
             f"{area:.2f} um<sup>2</sup> = {g * gamma * area:.4g} pN, already {g * gamma * area / paper:.1f} times the "
-            f"paper's force. The membrane on the side faces adds, in closed form, {membrane_share:.4g} pN ({sides}), "
-            f"so continuum and membrane alone give {g * gamma * area + membrane_share:.4g} pN; the prestressed "
-            f"cytoskeleton adds the rest. The paper's force corresponds to an "
+            f"paper's force. The membrane on the side faces, were the top a rigid plate, adds in closed form "
+            f"{membrane_share:.4g} pN ({sides}), so continuum and membrane alone give about "
+            f"{g * gamma * area + membrane_share:.4g} pN; the prestressed cytoskeleton adds the rest. "
+            f"The paper's force corresponds to an "
             f"effective shear modulus of {paper / (gamma * area):.3g} Pa. Study <code>flat_shear_cytoplasm_modulus</code> "
             "(if run) shows our force against G. We cannot make the paper's number agree with its own moduli.</li>")
     if "dome_vs_flat_nucleus_eps1" in differs:
