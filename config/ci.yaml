@@ -30,3 +30,9 @@ studies:
     runs: [flat/compression/hybrid, flat/compression/no_CSK]
     overrides: {mesh.size_factor: 3.0}
     sweep: {key: cases.flat.compression.plates, values: [bonded_bottom, sliding]}
+  flat_shear_top_face:
+    description: Flat shear with each reading of cases.flat.shear.top_face (CI meshes).
+    runs: [flat/shear/hybrid, dome/shear/hybrid]
+    overrides: {mesh.size_factor: 3.0}
+    sweep: {key: cases.flat.shear.top_face, values: [x_increment, rigid_increment, x_total]}
+    quantities: [shear_force_pN, nucleus_max_eps1, cytoplasm_max_shear_strain]

@@ -33,15 +33,17 @@ def test_dry_run_of_the_default_config(repo):
     # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves.  Studies: no job runs twice.  mesh_convergence's
     # size-1 point is the main config (it reads results/); its size-2 point has the config of
     # flat_shear_cytoplasm_modulus at 170 Pa, af_prestrain at -0.24, af_pairs all_pairs,
-    # load_steps at 20 increments and flat_compression_faces bonded_bottom, so one tree runs
-    # their 8 distinct jobs; then 3 x 1 + 3 x 1 (the other moduli and prestrains), 1 x 4 (af_pairs
-    # layers_and_verticals), 2 x 2 (load_steps 10, 40), 1 x 2 (flat_compression_faces sliding,
-    # whose tree flat_compression_membrane's paper modulus shares) and 2 x 1 (the other moduli)
-    assert counts["solve"] == 22 + 8 + 3 + 3 + 4 + 4 + 2 + 2
-    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 1 + 2 + 1 + 2 and counts["collect_study"] == 7
+    # load_steps at 20 increments, flat_compression_faces bonded_bottom and flat_shear_top_face
+    # x_increment, so one tree runs their 10 distinct jobs; then 3 x 1 + 3 x 1 (the other moduli
+    # and prestrains), 1 x 4 (af_pairs layers_and_verticals), 2 x 2 (load_steps 10, 40), 1 x 2
+    # (flat_compression_faces sliding, whose tree flat_compression_membrane's paper modulus
+    # shares), 2 x 1 (the other moduli) and 2 x 3 (flat_shear_top_face's other readings)
+    assert counts["solve"] == 22 + 10 + 3 + 3 + 4 + 4 + 2 + 2 + 6
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 1 + 2 + 1 + 2 + 2 and counts["collect_study"] == 8
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
-    # every tree meshes what its runs need: main 4 models, the shared tree 2, then 3 + 3 + 1 + 2 + 1 + 2
-    assert counts["mesh"] == counts["topology"] == 4 + 2 + 3 + 3 + 1 + 2 + 1 + 2
+    # every tree meshes what its runs need: main 4 models, the shared tree 3, then
+    # 3 + 3 + 1 + 2 + 1 + 2 + 2 x 2
+    assert counts["mesh"] == counts["topology"] == 4 + 3 + 3 + 3 + 1 + 2 + 1 + 2 + 4
     assert "results/studies/mesh_convergence/size_factor_1.0/" not in res.stdout
     assert "results/studies/af_prestrain/prestrain_-0.24/" not in res.stdout
     assert "results/runs/flat/shear/hybrid/status.json" in res.stdout
@@ -62,8 +64,10 @@ def test_dry_run_of_a_subset(repo):
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
     # the main tree meshes the flat model only; the CI studies mesh their own points: 3 flat
-    # (mesh_convergence's two sizes, flat_compression_faces sliding) and 2 suspended
-    assert counts["topology"] == 1 + 5 and counts["mesh"] == 1 + 5
+    # (mesh_convergence's two sizes, flat_compression_faces sliding), 2 suspended, the dome in
+    # the size-3 tree that flat_shear_top_face's x_increment shares, and flat and dome for each
+    # of its two other readings
+    assert counts["topology"] == 1 + 5 + 1 + 2 * 2 and counts["mesh"] == 1 + 5 + 1 + 2 * 2
     assert "results/meshes/flat.npz" in res.stdout and "results/meshes/suspended.npz" not in res.stdout
 
 
