@@ -348,3 +348,23 @@ def test_cli_mesh_smoke(tmp_path):
     assert out.returncode == 0, out.stderr
     q = json.loads((tmp_path / "f.json").read_text())
     assert q["model"] == "flat" and q["order"] == 1 and q["gap"]["tets_above_nucleus_centre"] >= 1
+
+
+def test_a_gmsh_that_cannot_load_its_library_names_the_packages(monkeypatch):
+    """A slim image: the wheel's libgmsh misses its X11/GL libraries and `import gmsh` raises
+    OSError; the mesh job says which system packages to install instead of a bare OSError."""
+    import builtins
+
+    from endopipe.mesh import GMSH_SYSTEM_PACKAGES, MeshError, check_gmsh_library
+
+    real_import = builtins.__import__
+
+    def no_libgl(name, *args, **kwargs):
+        if name == "gmsh":
+            raise OSError("libGLU.so.1: cannot open shared object file: No such file or directory")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_libgl)
+    with pytest.raises(MeshError) as err:
+        check_gmsh_library()
+    assert "libGLU.so.1" in str(err.value) and "apt-get install " + " ".join(GMSH_SYSTEM_PACKAGES) in str(err.value)

@@ -86,13 +86,25 @@ class MeshData:
 
 
 # ---------------------------------------------------------------------------- gmsh session
+# Debian/Ubuntu packages with the X11/GL libraries that gmsh's wheel links (a slim image lacks
+# them); .ci/run installs the same list.
+GMSH_SYSTEM_PACKAGES = ("libglu1-mesa", "libgl1", "libxrender1", "libxcursor1", "libxfixes3", "libxext6",
+                        "libxft2", "libfontconfig1", "libxinerama1", "libx11-6", "libgomp1")
+
 def check_gmsh_library() -> str:
     """Return the gmsh version; raise if the loaded libgmsh is not the Python module's.
 
     A system libgmsh found first on the library path can shadow the one of the wheel; its
-    meshes then differ silently.
+    meshes then differ silently.  A gmsh wheel whose system libraries are missing (a slim image
+    without X11/GL) raises a MeshError naming the packages to install.
     """
-    import gmsh
+    try:
+        import gmsh
+    except OSError as exc:  # the wheel's libgmsh needs X11/GL libraries even when meshing headless
+        raise MeshError(
+            f"gmsh cannot load its library ({exc}). On Debian/Ubuntu install the system libraries its wheel "
+            f"links: apt-get install {' '.join(GMSH_SYSTEM_PACKAGES)}"
+        ) from exc
 
     started = not gmsh.isInitialized()
     if started:
