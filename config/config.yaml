@@ -155,6 +155,10 @@ solver:
   contact_releases_per_increment: 0      # 1: no adhesive plate nodes, but coarse flat compression fails
   contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes
 
+# ---- output of every run folder (config/README.md, "output") ----
+output:
+  state_series: true                    # states.pvd + states/increment_NNNN.vtu, one per converged increment
+
 # ---- studies (config/README.md, "Studies"): each point is an ordinary job under results/studies/ ----
 studies:
   mesh_convergence:                # paper Section 2.5: halving h changed nucleus strains by 3-4%

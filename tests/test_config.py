@@ -110,7 +110,7 @@ BAD = [
     ({"models": []}, "models: [] -- must list at least 1 entry"),
     ({"models": ["flat", "flat"]}, "models: [flat, flat] -- must list each entry at most once"),
     ({"solver": {"tol": 1}}, "solver.tol: unknown key -- allowed keys here: linear_solver, residual_rtol, increment_rtol, mt_stabilization_pN_per_um, sphere_tilt_stabilization_pN_per_um, truss_slack_smoothing_strain, max_iterations, contact_releases_per_increment, contact_pass_rtol"),
-    ({"load": {}}, "load: unknown key -- allowed keys here: models, geometry, materials, mesh, topology, cases, solver, studies, validation"),
+    ({"load": {}}, "load: unknown key -- allowed keys here: models, geometry, materials, mesh, topology, cases, solver, output, studies, validation"),
     ({"geometry": {"suspended": {"cell_diamter_um": 7.4}}},
      "geometry.suspended.cell_diamter_um: unknown key -- allowed keys here: cell_diameter_um, nucleus_diameter_um"),
     ({"geometry": {"flat": {"edge_um": "long"}}}, "geometry.flat.edge_um: 'long' -- must be a number"),

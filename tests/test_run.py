@@ -61,6 +61,8 @@ def test_failed_job_leaves_a_partial_curve_and_no_summary(coarse_sphere):
     assert failure["status"] == "failed" and failure["variant"] == "no_CSK"
     assert (out / "curve.partial.csv").exists()
     assert failure["step"] == "prestress" or failure["step"] == "compression"
+    # the last converged state for ParaView, named in the message (tests/test_outputs.py: its content)
+    assert (out / "last_converged.vtu").is_file() and str(out / "last_converged.vtu") in str(err.value)
 
 
 @pytest.fixture(scope="module")

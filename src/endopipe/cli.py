@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 from endopipe import __version__
-from endopipe.config import ConfigError, dump_config, load_config, parse_override
+from endopipe.config import (ConfigError, describe_layers, dump_config, load_config, load_layered_config,
+                             parse_override)
 from endopipe.frame_summary import SummaryInputError
 
 MODELS = ("suspended", "adherent", "flat", "dome")  # as endopipe.geometry.MODELS, without importing numpy
@@ -22,10 +23,18 @@ class UsageError(Exception):
     """A bad argument (exit status 2)."""
 
 
+SNAKEFILE_CONFIG = "config/config.yaml"  # the Snakefile's `configfile:`, which Snakemake merges --configfile over
+
+
 def _add_config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", required=True, metavar="FILE", help="YAML config file (e.g. config/config.yaml)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="override one config value, e.g. --set mesh.size_factor=2 (repeatable; value read as YAML)")
+    if p.prog.split()[-1] == "check-config":  # the one command given a user's file, not a resolved config
+        p.add_argument("--base", default=SNAKEFILE_CONFIG, metavar="FILE",
+                       help=f"config the --config file is merged over, as Snakemake merges --configfile over the "
+                            f"Snakefile's configfile (default: {SNAKEFILE_CONFIG}, when it exists; 'none': the "
+                            "schema defaults only)")
 
 
 def _add_model_arg(p: argparse.ArgumentParser) -> None:
@@ -133,6 +142,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_config_args(p)
     p.add_argument("--results", required=True, metavar="DIR", help="the results folder (results)")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="report folder to write (results/report)")
+    p.add_argument("--config-name", metavar="TEXT",
+                   help="the config file(s) the results were made from, named at the report's top (the workflow "
+                        "passes its configfiles, e.g. 'config/config.yaml + config/ci.yaml'); default: --config "
+                        "with any --set overrides")
     p.set_defaults(func=cmd_report)
     return parser
 
@@ -149,6 +162,19 @@ def _config(args) -> dict:
     return load_config(args.config, overrides)
 
 
+def _check_config_files(args) -> list[str]:
+    """The files check-config merges, in order: --base (unless 'none', missing by default, or the
+    --config file itself) and --config."""
+    base = args.base
+    if base.lower() == "none" or (base == SNAKEFILE_CONFIG and not Path(base).exists()):
+        return [args.config]
+    if Path(base).resolve() == Path(args.config).resolve():
+        return [args.config]
+    if not Path(base).exists():
+        raise UsageError(f"--base {base}: does not exist; give an existing config file or --base none")
+    return [base, args.config]
+
+
 def _lazy(module: str, name: str):
     import importlib
 
@@ -162,7 +188,16 @@ def _lazy(module: str, name: str):
 
 
 def cmd_check_config(args) -> int:
-    sys.stdout.write(dump_config(_config(args)))
+    overrides = dict(parse_override(text) for text in args.overrides)
+    files = _check_config_files(args)
+    cfg = load_layered_config(files, overrides)
+    order = describe_layers(files + (["--set"] if overrides else []))
+    if len(files) > 1:
+        note = (f"# {args.config} merged over {files[0]} (as Snakemake merges --configfile over the "
+                f"Snakefile's configfile; --base none: over the schema defaults only)\n")
+    else:
+        note = f"# {args.config} alone, over the schema defaults\n"
+    sys.stdout.write(f"# resolved config: {order}; every default filled\n{note}{dump_config(cfg)}")
     return 0
 
 
@@ -196,14 +231,32 @@ def cmd_solve(args) -> int:
                          f"its cases: {', '.join(CASES[args.model])}")
     if (args.model == "dome") != (args.shear_reference is not None):
         raise UsageError("--shear-reference is required for dome/shear and allowed only there")
+    import time
+
     from endopipe.newton import SolverError
     from endopipe.run import run_job
 
+    job = f"{args.model}/{args.case}/{args.variant}"
+    done = {"increments": 0, "iterations": 0}
+    t0 = time.perf_counter()
+
+    def progress(p):
+        # one line per converged increment, flushed (the workflow sends stdout to the job's log)
+        done["increments"], done["iterations"] = p["increment"], done["iterations"] + p["iterations"]
+        print(f"{job} increment {p['increment']:4d}  step {p['step']:<12s} load fraction {p['load_fraction']:.4f}  "
+              f"{p['iterations']:3d} iterations  {p['elapsed_s']:8.1f} s", flush=True)
+
+    print(f"{job}: solving, results in {args.out_dir}", flush=True)
     try:
-        run_job(args.model, args.case, args.variant, cfg, args.mesh, args.topology, args.out_dir, args.shear_reference)
+        run_job(args.model, args.case, args.variant, cfg, args.mesh, args.topology, args.out_dir, args.shear_reference,
+                progress=progress)
     except SolverError as exc:
+        print(f"{job}: FAILED after {done['increments']} converged increments, {done['iterations']} Newton "
+              f"iterations, {time.perf_counter() - t0:.1f} s; run folder {args.out_dir} (status.json)", flush=True)
         print(f"endopipe solve: FAILED {exc}", file=sys.stderr)
         return 0 if args.record_failure else 1
+    print(f"{job}: converged in {done['increments']} increments, {done['iterations']} Newton iterations, "
+          f"{time.perf_counter() - t0:.1f} s; run folder {args.out_dir}", flush=True)
     return 0
 
 
@@ -243,17 +296,26 @@ def cmd_validate(args) -> int:
 def cmd_check(args) -> int:
     cfg = _config(args)
     _existing("--validation/--run-status", [args.validation, args.run_status])
-    from endopipe.validation import check
+    import pandas as pd
+
+    from endopipe.validation import check, mesh_density, split_sentences, verdict_split
 
     problems = check(cfg, args.validation, args.run_status)
     Path(args.out).unlink(missing_ok=True)
+    split = verdict_split(pd.read_csv(args.validation, keep_default_na=False),
+                          pd.read_csv(args.run_status, keep_default_na=False), cfg["validation"]["required"])
+    # one line: runs, the paper's numbers (k of n), internal checks, required checks; then the mesh
+    counts = " ".join(split_sentences(split))
+    mesh = mesh_density(cfg)[0]
     if problems:
         print(f"endopipe check: FAILED ({len(problems)} problem(s)); the report lists them too:", file=sys.stderr)
         for line in problems:
             print(f"  {line}", file=sys.stderr)
+        print(f"endopipe check: {counts}\n{mesh}", file=sys.stderr)
         return 1
-    text = (f"endopipe {__version__} check passed: every run converged; required verdicts agree: "
-            f"{', '.join(cfg['validation']['required']) or '(none required)'}\n")
+    required = cfg["validation"]["required"]
+    text = (f"endopipe {__version__} check passed. {counts}\n{mesh}\n"
+            + (f"Required checks: {', '.join(required)}.\n" if required else ""))
     Path(args.out).write_text(text)
     print(text, end="")
     return 0
@@ -264,7 +326,8 @@ def cmd_report(args) -> int:
     _existing("--results", [Path(args.results) / "summary.csv", Path(args.results) / "validation.csv"])
     from endopipe.report import build_report
 
-    index = build_report(cfg, args.results, args.out_dir)
+    name = args.config_name or " ".join([str(args.config), *(f"--set {o}" for o in args.overrides)])
+    index = build_report(cfg, args.results, args.out_dir, config_name=name)
     print(f"report: {index}")
     return 0
 

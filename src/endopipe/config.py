@@ -10,7 +10,10 @@ from __future__ import annotations
 import copy
 import difflib
 import functools
+import hashlib
+import json
 import math
+import os
 import re
 from importlib import resources
 from pathlib import Path
@@ -26,10 +29,15 @@ _FLOAT_RE = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 class ConfigError(ValueError):
     """An invalid configuration; `problems` holds one line per problem."""
 
-    def __init__(self, problems: list[str], source: str | None = None):
+    def __init__(self, problems: list[str], source: str | None = None, hint: str = "",
+                 single_key: set[str] | frozenset = frozenset()):
         self.problems = list(problems)
+        self.source = source
+        self.hint = hint
+        # problems about one key alone (schema errors); the others are checks across keys
+        self.single_key = frozenset(single_key)
         head = f"invalid configuration{f' in {source}' if source else ''} ({len(self.problems)} problem(s)):"
-        super().__init__("\n".join([head] + [f"  {p}" for p in self.problems]))
+        super().__init__("\n".join([head] + [f"  {p}" for p in self.problems] + ([hint] if hint else [])))
 
 
 @functools.lru_cache(maxsize=1)
@@ -249,8 +257,20 @@ def _adherent_problems(g: dict) -> list[str]:
 
 
 # ---------------------------------------------------------------------------- public API
-def validate_config(cfg, source: str | None = None) -> dict:
-    """A validated deep copy of `cfg` with every default filled in; raises `ConfigError`."""
+def validate_config(cfg, source: str | None = None, layers=None) -> dict:
+    """A validated deep copy of `cfg` with every default filled in; raises `ConfigError`.
+
+    `layers`, [(label, mapping)] merged in order into `cfg`, lets the error say in which of them
+    each bad key is set (`origin_hint`)."""
+    try:
+        return _validate_config(cfg, source)
+    except ConfigError as exc:
+        if not layers:
+            raise
+        raise ConfigError(exc.problems, exc.source, origin_hint(exc, layers), exc.single_key) from None
+
+
+def _validate_config(cfg, source: str | None = None) -> dict:
     import jsonschema
 
     schema = _schema_cached()
@@ -263,9 +283,10 @@ def validate_config(cfg, source: str | None = None) -> dict:
     problems = [line for e in errors for line in _describe(e)]
     # An unknown key does not spoil the known keys beside it.
     bad = {format_path(e.absolute_path) for e in errors if e.validator != "additionalProperties"}
+    single_key = set(problems)
     problems += _semantic_problems(cfg, bad)
     if problems:
-        raise ConfigError(problems, source)
+        raise ConfigError(problems, source, single_key=single_key)
     return cfg
 
 
@@ -311,8 +332,8 @@ def _merge(base: dict, extra: dict) -> dict:
     return out
 
 
-def load_config(path, overrides: dict | None = None) -> dict:
-    """Read a YAML config file, apply dotted-key `overrides`, fill defaults and validate."""
+def read_config_file(path) -> dict:
+    """The mapping of a YAML config file as written (not validated); raises `ConfigError`."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -324,7 +345,169 @@ def load_config(path, overrides: dict | None = None) -> dict:
         raise ConfigError([f"config file {path}: not valid YAML -- {exc}"]) from None
     if raw is not None and not isinstance(raw, dict):
         raise ConfigError([f"<top level>: {_show(raw)} -- must be a mapping of keys to values"], str(path))
-    return validate_config(apply_overrides(raw or {}, overrides), source=str(path))
+    return raw or {}
+
+
+def load_config(path, overrides: dict | None = None) -> dict:
+    """Read a YAML config file, apply dotted-key `overrides`, fill defaults and validate."""
+    raw = read_config_file(path)
+    return validate_config(apply_overrides(raw, overrides), source=str(Path(path)))
+
+
+# ---------------------------------------------------------------------------- layered configs
+def merge_configs(*layers: dict) -> dict:
+    """Merge config mappings as Snakemake merges its config files and --config: key by key, a
+    mapping into a mapping, any other value replacing the earlier one; later layers win."""
+    out: dict = {}
+    for layer in layers:
+        out = _merge(out, layer or {})
+    return out
+
+
+def describe_layers(labels) -> str:
+    """'a.yaml, then b.yaml, then --config' (each label once, in merge order)."""
+    return ", then ".join(dict.fromkeys(labels))
+
+
+def load_layered_config(paths, overrides: dict | None = None, overrides_label: str = "--set") -> dict:
+    """Merge the config files `paths` in order (as Snakemake does), apply dotted-key `overrides`,
+    fill defaults and validate; a `ConfigError` names the file each bad key comes from."""
+    layers = [(str(p), read_config_file(p)) for p in paths]
+    merged = apply_overrides(merge_configs(*(layer for _, layer in layers)), overrides)
+    if overrides:
+        layers.append((overrides_label, apply_overrides({}, overrides)))
+    return validate_config(merged, source=describe_layers(label for label, _ in layers), layers=layers)
+
+
+def _path_parts(path: str) -> list[str]:
+    """'studies.demo.runs[0]' -> ['studies', 'demo', 'runs'] (a list entry is set with its list)."""
+    return [p for p in re.sub(r"\[\d+\]", "", path).split(".") if p]
+
+
+def _lookup(cfg, parts: list[str]) -> tuple[bool, object]:
+    """(whether the mapping `cfg` sets the dotted path `parts` or a value above it, the value there).
+    Study overrides hold dotted keys, so one key may span several parts."""
+    node, i = cfg, 0
+    while i < len(parts):
+        if not isinstance(node, dict):
+            return True, node  # a value set above the path replaces everything below it
+        for j in range(len(parts), i, -1):
+            key = ".".join(parts[i:j])
+            if key in node:
+                node, i = node[key], j
+                break
+        else:
+            return False, None
+    return True, node
+
+
+_DOTTED_RE = re.compile(r"\b(?:models|geometry|materials|mesh|topology|cases|solver|studies|validation)"
+                        r"(?:\.[A-Za-z0-9_]+)+")
+
+
+def _problem_origins(problem: str, single_key: bool, layers) -> list[str]:
+    """Labels of the layers a problem line's key(s) come from, or [] when none sets them."""
+    lead = problem.split(": ", 1)[0]
+    if " " in lead or lead.startswith("<"):
+        return []
+    exact = [lead]
+    sections = []
+    if lead.startswith("studies.") and "validation.mesh_convergence_study" in problem:
+        exact.append("validation.mesh_convergence_study")
+    elif not single_key and not lead.startswith(("studies.", "validation.")):
+        # a check across keys (the nucleus fits inside the cell): the keys it names and its section
+        exact += [p for p in _DOTTED_RE.findall(problem.split(" -- ", 1)[-1]) if p != lead]
+        sections.append(".".join(_path_parts(lead)[:-1]))
+    merged = merge_configs(*(layer for _, layer in layers))
+    found: list[str] = []
+    for path in exact:
+        parts = _path_parts(path)
+        while parts:  # a missing key: the section that should hold it
+            setting = [label for label, layer in layers if _lookup(layer, parts)[0]]
+            if setting:
+                # a value set in several layers comes from the last; a section from all of them
+                found += setting if isinstance(_lookup(merged, parts)[1], dict) else setting[-1:]
+                break
+            parts = parts[:-1]
+    for path in sections:
+        parts = _path_parts(path)
+        found += [label for label, layer in layers if parts and _lookup(layer, parts)[0]]
+    return list(dict.fromkeys(found))
+
+
+def origin_hint(exc: ConfigError, layers) -> str:
+    """Where to fix each problem of `exc`: the layer (config file, --config, --set) that sets its
+    key; when that cannot be known exactly, the layers that may, or the merged files."""
+    labels = list(dict.fromkeys(label for label, _ in layers))
+    if len(labels) == 1:
+        return f"Fix the key(s) above in {labels[0]}."
+    lines = [f"Fix each key above where it is set ({describe_layers(labels)} are merged, later ones win):"]
+    for problem in exc.problems:
+        lead = problem.split(": ", 1)[0]
+        origins = _problem_origins(problem, problem in exc.single_key, layers)
+        if len(origins) == 1:
+            where = f"in {origins[0]}"
+        elif origins:
+            where = f"in {' or '.join(origins)} (each sets a key this depends on)"
+        else:
+            where = f"in one of {', '.join(labels)}"
+        line = f"  {lead}: {where}"
+        if line not in lines:
+            lines.append(line)
+    return "\n".join(lines)
+
+
+def snakemake_layers(configfiles, cli_configfiles, cli_config) -> list[tuple[str, dict]]:
+    """The layers Snakemake merges into `config`, in order: the Snakefile's `configfile:` files,
+    the --configfile files, then --config.  `configfiles` is Snakemake's list of every file read
+    (the --configfile ones first), `cli_configfiles` the --configfile ones, `cli_config` the
+    --config mapping.  Paths below the working directory are shown relative to it."""
+    cli = [str(f) for f in cli_configfiles]
+    directive = [str(f) for f in list(configfiles)[len(cli):]]
+
+    def label(path):
+        rel = os.path.relpath(os.path.abspath(path))
+        return path if rel.startswith("..") else rel
+
+    layers = []
+    for path in directive + cli:
+        try:
+            layers.append((label(path), read_config_file(path)))
+        except ConfigError:
+            layers.append((label(path), {}))
+    if cli_config:
+        layers.append(("--config", _plain(cli_config)))
+    return layers
+
+
+def _plain(value):
+    """A plain dict/list copy of a mapping (Snakemake holds --config in an immutable map)."""
+    if hasattr(value, "items"):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+# ---------------------------------------------------------------------------- digests
+def _numbers_as_float(value):
+    if isinstance(value, dict):
+        return {str(k): _numbers_as_float(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_numbers_as_float(v) for v in value]
+    if isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def canonical_json(value) -> str:
+    """Compact JSON with sorted keys, numbers compared by value (170 and 170.0 give the same text)."""
+    return json.dumps(_numbers_as_float(value), sort_keys=True, separators=(",", ":"), default=str)
+
+
+def config_digest(value, length: int = 12) -> str:
+    """The first `length` hex characters of the sha256 of `canonical_json(value)`."""
+    return hashlib.sha256(canonical_json(value).encode("utf-8")).hexdigest()[:length]
 
 
 def dump_config(cfg: dict) -> str:

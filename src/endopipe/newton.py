@@ -143,6 +143,9 @@ class SolveResult:
     wall_time_s: float = 0.0
     complete: bool = False
     timing: dict = field(default_factory=dict)
+    # DOFs prescribed (supports and plate contacts) in the last converged increment; None before any
+    constrained_dofs: np.ndarray | None = None
+    contact_planes: dict = field(default_factory=dict)  # plane name -> RigidPlane (its axis and mode)
 
     def reaction(self, dofs) -> np.ndarray:
         """Support reactions (f_int - f_ext) at `dofs` in the final state (pN)."""
@@ -253,6 +256,9 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
     residual0 = resume.residual.copy() if resume is not None else np.zeros(n)
     result = SolveResult(state, increments, dofmap, ev.element_sets, {"prestrain_scale": prestrain_prev}, f_ext_prev,
                          residual0, active, states)
+    if resume is not None:
+        result.constrained_dofs = resume.constrained_dofs
+        result.contact_planes = dict(resume.contact_planes)
     time_linear = 0.0
 
     for step_index, step in enumerate(steps):
@@ -280,6 +286,7 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         ps_start, ps_end = prestrain_prev, float(step.prestrain_scale)
         for plane in step.contacts:
             active.setdefault(plane.name, {})
+            result.contact_planes[plane.name] = plane
         # nodes touching a plate where the step starts are in contact from the first solve
         _activate_penetrating(step, 0.0, state, active, opt, {}, touching=True)
 
@@ -333,7 +340,7 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
                     msg = (f"step {step_index + 1} ({step.name!r}) did not converge at load fraction {lam_new:.4f} "
                            f"(last converged {lam:.4f}) after {cutbacks_total} cut-backs; increment fell below "
                            f"{step.min_increment:g}; last failure: {outcome['reason']}; last residual "
-                           f"{last_residual:.3e} pN. The last converged state is kept in the error.")
+                           f"{last_residual:.3e} pN.")
                     log(msg)
                     raise SolverError(msg, step.name, lam, last_residual, result)
                 continue
@@ -349,6 +356,7 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
                 "stabilization_force_max_pN": float(np.abs(ev.stabilization_force(state)).max(initial=0.0)),
             }
             result.residual = outcome["residual_vector"]
+            result.constrained_dofs = outcome["constrained_dofs"]
             result.f_ext = outcome["f_ext"]
             result.load = load_at(lam)
             result.state = state
@@ -500,7 +508,8 @@ def _solve_increment(ev, solver, state0, step, lam0, lam1, targets, load_at, f_e
             continue
         if not changed:
             return {"ok": True, "state": state, "iterations": total_iters, "history": history, "passes": pass_no + 1,
-                    "residual_vector": r, "f_ext": f_ext, "time_linear": t_lin, "residual": history[-1]}
+                    "residual_vector": r, "f_ext": f_ext, "time_linear": t_lin, "residual": history[-1],
+                    "constrained_dofs": c_dofs}
     return {"ok": False, "reason": f"contact active set did not settle in {opt.max_active_set_passes} passes",
             "active_backup": backup, "time_linear": t_lin, "residual": history[-1] if history else np.nan}
 

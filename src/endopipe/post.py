@@ -5,6 +5,7 @@ each run must write"; paper Sections 3.1-3.6).
   of the "nucleus" set (eps1 the largest, eps3 the smallest), their extremes, and robust
   statistics beside them: volume-weighted percentiles over the quadrature points, weights
   det(J0) w_q (the reference volume each point stands for).
+- Solids: Cauchy stress sigma = P F^T / J and von Mises stress (for the VTU files).
 - Cytoplasm: engineering shear strain gamma_ij (angle change between the reference directions
   e_i, e_j, `endopipe.strain.engineering_shear_strain`) in the plane of a shear load.
 - Filaments: one row per truss (AF, AB, IF) and per beam element (MT): lengths (um), strain,
@@ -170,6 +171,29 @@ def cytoplasm_shear_strain(model, state, plane=(0, 2), set_name: str = "cytoplas
         "cytoplasm_max_shear_strain_signed": float(gamma[k]),
         "shear_strain_abs_max": g_abs.max(axis=1),
     }
+
+
+def cauchy_stress_Pa(es, state, F=None) -> np.ndarray:
+    """True (Cauchy) stress sigma = P F^T / J (Pa), (n_elem, n_qp, 3, 3), at every quadrature
+    point of a solid set, from its neo-Hookean law (`endopipe.materials.NeoHookean`)."""
+    F = quadrature_F(es, state) if F is None else F
+    P = es.material.first_piola(F)
+    return np.matmul(P, F.swapaxes(-1, -2)) / np.linalg.det(F)[..., None, None]
+
+
+def element_cauchy_stress_Pa(es, state, F=None) -> np.ndarray:
+    """Cauchy stress (n_elem, 3, 3) of each element: the mean over its reference volume,
+    sum_q sigma_q det(J0) w_q / sum_q det(J0) w_q."""
+    sigma = cauchy_stress_Pa(es, state, F)
+    w = es.dV_um3 / es.dV_um3.sum(axis=1, keepdims=True)
+    return np.einsum("eq,eqij->eij", w, sigma)
+
+
+def von_mises_Pa(sigma) -> np.ndarray:
+    """Von Mises stress sqrt(3/2 s:s), s = sigma - tr(sigma)/3 I, of stresses (..., 3, 3)."""
+    sigma = np.asarray(sigma, float)
+    s = sigma - np.trace(sigma, axis1=-2, axis2=-1)[..., None, None] / 3.0 * np.eye(3)
+    return np.sqrt(1.5 * np.einsum("...ij,...ij->...", s, s))
 
 
 def cell_volume_um3(model, state) -> float:

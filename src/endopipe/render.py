@@ -140,7 +140,11 @@ def read_vtu(vtu_path) -> VtuCells:
         raise ValueError(f"{path}: no cell data 'region' (not a state file written by endopipe.vtu)")
     blocks = []
     for i, block in enumerate(mesh.cells):
-        data = {k: np.asarray(v[i]).ravel() for k, v in mesh.cell_data.items() if k != "region"}
+        n_cells = len(block.data)
+        # one value per cell, or one row per cell for multi-component fields (the stress tensor)
+        data = {k: (np.asarray(v[i]).ravel() if np.asarray(v[i]).size == n_cells
+                    else np.asarray(v[i]).reshape(n_cells, -1))
+                for k, v in mesh.cell_data.items() if k != "region"}
         blocks.append((block.type, np.asarray(block.data, np.int64),
                        np.asarray(mesh.cell_data["region"][i]).astype(int).ravel(), data))
     return VtuCells(path, x0, u, blocks)

@@ -1,8 +1,9 @@
 """The generated report: results/report/index.html with its figures in results/report/figures/.
 
 One self-contained folder, readable offline (plain HTML, inline CSS, PNG figures beside it).
-Sections: verdict at a glance (failed runs first), the models and their cytoskeletons, the
-prestressed state, force-deformation curves per case with the knockouts (and experimental
+Sections: the headline (the paper cited; the config and its mesh density; failed runs first; the
+paper's numbers counted apart from our checks, in a compact table), the models and their
+cytoskeletons, the prestressed state, force-deformation curves per case with the knockouts (and experimental
 curves where data/experimental/ has them), knockout bars laid out like the paper's Figures 15-16,
 nucleus and cytoplasm strain pictures, the paper-vs-ours table, where we differ and why, mesh
 convergence, studies, and provenance (config, versions, commit, per-run wall times).
@@ -24,13 +25,18 @@ import pandas as pd
 from . import __version__
 from .atomic import write_text
 from .config import dump_config
-from .validation import AGREES, DIFFERS, NOT_COMPUTED, lookup, main_curve
+from .validation import (AGREES, DIFFERS, NOT_COMPUTED, PAPER_KINDS, lookup, main_curve, mesh_density,
+                         split_sentences, verdict_split)
 
 VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
 VARIANT_COLOURS = {"hybrid": "#1b1b1b", "no_AF": "#d62728", "no_MT": "#1f77b4", "no_IF": "#2ca02c", "no_CSK": "#9467bd"}
 FIGURE_15_16 = (("Fig. 15(a)", "suspended", "compression"), ("Fig. 15(b)", "suspended", "tension"),
                 ("Fig. 16", "adherent", "compression"), ("Fig. 16", "flat", "compression"))
 PACKAGES = ("numpy", "scipy", "gmsh", "meshio", "pandas", "matplotlib", "snakemake", "pypardiso", "mkl", "jsonschema")
+# The reproduced paper as its text gives it: the text opens with the article type and the title
+# and names no authors, journal, year or DOI (None: not given, never guessed).
+PAPER = {"title": "Finite Element Simulations of Mechanical Behaviour of Endothelial Cells",
+         "type": "Research Article", "authors": None, "journal": None, "year": None, "doi": None}
 CSS = """
 body{font-family:system-ui,sans-serif;max-width:1150px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
 h1{border-bottom:2px solid #444}h2{border-bottom:1px solid #bbb;margin-top:2em}
@@ -40,6 +46,10 @@ tr.notcomputed td.verdict{background:#eee}.fail{background:#fbe3e3;border:1px so
 .ok{background:#e3f5e3;border:1px solid #3a3;padding:0.6em}img{max-width:100%;border:1px solid #ddd;margin:4px 0}
 .grid{display:flex;flex-wrap:wrap;gap:8px}.grid figure{margin:0;flex:1 1 45%}figcaption{font-size:0.85em;color:#555}
 code,pre{background:#f6f6f6}pre{padding:0.6em;overflow:auto;font-size:0.8em}.note{color:#555;font-size:0.9em}
+.warn{background:#fff3d6;border:1px solid #c90;padding:0.6em}.cite{font-size:1.05em;margin:0.3em 0}
+.meta{border:1px solid #bbb;padding:0.6em;margin:0.6em 0}.counts{font-size:1.1em}
+.scroll{overflow-x:auto;max-width:100%}td.note,td.tolerance_rule,td.why{min-width:16em;font-size:0.95em}
+tr.agrees td.verdict,tr.differs td.verdict,tr.notcomputed td.verdict{font-weight:bold}
 """
 
 
@@ -289,7 +299,113 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
             "on the coarse CI meshes are not expected to match the paper; the default config is the reproduction.</p>")
 
 
-def build_report(cfg: dict, results_dir, out_dir) -> Path:
+def _short_reasons(cfg: dict, validation: pd.DataFrame) -> dict:
+    """id -> a short 'why' of each row that differs, the gist of `_differences` (first match wins)."""
+    differs = set(validation[validation.verdict == DIFFERS]["id"])
+    pinned = cfg["cases"]["suspended"]["compression"]["pole_support"] == "pinned"
+    groups = [
+        ({"shear_force_flat", "shear_stress_flat"},
+         "the cytoplasm alone (G gamma A) already carries more than the paper's force: its number does not follow "
+         "from its own moduli"),
+        ({"dome_vs_flat_nucleus_eps1"}, "the dome's profile and how the force is spread on it are our choices "
+                                        "(the paper gives neither); not isolated"),
+        ({"nuc_eps1_flat_comp"}, "the slab is held in plane (membrane faces"
+         + (", bonded bottom" if cfg["cases"]["flat"]["compression"]["plates"] == "bonded_bottom" else "")
+         + "), so the nucleus widens less than at constant volume"),
+        ({i for i in differs if i.startswith("ko_")}, "the paper's AF set is not fully given, and our membrane has no "
+                                                      "bending stiffness; not isolated"),
+        ({"nuc_eps1_susp_comp"} if pinned else set(), "peak over elements, next to the pinned top pole "
+                                                      "(cases.suspended.compression.pole_support)"),
+        ({i for i in differs if i.startswith(("nuc_eps1", "cyto_shear"))},
+         "a peak over elements: sensitive to the mesh near the cytoskeleton's anchor points"),
+        ({"tens_modulus_model_from_f_over_a"}, "the paper's stated 3170 Pa is not its own f / a / 0.5 = 3559 Pa: "
+                                               "both readings are compared, at most one can agree"),
+        ({i for i in differs if i.startswith("stiffening_")}, "AFs across the load direction go slack and soften "
+                                                              "the curve"),
+    ]
+    why = {}
+    for ids, text in groups:
+        for rid in sorted(ids & differs):
+            why.setdefault(rid, text)
+    return why
+
+
+def _why(row, reasons: dict, expected: bool) -> str:
+    """Short reason of one validation row's verdict, from `_short_reasons` or the row's note."""
+    note = str(row["note"])
+    if "not compared:" in note:
+        return "not compared:" + note.split("not compared:", 1)[1]
+    if row["verdict"] == NOT_COMPUTED:
+        if "ours: " in note:
+            return note.split("ours: ", 1)[1]
+        return "the run is not in this config, or it failed"
+    if row["verdict"] == AGREES:
+        rule = str(row["tolerance_rule"]).split(":")[0].split(" (")[0].strip()
+        return f"within {rule}" if rule else ""
+    if row["id"] in reasons:
+        return reasons[row["id"]]
+    return "not isolated yet" if expected else "coarse check mesh: agreement not expected"
+
+
+def _headline(cfg: dict, validation: pd.DataFrame, status: pd.DataFrame, config_name: str | None) -> list[str]:
+    """The top of the report: the paper, the config and its mesh, the pipeline's verdict, the
+    paper's numbers counted apart from our checks, and the paper's numbers in a compact table."""
+    parts = []
+    labels = {"authors": "authors", "journal": "journal", "year": "year", "doi": "DOI"}
+    missing = [labels[k] for k in labels if not PAPER[k]]
+    given = [_e(PAPER[k]) for k in ("authors", "journal", "year") if PAPER[k]]
+    given += [f"doi:{_e(PAPER['doi'])}"] if PAPER["doi"] else []
+    parts.append(f"<p class='cite'>Reproduces: <i>{_e(PAPER['title'])}</i> ({_e(PAPER['type'])})"
+                 + "".join(f", {g}" for g in given) + "."
+                 + (f" <span class='note'>The paper's text names no "
+                    f"{' or '.join([', '.join(missing[:-1]), missing[-1]] if len(missing) > 1 else missing)}.</span>"
+                    if missing else "") + "</p>")
+    mesh_text, expected = mesh_density(cfg)
+    parts.append(f"<div class='{'meta' if expected else 'warn'}'><b>Config:</b> "
+                 f"<code>{_e(config_name or 'not recorded')}</code><br><b>Mesh:</b> "
+                 f"{_e(mesh_text.removeprefix('Mesh: '))}</div>")
+    required = list(cfg["validation"]["required"])
+    split = verdict_split(validation, status, required)
+    runs, paper_line, checks_line, required_line = split_sentences(split)
+    failed = status[status.status != "converged"]
+    by_id = dict(zip(validation["id"], validation["verdict"]))
+    req_bad = [rid for rid in required if by_id.get(rid) != AGREES]
+    if len(failed) or req_bad:
+        lines = [f"<li>run <b>{_e(r.model)}/{_e(r.case)}/{_e(r.variant)}</b> FAILED at step {_e(r.step)}, load fraction "
+                 f"{_e(r.load_fraction)}: {_e(r.message)}</li>" for r in failed.itertuples()]
+        lines += [f"<li>required check <b>{_e(rid)}</b>: {_e(by_id.get(rid, 'no such row'))}</li>" for rid in req_bad]
+        parts.append(f"<div class='fail'><b>This pipeline run did not pass.</b> {_e(runs)} {_e(required_line)}"
+                     f"<ul>{''.join(lines)}</ul></div>")
+    else:
+        parts.append(f"<div class='ok'><b>The pipeline ran cleanly:</b> {_e(runs)} {_e(required_line)} "
+                     "That is not the same as reproducing the paper: see its numbers below.</div>")
+    parts.append(f"<p class='counts'><b>{_e(paper_line)}</b> {_e(checks_line)}</p>")
+    paper = validation[validation["kind"].isin(PAPER_KINDS)]
+    reasons = _short_reasons(cfg, validation)
+    rows = []
+    for _, r in paper.iterrows():
+        unit = "" if str(r["unit"]) in ("1", "") else f" {r['unit']}"
+        if str(r["paper_value"]):
+            value = str(r["paper_value"]) + (f" +/- {r['paper_plus_minus']}" if str(r["paper_plus_minus"]) else "") + unit
+        else:
+            value = f"\"{str(r['note']).split(';')[0].strip(chr(34))}\" (no number)"
+        where = "" if r["model"] == "all" else f" ({r['model']}/{r['case']}/{r['variant']})"
+        ours = pd.to_numeric(pd.Series([r["ours"]]), errors="coerce").iloc[0]
+        rows.append({"quantity": f"{r['id']}: {r['quantity']}{where}", "paper": value,
+                     "ours": (_fmt(float(ours)) + unit) if np.isfinite(ours) else "",
+                     "verdict": r["verdict"], "why": _why(r, reasons, expected)})
+    compact = pd.DataFrame(rows, columns=["quantity", "paper", "ours", "verdict", "why"])
+    parts.append("<h2 id='paper-numbers'>The paper's numbers</h2>"
+                 + ("" if expected else "<p>On this mesh the paper's numbers are not expected to agree; a difference "
+                                        "here is not a finding about the models.</p>")
+                 + "<div class='scroll'>" + _table(compact, row_class=lambda r: str(r["verdict"]).replace(" ", ""))
+                 + "</div><p class='note'>Longer explanations: <a href='#differences'>where we differ, and why</a>. "
+                 f"The internal checks ({split['checks']['total']} rows: curve stiffening, the paper's statements "
+                 "without a number, consistency) and every column: <a href='#validation'>the full table</a>.</p>")
+    return parts
+
+
+def build_report(cfg: dict, results_dir, out_dir, config_name: str | None = None) -> Path:
     """Write out_dir/index.html and out_dir/figures/*.png from a results folder; returns index.html."""
     from . import render
     from .experimental import ExperimentalCurveError, validate_experimental_dir
@@ -301,25 +417,12 @@ def build_report(cfg: dict, results_dir, out_dir) -> Path:
     status = pd.read_csv(results / "run_status.csv", keep_default_na=False)
     validation = pd.read_csv(results / "validation.csv", keep_default_na=False)
     warnings: list[str] = []
-    parts = [f"<h1>endopipe report</h1><p class='note'>endopipe {__version__}: finite-element bendotensegrity "
-             "models of endothelial cells, every load case and knockout of the reproduced paper. Units: um, pN, Pa; "
-             "strains are logarithmic principal strains unless named otherwise.</p>"]
-
-    # verdict at a glance
-    failed = status[status.status != "converged"]
+    parts = ["<h1>endopipe report</h1>", *_headline(cfg, validation, status, config_name),
+             f"<p class='note'>endopipe {__version__}: finite-element bendotensegrity models of endothelial cells, "
+             "every load case and knockout of the reproduced paper. Units: um, pN, Pa; strains are logarithmic "
+             "principal strains unless named otherwise.</p>"]
     counts = validation["verdict"].value_counts().to_dict()
     glance = ", ".join(f"{counts.get(k, 0)} {k}" for k in (AGREES, DIFFERS, NOT_COMPUTED))
-    req = validation[validation.required.astype(str) == "True"]
-    req_bad = req[req.verdict != AGREES]
-    if len(failed) or len(req_bad):
-        lines = [f"<li>run <b>{_e(r.model)}/{_e(r.case)}/{_e(r.variant)}</b> FAILED at step {_e(r.step)}, load fraction "
-                 f"{_e(r.load_fraction)}: {_e(r.message)}</li>" for r in failed.itertuples()]
-        lines += [f"<li>required check <b>{_e(r.id)}</b>: {_e(r.verdict)}</li>" for r in req_bad.itertuples()]
-        parts.append(f"<div class='fail'><b>This pipeline run did not pass.</b><ul>{''.join(lines)}</ul></div>")
-    else:
-        parts.append(f"<div class='ok'>All {len(status)} runs converged; every required check agrees.</div>")
-    parts.append(f"<p>Validation rows: {glance} (<a href='#validation'>table</a>). Runs: {len(status)}; "
-                 f"failed: {len(failed)}.</p>")
 
     # models
     parts.append("<h2 id='models'>The models and their cytoskeletons</h2><div class='grid'>")
@@ -406,14 +509,17 @@ def build_report(cfg: dict, results_dir, out_dir) -> Path:
     parts.append("</div>")
 
     # validation
-    cols = ["id", "kind", "model", "case", "variant", "quantity", "unit", "paper_value", "paper_plus_minus", "ours",
-            "relative_difference", "tolerance_rule", "verdict", "required", "note"]
+    # (the verdict next to the id, the wide text columns last, so the verdict shows on a narrow screen)
+    cols = ["id", "verdict", "ours", "paper_value", "paper_plus_minus", "unit", "relative_difference", "kind",
+            "model", "case", "variant", "quantity", "required", "tolerance_rule", "note"]
     shown = validation.reindex(columns=cols)
     shown["ours"] = pd.to_numeric(shown["ours"], errors="coerce")
     shown["relative_difference"] = pd.to_numeric(shown["relative_difference"], errors="coerce")
+    _, paper_line, checks_line, _ = split_sentences(verdict_split(validation, status, cfg["validation"]["required"]))
     parts.append("<h2 id='validation'>The paper against ours (results/validation.csv)</h2>"
-                 f"<p>{glance}. Tolerances and their reasons are in the config (<code>validation.tolerances</code>).</p>"
-                 + _table(shown, row_class=lambda r: str(r["verdict"]).replace(" ", "")))
+                 f"<p>{_e(paper_line)} {_e(checks_line)} All {len(validation)} rows: {glance}. Tolerances and their "
+                 "reasons are in the config (<code>validation.tolerances</code>).</p><div class='scroll'>"
+                 + _table(shown, row_class=lambda r: str(r["verdict"]).replace(" ", "")) + "</div>")
     parts.append(_differences(cfg, validation, summary))
 
     # mesh convergence and studies

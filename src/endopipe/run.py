@@ -1,11 +1,14 @@
 """One simulation job: (model, case, variant) -> results/runs/{model}/{case}/{variant}/.
 
-Writes, in this order: `solver.log` (streamed), `curve.partial.csv` (rewritten after every
-converged increment), then on success `prestressed.vtu`, `final.vtu`, `filaments.csv`,
-`curve.csv` (and `curve.partial.csv` removed), `summary.json`, and last `status.json`.  Every
-file is written to a temporary name and renamed, so an interrupted job never leaves a file that
-looks complete.  A failed solve keeps `curve.partial.csv`, writes no `summary.json`, and
-`status.json` says "failed" with the model, case, variant, step, load fraction and residual.
+Writes, in this order: `solver.log` (streamed), after every converged increment
+`curve.partial.csv` (rewritten) and, unless `output.state_series` is false, that state as
+`states/increment_NNNN.vtu` with `states.pvd` (the ParaView time series, rewritten), then on
+success `prestressed.vtu`, `final.vtu`, `filaments.csv`, `curve.csv` (and `curve.partial.csv`
+removed), `summary.json`, and last `status.json`.  Every file is written to a temporary name and
+renamed, so an interrupted job never leaves a file that looks complete.  A failed solve keeps
+`curve.partial.csv` (the header only when no increment converged), writes the last converged
+state as `last_converged.vtu` (the undeformed state when none converged) and no `summary.json`,
+and `status.json` says "failed" with the model, case, variant, step, load fraction and residual.
 `status.json` is the job's declared output: it exists only once the job has ended either way.
 Wall times live in `status.json` (and results/run_status.csv), never in `summary.json`, so the
 same config gives bitwise-identical `summary.csv` files.
@@ -48,18 +51,35 @@ def _json_default(o):
     raise TypeError(type(o))
 
 
+#: columns of the curve files that every case has (a curve without rows still has them)
+CURVE_COLUMNS = ["step", "pseudo_time", "load_fraction", "iterations", "stabilization_force_max_pN",
+                 "deformation_1", "force_pN"]
+STATES_DIR = "states"  # the state series: states.pvd beside it, one increment_NNNN.vtu per increment
+
+
 def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topology_json, out_dir,
-            shear_reference_json=None) -> dict:
-    """Run one job and write its outputs; returns the summary dict.  Raises on failure."""
+            shear_reference_json=None, progress=None) -> dict:
+    """Run one job and write its outputs; returns the summary dict.  Raises on failure.
+
+    progress: optional callable(dict) called after every converged increment with `increment`
+    (1, 2, ... over the job), `step`, `load_fraction`, `iterations` and `elapsed_s` (wall time
+    since the job started).
+    """
     from . import post
-    from .vtu import write_state_vtu
+    from .vtu import write_pvd, write_state_vtu
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for stale in ("status.json", "summary.json", "curve.csv", "curve.partial.csv"):
+    for stale in ("status.json", "summary.json", "curve.csv", "curve.partial.csv", "states.pvd",
+                  "last_converged.vtu"):
         (out / stale).unlink(missing_ok=True)
     for half_written in out.glob("*.tmp"):  # left by a job killed while writing
         half_written.unlink()
+    states_dir = out / STATES_DIR
+    if states_dir.is_dir():  # an earlier run's series
+        for old in [*states_dir.glob("increment_*.vtu"), *states_dir.glob(".*.part")]:
+            old.unlink()
+    state_series = bool(cfg.get("output", {}).get("state_series", True))
     log_file = open(out / "solver.log", "w", buffering=1)
     t0 = time.perf_counter()
 
@@ -68,6 +88,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 
     log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
     rows_seen = []
+    series = []  # (pseudo time, vtu path) of the state series
+    series_time = [0.0]  # wall time spent writing it (s)
 
     def fail(message: str, step: str, load_fraction: float, residual: float, result=None):
         """Record the failure (status.json, the log) and raise it as a SolverError."""
@@ -96,17 +118,27 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     def on_increment(row, rec, state, result):
         rows_seen.append(row)
         write_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
+        if state_series:
+            t_write = time.perf_counter()
+            vtu = write_state_vtu(states_dir / f"increment_{len(rows_seen):04d}.vtu", model, state, result.load,
+                                  result=result)
+            series.append((row["time"], vtu))
+            write_pvd(out / "states.pvd", series)
+            series_time[0] += time.perf_counter() - t_write
+        if progress is not None:
+            progress({"increment": len(rows_seen), "step": row["step"], "load_fraction": row["load_fraction"],
+                      "iterations": int(row["iterations"]), "elapsed_s": time.perf_counter() - t0})
 
     options = solver_options(cfg, log, model)
     try:
         outcome = run_case(model, case, cfg, options, on_increment, shear_total_force_pN=shear_force)
     except SolverError as err:
-        raise fail(f"{err} Partial curve: {out / 'curve.partial.csv'}", err.step, err.load_fraction, err.residual,
+        raise fail(_failure_outputs(out, model, err, rows_seen, log), err.step, err.load_fraction, err.residual,
                    err.result) from err
 
     pre, res = outcome.prestressed, outcome.result
-    write_state_vtu(out / "prestressed.vtu", model, pre.state, pre.load)
-    write_state_vtu(out / "final.vtu", model, res.state, res.load)
+    write_state_vtu(out / "prestressed.vtu", model, pre.state, pre.load, result=pre)
+    write_state_vtu(out / "final.vtu", model, res.state, res.load, result=res)
     filaments = post.filament_table(model, res.state, res.load)
     write_csv(out / "filaments.csv", filaments)
 
@@ -178,12 +210,38 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
                "n_dofs": model.dofmap.n_dofs, "quantities": quantities}
     write_csv(out / "curve.csv", curve)
     (out / "curve.partial.csv").unlink(missing_ok=True)
+    if state_series:
+        log(f"state series: {len(series)} files in {STATES_DIR}/ (states.pvd), written in {series_time[0]:.2f} s")
     log(f"done in {wall:.1f} s, {n_iter} Newton iterations")
     log_file.close()
     write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
     write_status(out, model_name, case, variant, "converged", wall_time_s=wall, newton_iterations=n_iter,
                  n_dofs=model.dofmap.n_dofs)
     return summary
+
+
+def _failure_outputs(out: Path, model, err: SolverError, rows_seen: list, log) -> str:
+    """After a failed solve: make sure `curve.partial.csv` exists (the header only when no
+    increment converged) and write the last converged state to `last_converged.vtu`; returns
+    the failure message naming both."""
+    from .vtu import write_state_vtu
+
+    partial = out / "curve.partial.csv"
+    if not rows_seen:
+        write_csv(partial, pd.DataFrame(columns=CURVE_COLUMNS))
+    n = len(rows_seen)
+    message = (f"{err} Partial curve ({n} converged increment{'s' if n != 1 else ''}"
+               f"{', header only' if not n else ''}): {partial}.")
+    result = err.result
+    if result is not None:
+        try:
+            vtu = write_state_vtu(out / "last_converged.vtu", model, result.state, result.load, result=result)
+        except Exception as exc:  # the failure record matters more than the picture of it
+            log(f"last_converged.vtu not written: {type(exc).__name__}: {exc}")
+        else:
+            what = "the undeformed state, as no increment converged" if not n else "the last converged increment"
+            message += f" State for ParaView ({what}): {vtu}."
+    return message
 
 
 def write_status(out_dir, model: str, case: str, variant: str, status: str, **fields):

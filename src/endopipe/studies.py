@@ -14,11 +14,13 @@ any job, naming the study, the value and the bound.
 from __future__ import annotations
 
 import copy
-import json
+import difflib
+import functools
+import math
 import re
 from dataclasses import dataclass
 
-from .config import ConfigError, _show, apply_overrides, load_schema, validate_config
+from .config import ConfigError, _show, apply_overrides, canonical_json, load_schema, validate_config
 
 # Cases of each model (as endopipe.loadcases.CASES, kept import-light for the Snakefile).
 CASES = {"suspended": ("compression", "tension"), "adherent": ("compression",),
@@ -51,7 +53,13 @@ class StudyPoint:
 
 def config_leaf_paths() -> set[str]:
     """Dotted paths of every setting of the schema (leaves under `properties`)."""
-    out: set[str] = set()
+    return set(_leaf_types())
+
+
+@functools.lru_cache(maxsize=1)
+def _leaf_types() -> dict:
+    """{dotted path of every setting: its schema types}."""
+    out: dict[str, frozenset] = {}
 
     def walk(schema, prefix):
         props = schema.get("properties")
@@ -59,14 +67,24 @@ def config_leaf_paths() -> set[str]:
             for key, sub in props.items():
                 walk(sub, f"{prefix}.{key}" if prefix else key)
         elif prefix:
-            out.add(prefix)
+            t = schema.get("type", ())
+            out[prefix] = frozenset([t] if isinstance(t, str) else t)
 
     walk(load_schema(), "")
     return out
 
 
 def point_name(key: str, value) -> str:
-    """Folder name of a sweep point: '<last key part>_<value>', e.g. 'prestrain_-0.24'."""
+    """Folder name of a sweep point: '<last key part>_<value>', e.g. 'prestrain_-0.24'.
+
+    Numbers are named by value: a number setting's value as a float ('shear_modulus_Pa_170.0'
+    for 170 and 170.0), an integer setting's whole value as an integer ('n_increments_10')."""
+    types = _leaf_types().get(key, frozenset())
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+        if "integer" in types and "number" not in types and float(value).is_integer():
+            value = int(value)
+        elif "number" in types:
+            value = float(value)
     text = value if isinstance(value, str) else (repr(value) if isinstance(value, float) else str(value))
     text = re.sub(r"[^A-Za-z0-9.+-]+", "_", text).strip("_") or "empty"
     return f"{key.rsplit('.', 1)[-1]}_{text}"
@@ -148,10 +166,8 @@ def study_problems(cfg: dict) -> list[str]:
                                 "give a setting of models, geometry, materials, mesh, topology, cases or solver")
                 bad_key = True
             elif key not in leaves:
-                near = sorted(p for p in leaves if p.rsplit(".", 1)[-1] == key.rsplit(".", 1)[-1])
-                hint = f"; did you mean {', '.join(near)}?" if near else "; see config/README.md for the keys"
-                problems.append(f"{path}: {key!r} -- not a config setting (give a full dotted path "
-                                f"like materials.actin_filament.prestrain){hint}")
+                problems.append(f"{path}: {key!r} -- not a config setting of study {name} (give a full dotted "
+                                f"path like materials.actin_filament.prestrain){_key_hint(key, leaves)}")
                 bad_key = True
         if bad_key:
             continue
@@ -169,6 +185,29 @@ def study_problems(cfg: dict) -> list[str]:
                     if p not in inherited and line not in problems:  # an override's problem is shared by every point
                         problems.append(line)
     return problems
+
+
+def _key_hint(key: str, leaves) -> str:
+    """'; did you mean <setting>?' for a study key that is not a setting, else where to look."""
+    same_name = sorted(p for p in leaves if p.rsplit(".", 1)[-1] == key.rsplit(".", 1)[-1])
+    # a typo in a full path: the closest setting, else one whose every part is a close spelling
+    near = (difflib.get_close_matches(key, sorted(leaves), n=1, cutoff=0.8) or _part_by_part(key, leaves)
+            if "." in key else [])
+    near = near or same_name
+    if near:
+        return f"; did you mean {', '.join(near)}?"
+    below = sorted(p for p in leaves if p.startswith(key + "."))
+    if below:
+        return f"; it is a section: give one of its settings, e.g. {below[0]}"
+    return "; see config/README.md for the keys"
+
+
+def _part_by_part(key: str, leaves) -> list[str]:
+    """The setting whose dotted parts are each a close spelling of the parts of `key`, if one is."""
+    parts = key.split(".")
+    found = [p for p in leaves if len(p.split(".")) == len(parts) and all(
+        a == b or difflib.SequenceMatcher(None, a, b).ratio() >= 0.75 for a, b in zip(parts, p.split(".")))]
+    return sorted(found)[:2]
 
 
 def _point_label(where: str, spec: dict, value, problem: str) -> str:
@@ -210,4 +249,5 @@ def tree_jobs(points, root: str) -> tuple:
 
 
 def _config_key(cfg: dict) -> str:
-    return json.dumps(cfg, sort_keys=True, default=str)
+    """Configs compared by value: an int and the equal float are the same setting."""
+    return canonical_json(cfg)

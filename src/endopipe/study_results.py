@@ -4,7 +4,8 @@
 swept_key, swept_value in front.  `changes.csv`: for each run and quantity, the change from
 each point to the next, (value_to - value_from) / |value_from|; for a sweep of
 mesh.size_factor from h to h/2 this is the mesh-convergence figure of paper Section 2.5.
-`plot.png`: each plotted quantity against the swept value, one line per run.
+`plot.png`: each plotted quantity against the swept value, one line per run, each run in one
+colour in every panel, named in the figure's one legend.
 """
 from __future__ import annotations
 
@@ -66,7 +67,25 @@ def point_changes(table: pd.DataFrame) -> pd.DataFrame:
                                        "relative_change"])
 
 
+def run_styles(runs) -> dict:
+    """(model, case, variant) -> (colour, marker), one style per run for every panel of a figure,
+    so the figure's one legend holds in each panel (a tension-only panel draws the tension run in
+    the tension run's colour, not in the first colour of the cycle)."""
+    runs = sorted(set(runs))
+    palette = [f"C{k}" for k in range(10)]
+    return {run: (palette[k % 10], "osd^v<>"[(k // 10) % 7]) for k, run in enumerate(runs)}
+
+
 def plot_study(cfg: dict, study: str, table: pd.DataFrame, out_png) -> None:
+    fig = study_figure(cfg, study, table)
+    tmp = Path(out_png).with_name(Path(out_png).name + ".tmp.png")
+    fig.savefig(tmp)
+    os.replace(tmp, out_png)
+
+
+def study_figure(cfg: dict, study: str, table: pd.DataFrame):
+    """The study's plot: one panel per quantity against the swept value, one line per run, one
+    legend for the figure (matplotlib Figure)."""
     from matplotlib.figure import Figure
 
     spec = cfg["studies"][study]
@@ -83,26 +102,30 @@ def plot_study(cfg: dict, study: str, table: pd.DataFrame, out_png) -> None:
     numeric = all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in swept)
     x = [float(v) for v in swept] if numeric else list(range(len(points)))
     key = (spec.get("sweep") or {}).get("key", "") or "point"
+    drawn = table[table.quantity.isin(present)]
+    styles = run_styles(zip(drawn["model"], drawn["case"], drawn["variant"]))
     for i, q in enumerate(present):
         ax = fig.add_subplot(rows, cols, i + 1)
         sub = table[table.quantity == q]
         for (m, c, v), grp in sub.groupby(["model", "case", "variant"], sort=True):
             ys = [grp[grp.point == p]["value"].astype(float).iloc[0] if (grp.point == p).any() else np.nan for p in points]
-            ax.plot(x, ys, "o-", label=f"{m}/{c}/{v}")
+            colour, marker = styles[(m, c, v)]
+            ax.plot(x, ys, "-", marker=marker, color=colour, label=f"{m}/{c}/{v}")
         unit = sub["unit"].iloc[0]
         ax.set_title(f"{q} ({unit})", fontsize=9)
         ax.set_xlabel(key, fontsize=8)
         if not numeric:
             ax.set_xticks(x, [str(p) for p in points], fontsize=7)
         ax.grid(alpha=0.3)
-        if i == 0:
-            ax.legend(fontsize=7)
+    if styles:
+        from matplotlib.lines import Line2D
+
+        handles = [Line2D([], [], color=c, marker=mk, label="/".join(run)) for run, (c, mk) in styles.items()]
+        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4), fontsize=7)
     if not present:
         fig.add_subplot(1, 1, 1).text(0.5, 0.5, "no plotted quantity was computed", ha="center")
     fig.suptitle(f"study {study}: {spec.get('description', '')}", fontsize=10)
-    tmp = Path(out_png).with_name(Path(out_png).name + ".tmp.png")
-    fig.savefig(tmp)
-    os.replace(tmp, out_png)
+    return fig
 
 
 def collect_study(cfg: dict, study: str, point_summaries, out_csv, out_changes_csv, out_png) -> pd.DataFrame:

@@ -44,6 +44,10 @@ COLUMNS = ["id", "kind", "model", "case", "variant", "quantity", "unit", "paper_
            "difference", "relative_difference", "tolerance", "tolerance_rule", "verdict", "required",
            "source_class", "where_in_paper", "note"]
 AGREES, DIFFERS, NOT_COMPUTED = "agrees", "differs", "not computed"
+# Rows that hold one of the paper's own results (its targets, and the one reading derived from
+# them); every other row is one of our checks (curve stiffening, the paper's statements without a
+# number, consistency).  The headline counts the two apart.
+PAPER_KINDS = ("paper target", "derived from the paper")
 
 
 def _float(text) -> float:
@@ -280,6 +284,68 @@ def write_validation(cfg, summary_csv, run_status_csv, runs_dir, out_csv, conver
     table = validate(cfg, summary_csv, run_status_csv, runs_dir, convergence_changes_csv)
     write_csv(out_csv, table)
     return table
+
+
+def verdict_split(table: pd.DataFrame, status: pd.DataFrame, required=()) -> dict:
+    """Counts for the headline: runs, the paper's numbers, our checks and the required checks.
+
+    {"runs": {"total", "converged"}, "paper" / "checks" / "required": {"total", AGREES, DIFFERS,
+    NOT_COMPUTED}}; a required id without a row counts as not computed.
+    """
+    def counts(verdicts) -> dict:
+        verdicts = list(verdicts)
+        return {"total": len(verdicts), **{v: sum(1 for x in verdicts if x == v) for v in (AGREES, DIFFERS, NOT_COMPUTED)}}
+
+    paper = table["kind"].isin(PAPER_KINDS)
+    by_id = dict(zip(table["id"], table["verdict"]))
+    return {"runs": {"total": len(status), "converged": int((status["status"] == "converged").sum())},
+            "paper": counts(table.loc[paper, "verdict"]), "checks": counts(table.loc[~paper, "verdict"]),
+            "required": counts(by_id.get(rid, NOT_COMPUTED) for rid in required)}
+
+
+def _of(c: dict, word: str) -> str:
+    """'8 of 21 agree (11 differ, 2 not computed)'."""
+    rest = [f"{c[v]} {label}" for v, label in ((DIFFERS, "differ" if c[DIFFERS] > 1 else "differs"),
+                                               (NOT_COMPUTED, "not computed")) if c[v]]
+    return f"{c[AGREES]} of {c['total']} {word}" + (f" ({', '.join(rest)})" if rest else "")
+
+
+def split_sentences(split: dict) -> tuple[str, str, str, str]:
+    """(runs, paper's numbers, internal checks, required checks) as short sentences."""
+    runs = split["runs"]
+    return (f"Runs: {runs['converged']} of {runs['total']} converged.",
+            f"Paper's numbers: {_of(split['paper'], 'agree')}.",
+            f"Internal checks: {_of(split['checks'], 'pass')}.",
+            f"Required checks: {_of(split['required'], 'agree')}." if split["required"]["total"]
+            else "Required checks: none listed (validation.required).")
+
+
+def mesh_density(cfg: dict) -> tuple[str, bool]:
+    """(one plain sentence on the mesh of this config, whether the paper's numbers are expected).
+
+    mesh.size_factor 1 is the paper's mesh density; larger factors are coarse check meshes on
+    which agreement is not expected; order 1 (linear tetrahedra) locks.
+    """
+    mesh = cfg["mesh"]
+    size, order = float(mesh["size_factor"]), int(mesh["order"])
+    kind = "quadratic" if order == 2 else "linear"
+    text = f"Mesh: mesh.size_factor {size:g}, order {order} ({kind} tetrahedra). "
+    if size == 1.0:
+        text += ("This is the paper's mesh density: the reproduction, where a difference from the paper's numbers "
+                 "is a finding.")
+        expected = True
+    elif size > 1.0:
+        text += (f"This is a coarse check mesh (elements {size:g} times the paper's size): it checks that the pipeline "
+                 "runs end to end; agreement with the paper's numbers is not expected on it.")
+        expected = False
+    else:
+        text += f"This mesh is finer than the paper's (elements {size:g} times its size)."
+        expected = True
+    if order == 1:
+        text += (" Linear tetrahedra lock in the nearly incompressible cytoplasm and nucleus, so agreement with the "
+                 "paper's numbers is not expected either.")
+        expected = False
+    return text, expected
 
 
 def check(cfg: dict, validation_csv, run_status_csv) -> list[str]:

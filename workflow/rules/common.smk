@@ -4,18 +4,23 @@
 # Every results tree has a root: `results` for the main config, and
 # `results/studies/{study}/{point}` for each point of each study (the main config with the
 # study's overrides).  The same rules build every tree; `{root}` is their first wildcard.
-import json
 
 import endopipe
 from snakemake.exceptions import WorkflowError
 
-from endopipe.config import ConfigError, validate_config, write_config
+from endopipe.config import (ConfigError, config_digest, describe_layers, snakemake_layers, validate_config,
+                             write_config)
 from endopipe.studies import MAIN_ROOT, expand_studies, main_jobs, tree_jobs
 
+# What Snakemake merged into `config`, in order: the configfile above, --configfile, --config.
+CONFIG_LAYERS = snakemake_layers(workflow.configfiles, workflow.config_settings.configfiles,
+                                 workflow.config_settings.config)
 try:
-    CFG = validate_config(config, source="the Snakemake config (configfile + --config)")
+    CFG = validate_config(config, source=describe_layers(label for label, _ in CONFIG_LAYERS),
+                          layers=CONFIG_LAYERS)
 except ConfigError as exc:
-    raise WorkflowError(f"{exc}\nFix the key(s) above in config/config.yaml or in --config.") from None
+    # the message ends with the file (or --config) each bad key is set in
+    raise WorkflowError(str(exc)) from None
 
 # Experimental curves (data/experimental/README.md) are checked here too, before any job.
 from endopipe.experimental import ExperimentalCurveError, validate_experimental_dir
@@ -43,7 +48,7 @@ def resolved_config(root):
     """The jobs read a tree's resolved config (every default filled) from this file.  It is
     written by `onstart` (not in a dry run) and its path is constant, so the shell commands never
     change with the config; reruns on a config change come from each rule's `params`, which hold
-    only the sections that rule reads."""
+    a digest of only the sections that rule reads (`digest_of`)."""
     return f"{root}/config.resolved.yaml"
 
 
@@ -55,10 +60,17 @@ wildcard_constraints:
     variant="hybrid|no_AF|no_MT|no_IF|no_CSK",
 
 
-def config_of(*sections):
-    """Params function: the config a rule reads for one model of one tree, as compact sorted JSON.
+def digest_of(picked):
+    """A rerun trigger for `params`: 'section:<12 hex>' per top-level section of `picked`, the
+    start of the sha256 of its canonical JSON (numbers by value), so a rerun reason names the
+    section that changed in a few characters instead of printing the config."""
+    return " ".join(f"{k}:{config_digest(v)}" for k, v in sorted(picked.items()))
 
-    Holds that model's geometry (the dome's includes the flat one it is built on) and the
+
+def config_of(*sections):
+    """Params function: a digest (`digest_of`) of the config a rule reads for one model of one tree.
+
+    Covers that model's geometry (the dome's includes the flat one it is built on) and the
     named top-level `sections`, so changing another model or section does not rerun the rule.
     """
 
@@ -67,7 +79,7 @@ def config_of(*sections):
         shapes = ["flat", "dome"] if wildcards.model == "dome" else [wildcards.model]
         picked = {"geometry": {m: cfg["geometry"][m] for m in shapes}}
         picked.update({k: cfg[k] for k in sections})
-        return json.dumps(picked, sort_keys=True, separators=(",", ":"))
+        return digest_of(picked)
 
     return params
 

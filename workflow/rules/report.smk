@@ -1,4 +1,16 @@
 # The reproduction check, the report and the final verdict of the main tree.
+import os
+
+
+def config_files_name():
+    """The config file(s) this run was made from, as named at the top of the report: the
+    Snakefile's own, then each --configfile merged over it, then the keys given by --config."""
+    cli = [os.path.relpath(f) for f in workflow.overwrite_configfiles]
+    files = [os.path.relpath(f) for f in workflow.configfiles]
+    names = list(dict.fromkeys([f for f in files if f not in cli] + cli))
+    given = sorted((getattr(workflow.config_settings, "config", None) or {}).keys())
+    return " + ".join(names or ["the Snakemake config"]) + (f" + --config {', '.join(given)}" if given else "")
+
 
 
 rule validate:
@@ -14,7 +26,7 @@ rule validate:
     params:
         version=VERSION,
         config=resolved_config(MAIN),
-        sections=json.dumps({k: CFG[k] for k in ("validation", "geometry")}, sort_keys=True),
+        sections=digest_of({k: CFG[k] for k in ("validation", "geometry")}),
         convergence=lambda wildcards, input: f"--convergence {input.convergence}" if "convergence" in input.keys() else "",
     threads: 1
     conda:
@@ -44,6 +56,7 @@ rule report:
         version=VERSION,
         config=resolved_config(MAIN),
         studies=" ".join(STUDIES),
+        config_name=config_files_name(),
     threads: 1
     conda:
         "../envs/endopipe.yaml"
@@ -52,7 +65,7 @@ rule report:
         mem_mb=4000,
     shell:
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe report --config {params.config}"
-        " --results results --out-dir results/report > {log} 2>&1"
+        " --config-name {params.config_name:q} --results results --out-dir results/report > {log} 2>&1"
 
 
 rule check:
@@ -69,7 +82,7 @@ rule check:
     params:
         version=VERSION,
         config=resolved_config(MAIN),
-        required=json.dumps(CFG["validation"]["required"]),
+        required=digest_of({"required": CFG["validation"]["required"]}),
     threads: 1
     conda:
         "../envs/endopipe.yaml"

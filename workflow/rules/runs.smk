@@ -2,6 +2,8 @@
 # not converge still ends its job: status.json says "failed", curve.partial.csv holds the curve
 # up to the last converged step and no summary.json is written; the tables and the report list
 # the run as failed, and the final check rule (report.smk) then fails the workflow.
+# A solve's log (results/logs/solve/) gets one line per converged increment and a last line with
+# the outcome, increments, Newton iterations and wall time.
 
 
 rule runs:

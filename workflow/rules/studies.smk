@@ -17,7 +17,7 @@ rule collect_study:
     params:
         version=VERSION,
         config=lambda wildcards: resolved_config(MAIN),
-        study=lambda wildcards: json.dumps(CFG["studies"][wildcards.study], sort_keys=True),
+        study=lambda wildcards: digest_of({"study": CFG["studies"][wildcards.study]}),
     threads: 1
     conda:
         "../envs/endopipe.yaml"

@@ -895,6 +895,17 @@ properties:
         exclusiveMinimum: 0
         exclusiveMaximum: 1
 
+  # ------------------------------------------------------------------ output
+  output:
+    description: What each run folder holds besides the tables (README, "Results"); changes no result.
+    type: object
+    additionalProperties: false
+    properties:
+      state_series:
+        description: 'Write every converged increment as states/increment_NNNN.vtu with states.pvd, the ParaView time series (displacement, stresses, reactions, contact forces), beside prestressed.vtu and final.vtu (bool). false = only those two.'
+        type: boolean
+        default: true
+
 
   # ------------------------------------------------------------------ studies
   studies:
