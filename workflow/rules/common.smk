@@ -5,11 +5,14 @@
 # `results/studies/{study}/{point}` for each point of each study (the main config with the
 # study's overrides).  The same rules build every tree; `{root}` is their first wildcard.
 
+import os
+
 import endopipe
 from snakemake.exceptions import WorkflowError
 
 from endopipe.config import (ConfigError, config_digest, describe_layers, snakemake_layers, validate_config,
                              write_config)
+from endopipe.job_estimates import solve_runtime_min
 from endopipe.studies import MAIN_ROOT, expand_studies, main_jobs, tree_jobs
 
 # What Snakemake merged into `config`, in order: the configfile above, --configfile, --config.
@@ -141,3 +144,15 @@ onstart:
     for _root, _cfg in CONFIGS.items():
         write_config(_cfg, resolved_config(_root),
                      header=f"resolved by endopipe {VERSION}; written at the start of each run")
+
+
+onsuccess:
+    if os.path.exists("results/report/index.html"):
+        print("endopipe: the report is results/report/index.html")
+    if os.path.exists("results/check.txt"):
+        print(open("results/check.txt").read().splitlines()[0])
+
+
+onerror:
+    if os.path.exists("results/report/index.html"):
+        print("endopipe: the report (it lists what failed) is results/report/index.html")

@@ -32,7 +32,9 @@ rule solve:
     conda:
         "../envs/endopipe.yaml"
     resources:
-        runtime=60,
+        # minutes: measured at the paper's density, scaled to the tree's mesh (endopipe.job_estimates)
+        runtime=lambda wildcards: solve_runtime_min(wildcards.model, wildcards.case,
+                                                    CONFIGS[wildcards.root]["mesh"]["size_factor"]),
         mem_mb=6000,
     shell:
         # One BLAS/OpenMP/MKL thread per job: with -j2 on two cores more threads only slow things down.

@@ -1,0 +1,24 @@
+"""The solve jobs' runtime estimates (Snakemake `runtime`, minutes): never below the measured times."""
+import pytest
+
+from endopipe.job_estimates import SLOWEST_RUN_AT_PAPER_DENSITY_MIN, solve_runtime_min
+from endopipe.loadcases import CASES
+
+# the slowest run of each case measured at the paper's density on two cores (seconds)
+MEASURED_S = {("suspended", "compression"): 3595, ("suspended", "tension"): 1164, ("flat", "shear"): 311,
+              ("dome", "shear"): 270, ("flat", "compression"): 104}
+
+
+def test_every_case_has_an_estimate_not_below_what_was_measured():
+    assert set(SLOWEST_RUN_AT_PAPER_DENSITY_MIN) == {(m, c) for m, cases in CASES.items() for c in cases}
+    for key, seconds in MEASURED_S.items():
+        assert solve_runtime_min(*key, 1.0) >= seconds / 60.0, key
+
+
+@pytest.mark.parametrize("model,case", sorted(SLOWEST_RUN_AT_PAPER_DENSITY_MIN))
+def test_coarser_meshes_take_less_and_at_least_two_minutes(model, case):
+    times = [solve_runtime_min(model, case, f) for f in (0.5, 1.0, 2.0, 2.5, 4.0)]
+    assert times == sorted(times, reverse=True) and min(times) >= 2
+    assert times[0] > times[1] or times[1] == 2  # a finer mesh is never estimated cheaper
+    # the CI hybrid sphere compression took 68 s at size factor 2.5
+    assert solve_runtime_min("suspended", "compression", 2.5) >= 68 / 60.0
