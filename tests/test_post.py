@@ -419,3 +419,28 @@ def test_cross_section_of_a_faceted_surface():
         conn6.append([*t, *mids])
     octa6 = SimpleNamespace(state0=SimpleNamespace(x0_um=np.array(x6)), mesh={"surface_tris": np.array(conn6)})
     assert cross_section_area_um2(octa6, axis=2) == pytest.approx(2.0, rel=1e-12)
+
+
+def test_prestress_network_summary_and_bonded_focal_adhesions():
+    """The prestress retained by the AFs (mean force over EA |eps0|), the MTs' compression, and
+    the FAs tied at the end, on a hand-made network whose answers are counted by hand."""
+    from types import SimpleNamespace
+
+    from endopipe.post import fa_bonded_count, prestress_network_summary
+
+    af = SimpleNamespace(EA_pN=np.array([100.0, 200.0]), prestrain=np.array([-0.1, -0.05]))
+    mt = SimpleNamespace()
+    model = SimpleNamespace(families={"AF": af, "MT": mt},
+                            topology={"families": {"MT": {"filament": [0, 0, 1, 1, 2]}}, "focal_adhesions": [0, 1, 2]},
+                            topology_node=np.array([4, 7, 9]), dofmap=SimpleNamespace(n_dofs=30))
+    table = pd.DataFrame({"family": ["AF", "AF", "MT", "MT", "MT", "MT", "MT"],
+                          "force_pN": [5.0, 2.5, -2.0, 1.0, 3.0, -1.0, -0.5],
+                          "axial_force_pN": [np.nan, np.nan, -2.0, 1.0, 3.0, -1.0, -0.5]})
+    got = prestress_network_summary(model, table)
+    # AFs: 5 of 10 and 2.5 of 10 pN asked for; MTs: mean axial -0.5, 1 and -0.5 pN (3 elements
+    # are compressed, 2 MTs)
+    assert got == {"prestress_AF_force_fraction": pytest.approx(0.375), "prestress_MT_max_compression_pN": 2.0,
+                   "prestress_MT_compressed_count": 2}
+    # FA nodes 4, 7, 9: node 7 tied in z, node 9 in x; node 4 free (DOF 15 is node 5's)
+    result = SimpleNamespace(constrained_dofs=np.array([3 * 7 + 2, 3 * 9, 15]))
+    assert fa_bonded_count(model, result) == 2

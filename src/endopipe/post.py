@@ -296,6 +296,47 @@ def _first(out: dict, *keys):
     return None
 
 
+def prestress_network_summary(model, prestressed_table: pd.DataFrame) -> dict:
+    """How much of the cytoskeleton's prestress the prestressed state keeps (issue "the
+    cytoskeleton that carries load"), from `filament_table` of the prestressed state:
+
+    - `prestress_{AF,AB}_force_fraction`: the mean truss force over EA |eps0|, the force each
+      filament's prestrain asks for on a rigid cell (1 = nothing relaxed; absent without prestrain);
+    - `prestress_MT_max_compression_pN`: the largest compressive axial force of any MT element
+      (0 if none is compressed);
+    - `prestress_MT_compressed_count`: MTs whose mean axial force over their elements is compressive.
+    """
+    out = {}
+    for fam in ("AF", "AB"):
+        es = model.families.get(fam)
+        sub = prestressed_table[prestressed_table["family"] == fam]
+        if es is None or not len(sub):
+            continue
+        asked = np.asarray(es.EA_pN, float) * np.abs(np.asarray(es.prestrain, float))
+        if np.all(asked > 0.0):
+            out[f"prestress_{fam}_force_fraction"] = float(np.mean(sub["force_pN"].to_numpy(float) / asked))
+    mt = prestressed_table[prestressed_table["family"] == "MT"]
+    if len(mt) and model.topology is not None:
+        axial = mt["axial_force_pN"].to_numpy(float)
+        out["prestress_MT_max_compression_pN"] = float(max(0.0, -axial.min()))
+        filament = np.asarray(model.topology["families"]["MT"]["filament"], dtype=np.int64)
+        mean_axial = np.bincount(filament, weights=axial) / np.bincount(filament)
+        out["prestress_MT_compressed_count"] = int(np.sum(mean_axial < 0.0))
+    return out
+
+
+def fa_bonded_count(model, result) -> int:
+    """Focal adhesions tied at the end of `result`: any translational DOF of the FA node prescribed
+    (a bonded pipette or plate, a face held or moved, a contact plate)."""
+    fa = fa_nodes(model)
+    constrained = getattr(result, "constrained_dofs", None)
+    if not fa.size or constrained is None:
+        return 0
+    tied = np.zeros(model.dofmap.n_dofs, dtype=bool)
+    tied[np.asarray(constrained, dtype=np.int64)] = True
+    return int(np.sum(tied[3 * fa] | tied[3 * fa + 1] | tied[3 * fa + 2]))
+
+
 def filament_table(model, state, load=None) -> pd.DataFrame:
     """One row per AF/AB/IF truss and per MT beam element (SPEC "forces in every AF/AB/IF and
     axial force plus bending moment in every MT").

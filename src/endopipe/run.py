@@ -193,6 +193,10 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         if len(sub):
             put(f"prestress_{fam}_strain_mean", sub["strain"].mean(), "1", "engineering strain against the meshed length")
             put(f"prestress_{fam}_force_mean_pN", sub["force_pN"].mean(), "pN")
+    for key, value in post.prestress_network_summary(model, pre_fil).items():
+        put(key, value, "pN" if key.endswith("_pN") else "1")
+    if model.topology is not None:
+        put("fa_bonded_count", post.fa_bonded_count(model, res), "1", "focal adhesions tied to a pipette, plate or face at the end")
     for fam, sub in filaments.groupby("family"):
         if fam != "MT":
             put(f"{fam}_slack_count", int(sub["slack"].sum()), "1")
