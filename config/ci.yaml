@@ -2,6 +2,9 @@
 # quickly (not to reproduce the paper's numbers).  Keys not given take the schema defaults
 # (the paper's values, as in config/config.yaml).
 
+# Its own results tree, so a coarse run never overwrites the default config's outputs.
+results_root: results/ci
+
 models: [suspended, adherent, flat, dome]
 
 mesh:

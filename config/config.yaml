@@ -3,6 +3,8 @@
 # checked against workflow/schemas/config.schema.yaml.  Write large numbers as 1.2e+9 or
 # 1.2e9 (both are read as numbers).
 
+results_root: results             # every output of this config (config/ci.yaml: results/ci)
+
 models: [suspended, adherent, flat, dome]
 
 geometry:

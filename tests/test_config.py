@@ -110,7 +110,7 @@ BAD = [
     ({"models": []}, "models: [] -- must list at least 1 entry"),
     ({"models": ["flat", "flat"]}, "models: [flat, flat] -- must list each entry at most once"),
     ({"solver": {"tol": 1}}, "solver.tol: unknown key -- allowed keys here: linear_solver, residual_rtol, increment_rtol, mt_stabilization_pN_per_um, sphere_tilt_stabilization_pN_per_um, truss_slack_smoothing_strain, max_iterations, contact_releases_per_increment, contact_pass_rtol"),
-    ({"load": {}}, "load: unknown key -- allowed keys here: models, geometry, materials, mesh, topology, cases, solver, output, studies, validation"),
+    ({"load": {}}, "load: unknown key -- allowed keys here: results_root, models, geometry, materials, mesh, topology, cases, solver, output, studies, validation"),
     ({"geometry": {"suspended": {"cell_diamter_um": 7.4}}},
      "geometry.suspended.cell_diamter_um: unknown key -- allowed keys here: cell_diameter_um, nucleus_diameter_um"),
     ({"geometry": {"flat": {"edge_um": "long"}}}, "geometry.flat.edge_um: 'long' -- must be a number"),
@@ -176,3 +176,20 @@ def test_missing_or_broken_file(tmp_path):
     bad.write_text("mesh: [unclosed\n")
     with pytest.raises(ConfigError, match="not valid YAML"):
         load_config(bad)
+
+
+@pytest.mark.parametrize("root", ["../elsewhere", "/abs/path", "results/", ""])
+def test_results_root_must_be_a_relative_folder(root):
+    """results_root stays inside the workflow folder, so a config cannot write outside it."""
+    with pytest.raises(ConfigError) as info:
+        validate_config({"results_root": root})
+    assert any(p.startswith("results_root:") for p in info.value.problems)
+
+
+def test_study_trees_live_under_the_results_root():
+    from endopipe.studies import expand_studies
+
+    cfg = validate_config({"results_root": "results/mine", "studies": {
+        "g": {"runs": ["flat/shear/hybrid"], "sweep": {"key": "materials.cytoplasm.shear_modulus_Pa", "values": [85.0, 170.0]}}}})
+    points = expand_studies(cfg)
+    assert [p.root for p in points] == ["results/mine/studies/g/shear_modulus_Pa_85.0", "results/mine"]

@@ -189,7 +189,7 @@ def test_study_plot_legend_names_each_panels_colours():
 
 @pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
 def test_the_report_rule_names_the_workflows_config_files(repo):
-    res = subprocess.run([sys.executable, "-m", "snakemake", "results/report/index.html", "--configfile",
+    res = subprocess.run([sys.executable, "-m", "snakemake", "results/ci/report/index.html", "--configfile",
                           "config/ci.yaml", "--cores", "1", "--dry-run", "--forceall", "--printshellcmds"],
                          cwd=repo, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr

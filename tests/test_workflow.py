@@ -68,7 +68,9 @@ def test_dry_run_of_a_subset(repo):
     # the size-3 tree that flat_shear_top_face's x_increment shares, and flat and dome for each
     # of its two other readings
     assert counts["topology"] == 1 + 5 + 1 + 2 * 2 and counts["mesh"] == 1 + 5 + 1 + 2 * 2
-    assert "results/meshes/flat.npz" in res.stdout and "results/meshes/suspended.npz" not in res.stdout
+    # config/ci.yaml's results_root: the coarse run never writes into the default config's tree
+    assert "results/ci/meshes/flat.npz" in res.stdout and "results/ci/meshes/suspended.npz" not in res.stdout
+    assert not re.search(r"results/(meshes|runs|topology)/", res.stdout)
 
 
 def test_bad_config_stops_before_any_job(repo):

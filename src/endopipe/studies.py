@@ -25,9 +25,8 @@ from .config import ConfigError, _show, apply_overrides, canonical_json, load_sc
 # Cases of each model (as endopipe.loadcases.CASES, kept import-light for the Snakefile).
 CASES = {"suspended": ("compression", "tension"), "adherent": ("compression",),
          "flat": ("compression", "shear"), "dome": ("shear",)}
-MAIN_ROOT = "results"
-STUDY_ROOT = "results/studies"
-NOT_OVERRIDABLE = ("studies", "validation")
+MAIN_ROOT = "results"  # the default of `results_root`: the main tree of a config
+NOT_OVERRIDABLE = ("studies", "validation", "results_root")
 
 
 @dataclass(frozen=True)
@@ -39,11 +38,12 @@ class StudyPoint:
     value: object
     config: dict
     runs: tuple  # ((model, case, variant), ...), dependencies included
-    shared_root: str = ""  # the tree of an identical config (results/ or an earlier point's), if any
+    shared_root: str = ""  # the tree of an identical config (the main tree or an earlier point's), if any
+    results_root: str = MAIN_ROOT  # the config's `results_root`
 
     @property
     def folder(self) -> str:
-        return f"{STUDY_ROOT}/{self.study}/{self.name}"
+        return f"{self.results_root}/studies/{self.study}/{self.name}"
 
     @property
     def root(self) -> str:
@@ -231,15 +231,16 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
     main_key = _config_key(validate_config(copy.deepcopy(base)))
     on_main = set(main_jobs(cfg))
     first_tree: dict[str, str] = {}  # config -> folder of the first point with it
+    root = cfg.get("results_root", MAIN_ROOT)
     for name, spec in (cfg.get("studies") or {}).items():
         if not spec.get("enabled", True):
             continue
         for point, value, overrides in _point_overrides(spec):
             point_cfg = validate_config(apply_overrides(copy.deepcopy(base), overrides))
             runs = with_reference_runs(parse_run(r) for r in spec["runs"])
-            key, folder = _config_key(point_cfg), f"{STUDY_ROOT}/{name}/{point}"
-            shared = MAIN_ROOT if key == main_key and set(runs) <= on_main else first_tree.setdefault(key, folder)
-            points.append(StudyPoint(name, point, value, point_cfg, runs, "" if shared == folder else shared))
+            key, folder = _config_key(point_cfg), f"{root}/studies/{name}/{point}"
+            shared = root if key == main_key and set(runs) <= on_main else first_tree.setdefault(key, folder)
+            points.append(StudyPoint(name, point, value, point_cfg, runs, "" if shared == folder else shared, root))
     return points
 
 

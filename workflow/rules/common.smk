@@ -6,6 +6,7 @@
 # study's overrides).  The same rules build every tree; `{root}` is their first wildcard.
 
 import os
+import re
 
 import endopipe
 from snakemake.exceptions import WorkflowError
@@ -13,7 +14,7 @@ from snakemake.exceptions import WorkflowError
 from endopipe.config import (ConfigError, config_digest, describe_layers, snakemake_layers, validate_config,
                              write_config)
 from endopipe.job_estimates import solve_runtime_min
-from endopipe.studies import MAIN_ROOT, expand_studies, main_jobs, tree_jobs
+from endopipe.studies import expand_studies, main_jobs, tree_jobs
 
 # What Snakemake merged into `config`, in order: the configfile above, --configfile, --config.
 CONFIG_LAYERS = snakemake_layers(workflow.configfiles, workflow.config_settings.configfiles,
@@ -37,10 +38,10 @@ EXPERIMENTAL_FILES = sorted(str(c.path) for c in EXPERIMENTAL_CURVES)
 
 MODELS = CFG["models"]
 VERSION = endopipe.__version__
-MAIN = MAIN_ROOT
+MAIN = CFG["results_root"]  # the main tree: results/ by default, results/ci for config/ci.yaml
 STUDY_POINTS = expand_studies(CFG)
 # root -> resolved config of that tree (points with the same config share one tree, and a point
-# identical to the main config reads `results`: endopipe.studies)
+# identical to the main config reads the main tree: endopipe.studies)
 CONFIGS = {MAIN: CFG, **{p.root: p.config for p in STUDY_POINTS if p.root != MAIN}}
 STUDIES = {}  # study name -> [points]
 for _p in STUDY_POINTS:
@@ -56,7 +57,7 @@ def resolved_config(root):
 
 
 wildcard_constraints:
-    root=r"results(/studies/[a-z][a-z0-9_]*/[^/]+)?",
+    root=re.escape(MAIN) + r"(/studies/[a-z][a-z0-9_]*/[^/]+)?",
     study=r"[a-z][a-z0-9_]*",
     model="|".join(["suspended", "adherent", "flat", "dome"]),
     case="compression|tension|shear",
@@ -115,29 +116,29 @@ def study_point_summaries(wildcards):
 def convergence_changes(wildcards):
     """changes.csv of the mesh convergence study, when the config has it."""
     name = CFG["validation"]["mesh_convergence_study"]
-    return {"convergence": f"results/studies/{name}/changes.csv"} if name in STUDIES else {}
+    return {"convergence": f"{MAIN}/studies/{name}/changes.csv"} if name in STUDIES else {}
 
 
 def frame_targets():
     """Meshes, cytoskeletons and their tables for the models of the main config."""
     return [
-        *expand("results/topology/{model}.{ext}", model=MODELS, ext=["json", "png"]),
-        *expand("results/meshes/{model}{suffix}", model=MODELS, suffix=[".vtu", ".npz", "_quality.json"]),
-        "results/meshes/quality.csv",
-        "results/topology/counts.csv",
+        *expand(f"{MAIN}/topology/{{model}}.{{ext}}", model=MODELS, ext=["json", "png"]),
+        *expand(f"{MAIN}/meshes/{{model}}{{suffix}}", model=MODELS, suffix=[".vtu", ".npz", "_quality.json"]),
+        f"{MAIN}/meshes/quality.csv",
+        f"{MAIN}/topology/counts.csv",
     ]
 
 
 def study_targets():
-    return [f"results/studies/{name}/{out}" for name in STUDIES
+    return [f"{MAIN}/studies/{name}/{out}" for name in STUDIES
             for out in ("study_summary.csv", "changes.csv", "plot.png")]
 
 
 def all_targets():
     """Every final output: the frame, every run, the studies, the validation, the report and the
     final check (which fails when a required verdict does not agree or a run failed)."""
-    return [*frame_targets(), "results/summary.csv", *study_targets(), "results/validation.csv",
-            "results/report/index.html", "results/check.txt"]
+    return [*frame_targets(), f"{MAIN}/summary.csv", *study_targets(), f"{MAIN}/validation.csv",
+            f"{MAIN}/report/index.html", f"{MAIN}/check.txt"]
 
 
 onstart:
@@ -147,12 +148,12 @@ onstart:
 
 
 onsuccess:
-    if os.path.exists("results/report/index.html"):
-        print("endopipe: the report is results/report/index.html")
-    if os.path.exists("results/check.txt"):
-        print(open("results/check.txt").read().splitlines()[0])
+    if os.path.exists(f"{MAIN}/report/index.html"):
+        print(f"endopipe: the report is {MAIN}/report/index.html")
+    if os.path.exists(f"{MAIN}/check.txt"):
+        print(open(f"{MAIN}/check.txt").read().splitlines()[0])
 
 
 onerror:
-    if os.path.exists("results/report/index.html"):
-        print("endopipe: the report (it lists what failed) is results/report/index.html")
+    if os.path.exists(f"{MAIN}/report/index.html"):
+        print(f"endopipe: the report (it lists what failed) is {MAIN}/report/index.html")

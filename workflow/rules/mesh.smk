@@ -28,17 +28,17 @@ rule mesh:
 rule collect_frame:
     """Tables over all models: mesh quality and cytoskeleton counts (ours beside the paper's)."""
     input:
-        quality=expand("results/meshes/{model}_quality.json", model=MODELS),
-        topology=expand("results/topology/{model}.json", model=MODELS),
+        quality=expand(f"{MAIN}/meshes/{{model}}_quality.json", model=MODELS),
+        topology=expand(f"{MAIN}/topology/{{model}}.json", model=MODELS),
     output:
         quality=report(
-            "results/meshes/quality.csv", caption="../report/quality.rst", category="Meshes"
+            f"{MAIN}/meshes/quality.csv", caption="../report/quality.rst", category="Meshes"
         ),
         counts=report(
-            "results/topology/counts.csv", caption="../report/counts.rst", category="Cytoskeleton"
+            f"{MAIN}/topology/counts.csv", caption="../report/counts.rst", category="Cytoskeleton"
         ),
     log:
-        "results/logs/collect_frame.log",
+        f"{MAIN}/logs/collect_frame.log",
     params:
         version=VERSION,
     threads: 1

@@ -17,15 +17,16 @@ rule validate:
     """results/validation.csv: every paper target and check, ours beside the paper's, with a verdict."""
     input:
         unpack(convergence_changes),
-        summary="results/summary.csv",
-        status="results/run_status.csv",
+        summary=f"{MAIN}/summary.csv",
+        status=f"{MAIN}/run_status.csv",
     output:
-        report("results/validation.csv", caption="../report/validation.rst", category="Validation"),
+        report(f"{MAIN}/validation.csv", caption="../report/validation.rst", category="Validation"),
     log:
-        "results/logs/validate.log",
+        f"{MAIN}/logs/validate.log",
     params:
         version=VERSION,
         config=resolved_config(MAIN),
+        results=MAIN,
         sections=digest_of({k: CFG[k] for k in ("validation", "geometry")}),
         convergence=lambda wildcards, input: f"--convergence {input.convergence}" if "convergence" in input.keys() else "",
     threads: 1
@@ -36,7 +37,7 @@ rule validate:
         mem_mb=1000,
     shell:
         "endopipe validate --config {params.config} --summary {input.summary} --run-status {input.status}"
-        " --runs-dir results/runs {params.convergence} --out-csv {output} > {log} 2>&1"
+        " --runs-dir {params.results}/runs {params.convergence} --out-csv {output} > {log} 2>&1"
 
 
 rule report:
@@ -44,19 +45,20 @@ rule report:
     input:
         frame_targets(),
         study_targets(),
-        summary="results/summary.csv",
-        status="results/run_status.csv",
-        validation="results/validation.csv",
+        summary=f"{MAIN}/summary.csv",
+        status=f"{MAIN}/run_status.csv",
+        validation=f"{MAIN}/validation.csv",
         experimental=EXPERIMENTAL_FILES,
     output:
-        "results/report/index.html",
+        f"{MAIN}/report/index.html",
     log:
-        "results/logs/report.log",
+        f"{MAIN}/logs/report.log",
     params:
         version=VERSION,
         config=resolved_config(MAIN),
         studies=" ".join(STUDIES),
         config_name=config_files_name(),
+        results=MAIN,
     threads: 1
     conda:
         "../envs/endopipe.yaml"
@@ -65,20 +67,20 @@ rule report:
         mem_mb=4000,
     shell:
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe report --config {params.config}"
-        " --config-name {params.config_name:q} --results results --out-dir results/report > {log} 2>&1"
+        " --config-name {params.config_name:q} --results {params.results} --out-dir {params.results}/report > {log} 2>&1"
 
 
 rule check:
     """The final verdict: fails (after the report is written) when a run failed or a verdict listed
     in validation.required does not agree; results/check.txt records a pass."""
     input:
-        validation="results/validation.csv",
-        status="results/run_status.csv",
-        report="results/report/index.html",
+        validation=f"{MAIN}/validation.csv",
+        status=f"{MAIN}/run_status.csv",
+        report=f"{MAIN}/report/index.html",
     output:
-        "results/check.txt",
+        f"{MAIN}/check.txt",
     log:
-        "results/logs/check.log",
+        f"{MAIN}/logs/check.log",
     params:
         version=VERSION,
         config=resolved_config(MAIN),

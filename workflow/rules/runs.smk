@@ -9,7 +9,7 @@
 rule runs:
     """Every enabled load case and knockout of the main config, and the tidy results table."""
     input:
-        "results/summary.csv",
+        f"{MAIN}/summary.csv",
 
 
 rule solve:

@@ -8,12 +8,12 @@ rule collect_study:
     input:
         study_point_summaries,
     output:
-        summary="results/studies/{study}/study_summary.csv",
-        changes="results/studies/{study}/changes.csv",
-        plot=report("results/studies/{study}/plot.png", caption="../report/study.rst", category="Studies",
+        summary=f"{MAIN}/studies/{{study}}/study_summary.csv",
+        changes=f"{MAIN}/studies/{{study}}/changes.csv",
+        plot=report(f"{MAIN}/studies/{{study}}/plot.png", caption="../report/study.rst", category="Studies",
                     labels={"study": "{study}"}),
     log:
-        "results/logs/studies/{study}.log",
+        f"{MAIN}/logs/studies/{{study}}.log",
     params:
         version=VERSION,
         config=lambda wildcards: resolved_config(MAIN),

@@ -12,6 +12,13 @@ type: object
 additionalProperties: false
 properties:
 
+  # ------------------------------------------------------------------ results
+  results_root:
+    description: 'Folder (relative to the workflow) that holds every output of this config: the main tree, studies/, report/, the tables and the final check. config/ci.yaml uses results/ci, so the coarse and the default run never overwrite each other; give each variant config its own.'
+    type: string
+    pattern: '^[A-Za-z0-9_][A-Za-z0-9_.-]*(/[A-Za-z0-9_][A-Za-z0-9_.-]*)*$'
+    default: results
+
   # ------------------------------------------------------------------ models
   models:
     description: Cell models to build (and later to load); any subset of the four, each at most once.
