@@ -8,7 +8,6 @@ import json
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
 from endopipe.config import load_config
 from endopipe.elements.membrane import MembraneElementSet
@@ -21,7 +20,7 @@ from endopipe.state import DofMap, State
 
 from conftest import COARSE, REPO, write_frame
 from test_membrane import rect_tri3
-from test_solid import box_tet4
+from test_solid import box_tet4, uniaxial_stress_closed_form
 
 # What each knockout removes (paper, Section 3.6), written out here rather than read from the
 # package, so that a wrong table in the package is caught.
@@ -58,19 +57,9 @@ LENGTHS = (2.0, 1.0, 1.0)  # block [0, 2] x [0, 1] x [0, 1] um
 
 
 def uniaxial_nominal_stress(l, G=G_CYTO, K=K_CYTO):
-    """Nominal stress P11 (Pa) of uniaxial stress F = diag(l, m, m) for
-    W = G/2 (J^-2/3 tr C - 3) + K/2 (J - 1)^2: with J = l m^2, a = G J^-2/3 and
-    b = K J (J - 1) - a (l^2 + 2 m^2) / 3, P = a F + b F^-T, so P22 = a m + b / m = 0 fixes m
-    and P11 = a l + b / l."""
-
-    def parts(m):
-        J = l * m * m
-        a = G * J ** (-2.0 / 3.0)
-        return a, K * J * (J - 1.0) - a * (l * l + 2.0 * m * m) / 3.0
-
-    m = brentq(lambda m: parts(m)[0] * m + parts(m)[1] / m, 0.2, 3.0, xtol=1e-15)
-    a, b = parts(m)
-    return a * l + b / l
+    """Nominal stress P11 (Pa) of homogeneous uniaxial stress F = diag(l, m, m) of the
+    neo-Hookean solid (the closed form of tests/test_solid.py)."""
+    return uniaxial_stress_closed_form(l, G, K)[1]
 
 
 def _block_reaction(l, with_cable):
