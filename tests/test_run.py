@@ -209,3 +209,22 @@ def test_adherent_compression_balances_the_base(tmp_path_factory):
     force = rows[-1]["force_pN"]
     base = model.face_nodes("base")
     assert force > 0 and float(out.result.residual[3 * base + 2].sum()) == pytest.approx(force, rel=1e-6)
+
+
+def test_status_carries_the_cost_profile(coarse_sphere):
+    """status.json and run_status.csv: increments, iterations, passes, cut-backs, factorisations
+    and the seconds in each part, consistent with the curve and the wall time."""
+    cfg, d = coarse_sphere
+    out = d / "run_cost"
+    summary = run_job("suspended", "compression", "no_CSK", cfg, d / "m.npz", d / "t.json", out)
+    cost = json.loads((out / "status.json").read_text())["cost"]
+    q = summary["quantities"]
+    assert cost["increments"] == q["increments"]["value"] and cost["newton_iterations"] == q["newton_iterations"]["value"]
+    # one factorisation per Newton iteration with the direct solver, one pass at least per increment
+    assert cost["factorisations"] == cost["newton_iterations"] and cost["active_set_passes"] >= cost["increments"]
+    wall = json.loads((out / "status.json").read_text())["wall_time_s"]
+    assert 0 < cost["assembly_s"] and 0 < cost["linear_solve_s"] and cost["other_s"] > 0
+    assert cost["assembly_s"] + cost["linear_solve_s"] + cost["other_s"] == pytest.approx(wall)
+    collect_summaries([out / "status.json"], d / "cost_summary.csv", d / "cost_status.csv")
+    table = pd.read_csv(d / "cost_status.csv")
+    assert table["factorisations"].iloc[0] == cost["factorisations"] and table["cutbacks"].iloc[0] == cost["cutbacks"]

@@ -36,7 +36,13 @@ class LinearSolverError(RuntimeError):
 class SuperLUSolver:
     name = "superlu"
 
+    def __init__(self):
+        self.solves = 0
+        self.factorisations = 0  # every solve factorises
+
     def solve(self, pattern, data, rhs):
+        self.solves += 1
+        self.factorisations += 1
         a = pattern.matrix(data).tocsc()
         try:
             x = spla.splu(a, permc_spec="COLAMD").solve(rhs)

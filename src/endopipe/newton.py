@@ -318,6 +318,9 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         dlam_max = step.max_increment or min(1.0, 2.0 / max(1, step.n_increments))
         cutbacks_total = 0
         last_residual = np.nan
+        # costs since the last converged increment (cut-back attempts included)
+        mark = {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear,
+                "factorisations": getattr(solver, "factorisations", 0) or 0, "cutbacks": 0}
         while lam < 1.0 - 1e-12:
             dlam = min(dlam, 1.0 - lam)
             lam_new = lam + dlam
@@ -330,6 +333,7 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
             last_residual = outcome.get("residual", np.nan)
             if not outcome["ok"]:
                 cutbacks_total += 1
+                mark["cutbacks"] += 1
                 log(f"step {step.name!r} increment lam {lam:.5f} -> {lam_new:.5f} failed: {outcome['reason']}; cutting back")
                 for name, saved in outcome.get("active_backup", {}).items():
                     active[name] = saved
@@ -354,7 +358,14 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
                 "active_contacts": {k: len(v) for k, v in active.items()},
                 "wall_time_s": time.perf_counter() - t_inc,
                 "stabilization_force_max_pN": float(np.abs(ev.stabilization_force(state)).max(initial=0.0)),
+                # since the previous converged increment, its cut-back attempts included
+                "cutbacks_before": mark["cutbacks"],
+                "assembly_s": ev.time_assembly_s - mark["assembly_s"],
+                "linear_solve_s": time_linear - mark["linear_solve_s"],
+                "factorisations": (getattr(solver, "factorisations", 0) or 0) - mark["factorisations"],
             }
+            mark = {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear,
+                    "factorisations": getattr(solver, "factorisations", 0) or 0, "cutbacks": 0}
             result.residual = outcome["residual_vector"]
             result.constrained_dofs = outcome["constrained_dofs"]
             result.f_ext = outcome["f_ext"]

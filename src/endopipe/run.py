@@ -51,6 +51,13 @@ def _json_default(o):
     raise TypeError(type(o))
 
 
+#: the job's cost profile in status.json and run_status.csv, summed over the converged increments
+#: of the recorded steps (their cut-back attempts included; the flat shear's force-controlled
+#: rerun is not recorded): Newton iterations, active-set passes, cut-backs, factorisations and
+#: the seconds in assembly and in linear solves (the rest of wall_time_s is everything else)
+COST_KEYS = ("newton_iterations", "active_set_passes", "cutbacks", "factorisations", "assembly_s", "linear_solve_s")
+RECORD_KEYS = {"newton_iterations": "iterations", "cutbacks": "cutbacks_before"}  # names in the solver's records
+
 #: columns of the curve files that every case has (a curve without rows still has them)
 CURVE_COLUMNS = ["step", "pseudo_time", "load_fraction", "iterations", "stabilization_force_max_pN",
                  "deformation_1", "force_pN"]
@@ -88,6 +95,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 
     log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
     rows_seen = []
+    cost = dict.fromkeys(("increments", *COST_KEYS), 0)  # summed over the recorded increments
     series = []  # (pseudo time, vtu path) of the state series
     series_time = [0.0]  # wall time spent writing it (s)
 
@@ -117,6 +125,9 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
 
     def on_increment(row, rec, state, result):
         rows_seen.append(row)
+        for key in COST_KEYS:
+            cost[key] += rec.get(RECORD_KEYS.get(key, key), 0)
+        cost["increments"] += 1
         write_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
         if state_series:
             t_write = time.perf_counter()
@@ -216,11 +227,13 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     (out / "curve.partial.csv").unlink(missing_ok=True)
     if state_series:
         log(f"state series: {len(series)} files in {STATES_DIR}/ (states.pvd), written in {series_time[0]:.2f} s")
+    cost["other_s"] = wall - cost["assembly_s"] - cost["linear_solve_s"]
+    log("cost: " + ", ".join(f"{k} {v:.1f}" if isinstance(v, float) else f"{k} {v}" for k, v in cost.items()))
     log(f"done in {wall:.1f} s, {n_iter} Newton iterations")
     log_file.close()
     write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
     write_status(out, model_name, case, variant, "converged", wall_time_s=wall, newton_iterations=n_iter,
-                 n_dofs=model.dofmap.n_dofs)
+                 n_dofs=model.dofmap.n_dofs, cost=cost)
     return summary
 
 
@@ -304,8 +317,12 @@ def collect_summaries(status_paths, out_csv, out_status_csv=None):
     df = df.sort_values(["model", "case", "variant", "quantity"], kind="stable").reset_index(drop=True)
     write_csv(Path(out_csv), df)
     if out_status_csv is not None:
-        cols = ["model", "case", "variant", "status", "wall_time_s", "newton_iterations", "n_dofs", "step",
+        cost_cols = ["increments", "active_set_passes", "cutbacks", "factorisations", "assembly_s", "linear_solve_s",
+                     "other_s"]
+        cols = ["model", "case", "variant", "status", "wall_time_s", "newton_iterations", *cost_cols, "n_dofs", "step",
                 "load_fraction", "message", "run_dir"]
+        for record in statuses:  # the cost profile of a converged run, flat
+            record.update({k: record.get("cost", {}).get(k) for k in cost_cols})
         table = pd.DataFrame(statuses)
         write_csv(Path(out_status_csv), table.reindex(columns=cols).sort_values(["model", "case", "variant"]))
     return df
