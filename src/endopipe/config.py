@@ -401,7 +401,7 @@ def _lookup(cfg, parts: list[str]) -> tuple[bool, object]:
     return True, node
 
 
-_DOTTED_RE = re.compile(r"\b(?:models|geometry|materials|mesh|topology|cases|solver|studies|validation)"
+_DOTTED_RE = re.compile(r"\b(?:models|geometry|materials|mesh|topology|cases|solver|output|studies|validation)"
                         r"(?:\.[A-Za-z0-9_]+)+")
 
 

@@ -227,7 +227,9 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
             f"{g * gamma * area + membrane_share:.4g} pN; the prestressed cytoskeleton adds the rest. "
             f"The paper's force corresponds to an "
             f"effective shear modulus of {paper / (gamma * area):.3g} Pa. Study <code>flat_shear_cytoplasm_modulus</code> "
-            "(if run) shows our force against G. We cannot make the paper's number agree with its own moduli.</li>")
+            "(if run) shows our force against G, and <code>flat_shear_top_face</code> each reading of how the top "
+            "face is moved (<code>cases.flat.shear.top_face</code>). We cannot make the paper's number agree with "
+            "its own moduli.</li>")
     if "dome_vs_flat_nucleus_eps1" in differs:
         items.append("<li><b>Dome against flat nucleus strain.</b> Under the same total force, our dome's nucleus "
                      "strains more than the flat one's, where the paper finds 26% less. Not isolated; candidates: "
