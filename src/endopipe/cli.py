@@ -81,7 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("solve", help="run one load case of one model in one knockout variant",
                        description="Run one (model, case, variant) job: prestress, then the load case; writes "
-                                   "curve.csv, summary.json, filaments.csv, final.vtu, prestressed.vtu and solver.log.")
+                                   "curve.csv, summary.json, filaments.csv, final.vtu, prestressed.vtu, the state "
+                                   "series states.pvd (unless output.state_series is false), solver.log and last "
+                                   "status.json (with the cost profile); prints a line per converged increment.")
     _add_config_args(p)
     _add_model_arg(p)
     p.add_argument("--case", required=True, choices=("compression", "tension", "shear"), help="load case")
@@ -94,7 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="dome shear only: status.json or summary.json of the flat model's shear run whose force is applied")
     p.add_argument("--record-failure", action="store_true",
                    help="a solve that does not converge is recorded in the run folder's status.json (with "
-                        "curve.partial.csv) and the command exits 0, so a workflow goes on and lists it; "
+                        "curve.partial.csv and last_converged.vtu) and the command exits 0, so a workflow goes on "
+                        "and lists it; "
                         "without it the command exits 1")
     p.set_defaults(func=cmd_solve)
 
