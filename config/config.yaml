@@ -83,6 +83,7 @@ topology:                          # Section 2; our choices are marked, see conf
   af_nucleus_clearance_um: 0.0     # 0: leave out only FA pairs whose segment enters the nucleus
   af_pairs: all_pairs              # every FA pair clearing the nucleus (paper's text); 60 AFs, paper 36
   sphere_fa_latitude_deg: 26.565051177077986   # atan(1/2): square side faces, even FA spacing
+  sphere_load_axis: normal_to_fa_hexagons      # or along_fa_hexagon_diameter (config/README.md)
   adherent_fa_height_fraction: 0.2 # FA ring 1.6 um above the substrate, at the periphery
   adherent_fa_azimuth_offset_deg: 15.0   # FA mirror pairs across yz: bundles along x
   ab_max_angle_to_x_deg: 10.0      # "longitudinal" bundles
@@ -202,6 +203,12 @@ studies:
     overrides: {mesh.size_factor: 2.0}
     sweep: {key: cases.flat.shear.top_face, values: [x_increment, rigid_increment, x_total]}
     quantities: [shear_force_pN, nucleus_max_eps1, cytoplasm_max_shear_strain]
+  sphere_load_axis:                # the paper gives the FA hexagons' arrangement, not the load axis relative to it
+    description: Suspended cell loaded normal to the FA hexagons (default) or along a hexagon diameter, whose corners then sit at the poles.
+    runs: [suspended/compression/hybrid, suspended/compression/no_AF, suspended/compression/no_CSK, suspended/tension/hybrid, suspended/tension/no_AF, suspended/tension/no_CSK]
+    overrides: {mesh.size_factor: 2.0}
+    sweep: {key: topology.sphere_load_axis, values: [normal_to_fa_hexagons, along_fa_hexagon_diameter]}
+    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count]
   flat_compression_membrane:       # why our flat nucleus strain is about a third of the paper's 0.25
     description: Flat compression (faces sliding, no cytoskeleton) against the membrane's shear modulus, which holds the slab's lateral expansion.
     runs: [flat/compression/no_CSK]  # hybrid with a softer membrane fails at 46-54% (sliding faces, size factor 2)

@@ -323,3 +323,25 @@ def test_cli_topology(tmp_path):
     assert "AB 6" in run.stdout and json.loads((tmp_path / "a.json").read_text())["counts"]["IF"] == 24
     bad = subprocess.run(cmd + ["--set", "topology.if_per_fa=0"], capture_output=True, text=True, env=env, cwd=ROOT)
     assert bad.returncode == 2 and "topology.if_per_fa" in bad.stderr
+
+
+def test_sphere_load_axis_along_a_hexagon_diameter(cfg, topos):
+    """`sphere_load_axis: along_fa_hexagon_diameter` turns the whole suspended cytoskeleton by
+    -90 deg about y: the same elements, every node rotated, the FA hexagons in planes x = const,
+    and the four corners at azimuths 0 and 180 deg on the load axis side, at |z| = R cos theta."""
+    base = topos["suspended"]
+    turned = build_topology("suspended", with_topology(cfg, sphere_load_axis="along_fa_hexagon_diameter"))
+    x, t = base.coordinates_um, turned.coordinates_um
+    np.testing.assert_allclose(t, np.column_stack([x[:, 2], x[:, 1], -x[:, 0]]), atol=1e-12)
+    np.testing.assert_array_equal(turned.actin_elements, base.actin_elements)
+    np.testing.assert_array_equal(turned.if_elements, base.if_elements)
+    assert turned.microtubules == base.microtubules
+    fa = t[turned.focal_adhesions]
+    radius = 0.5 * cfg["geometry"]["suspended"]["cell_diameter_um"]
+    theta = np.deg2rad(cfg["topology"]["sphere_fa_latitude_deg"])
+    np.testing.assert_allclose(np.abs(fa[:6, 0]), radius * np.sin(theta), rtol=1e-12)  # hexagon planes x = -+R sin
+    np.testing.assert_allclose(np.abs(fa[6:, 0]), radius * np.sin(theta), rtol=1e-12)
+    on_axis = np.sort(np.abs(fa[:, 2]))[-4:]
+    np.testing.assert_allclose(on_axis, radius * np.cos(theta), rtol=1e-9)
+    # the default keeps the hexagons normal to the load axis: FA heights +-R sin theta
+    np.testing.assert_allclose(np.abs(x[base.focal_adhesions, 2]), radius * np.sin(theta), rtol=1e-12)

@@ -57,6 +57,7 @@ PARAMETERS = {
     "af_nucleus_clearance_um": (0.0, 0.0, 100.0, "number"),
     "af_pairs": ("all_pairs", None, None, ("all_pairs", "layers_and_verticals")),
     "sphere_fa_latitude_deg": (26.565051177077986, 1.0, 80.0, "number"),
+    "sphere_load_axis": ("normal_to_fa_hexagons", None, None, ("normal_to_fa_hexagons", "along_fa_hexagon_diameter")),
     "adherent_fa_height_fraction": (0.2, 0.01, 0.99, "number"),
     "adherent_fa_azimuth_offset_deg": (15.0, 0.0, 360.0, "number"),
     "ab_max_angle_to_x_deg": (10.0, 0.0, 90.0, "number"),
@@ -70,6 +71,13 @@ PARAMETERS = {
     "if_circle_phase_deg": (45.0, 0.0, 360.0, "number"),
     "if_min_anchor_spacing_um": (0.2, 0.0, 100.0, "number"),
 }
+
+
+# Suspended model, `sphere_load_axis: along_fa_hexagon_diameter`: the whole cytoskeleton turned
+# by -90 deg about y, (x, y, z) -> (z, y, -x).  The FA hexagons then lie in planes x = const and
+# the load axis z (plates, pipettes) runs along the diameter through the corners at azimuths 0 and
+# 180 deg, which come to lie near the poles (|z| = R cos theta).
+SPHERE_TURN_TO_DIAMETER = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
 
 
 class TopologyError(ConfigError):
@@ -454,6 +462,8 @@ def build_topology(model: str, cfg: dict) -> Topology:
 
     family, pairs, actin_info = actin_pairs(geo, par, fa)
     coords = np.vstack(coords)
+    if model == "suspended" and par["sphere_load_axis"] == "along_fa_hexagon_diameter":
+        coords = coords @ SPHERE_TURN_TO_DIAMETER.T
     diagnostics = {
         "min_if_anchor_spacing_um": min_gap,
         "if_min_segment_level": float(if_level.min()),
@@ -487,7 +497,10 @@ def _rules(model: str, par: dict, family: str, n_actin: int) -> dict:
         "dome": "the 12 corners of the hexagonal prism (the dome bump vanishes there); nodes 0-5 bottom, 6-11 top",
         "suspended": ("two aligned hexagons (azimuths 0, 60, ..., 300 deg) at latitudes -/+ sphere_fa_latitude_deg; "
                       "default atan(1/2) = 26.57 deg makes the in-ring and between-ring FA spacings equal (the "
-                      "inscribed prism has square side faces), the most even spread of this arrangement"),
+                      "inscribed prism has square side faces), the most even spread of this arrangement; "
+                      + ("the load axis z normal to the hexagons" if par["sphere_load_axis"] == "normal_to_fa_hexagons"
+                         else "the whole cytoskeleton turned so that the load axis z runs along the hexagons' "
+                              "diameter through the corners at azimuths 0 and 180 deg")),
         "adherent": ("one ring of 12 on the curved cap at height adherent_fa_height_fraction x cell height, azimuths "
                      "adherent_fa_azimuth_offset_deg + 30 k (mirror pairs across the yz plane give bundles along x); "
                      "none on the base, which is fixed to the substrate"),

@@ -460,6 +460,17 @@ properties:
         minimum: 1
         maximum: 80
         default: 26.565051177077986
+      sphere_load_axis:
+        description: >-
+          Suspended model: the load axis (plates, pipettes) relative to the FA hexagons, which the
+          paper does not give ("The same arrangement was used in the dome and spherical model", after the
+          flat prism's two hexagons). normal_to_fa_hexagons = the axis through the hexagons' centres, as
+          the prism's thickness direction; along_fa_hexagon_diameter = the cytoskeleton turned so that the
+          axis runs along the diameter through two opposite corners, which then sit near the poles where
+          the plates and pipettes act.
+        type: string
+        enum: [normal_to_fa_hexagons, along_fa_hexagon_diameter]
+        default: normal_to_fa_hexagons
       adherent_fa_height_fraction:
         description: >-
           Adherent model: height of the ring of 12 FAs on the cap, as a fraction of the cell height (1,
