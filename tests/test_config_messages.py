@@ -69,6 +69,7 @@ def test_point_folder_names_by_value_and_the_default_studies_keep_theirs(default
         "load_steps": ["n_increments_10", "n_increments_20", "n_increments_40"],
         "flat_compression_faces": ["plates_bonded_bottom", "plates_sliding"],
         "flat_shear_top_face": ["top_face_x_increment", "top_face_rigid_increment", "top_face_x_total"],
+        "sphere_load_axis": ["sphere_load_axis_normal_to_fa_hexagons", "sphere_load_axis_along_fa_hexagon_diameter"],
         "flat_compression_membrane": ["shear_modulus_Pa_33.0", "shear_modulus_Pa_3300.0", "shear_modulus_Pa_330000.0"],
     }
 
