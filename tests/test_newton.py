@@ -213,3 +213,19 @@ def test_stabilization_pins_neutral_modes_and_lags_by_c_du():
         assert f_stab == pytest.approx(c * (u - u_prev), rel=1e-9)
         u_prev = u
     assert u_prev < force / k  # the lag: the stabilised answer trails the static one
+
+
+def test_dirichlet_from_step_start_adds_to_where_the_step_starts():
+    """Step 1 pulls the free end to 1.0 um; step 2 prescribes 0.5 um: as a total the end goes back
+    to 0.5 um, `from_step_start=True` moves it on to 1.5 um (one spring of k = 4: reaction k u).
+    A DOF free in step 1 and held with 0 from the step start stays where step 1 left it."""
+    springs, dm, st = grounded_chain(2, k=4.0)
+    fixed = Dirichlet([0, 1, 2], 0.0)
+    pull = LoadStep("pull", dirichlet=[fixed, Dirichlet([6], 1.0)], n_increments=2)
+    for relative, end in ((False, 0.5), (True, 1.5)):
+        step2 = LoadStep("more", dirichlet=[fixed, Dirichlet([6], 0.5, from_step_start=relative),
+                                            Dirichlet([3], 0.0, from_step_start=True)], n_increments=2)
+        res = solve([springs], dm, st, [pull, step2], SolverOptions(linear_solver="superlu"))
+        assert res.state.u_um[2, 0] == pytest.approx(end, rel=1e-12)
+        assert res.state.u_um[1, 0] == pytest.approx(0.5, rel=1e-12)  # held at step 1's midpoint
+        assert res.reaction([6])[0] == pytest.approx(4.0 * (end - 0.5), rel=1e-10)

@@ -109,7 +109,7 @@ def _case_cfg(cfg, model_name, case):
 
 
 # --------------------------------------------------------------------------------------------
-def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False, held=None):
+def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False):
     """Supports of the sphere.
 
     with_z (prestress): a determinate set, the centre node (x, y, z), the node nearest
@@ -118,17 +118,15 @@ def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False, held=No
     node (x, y) and the (R, 0, 0) node (y), the three in-plane rigid modes (determinate: no
     reaction at equilibrium); `pin_pole` adds the top pole node (x, y), which holds the tilts
     while the plates touch only the poles but over-constrains the cell afterwards.  The pole is
-    free through the prestress, so it is pinned where the state `held` left it (not pulled
-    back to its undeformed x, y).  Without it the tilts are left to the plates and to
+    free through the prestress, so it is pinned where the step finds it (not pulled back to its
+    undeformed x, y).  Without it the tilts are left to the plates and to
     `_with_tilt_stabilization`.
     """
     x0 = model.state0.x0_um[: model.n_mesh_nodes]
     radius = np.abs(x0).max()
     c, a, b = _nearest(x0, [0, 0, 0]), _nearest(x0, [radius, 0, 0]), _nearest(x0, [0, radius, 0])
     if not with_z:
-        pole = _top_pole_node(model)
-        pole_xy_um = held.u_um[pole, :2] if held is not None else 0.0
-        pins = [Dirichlet(_dofs(pole, (0, 1)), pole_xy_um)] if pin_pole else []
+        pins = [Dirichlet(_dofs(_top_pole_node(model), (0, 1)), 0.0, from_step_start=True)] if pin_pole else []
         return [Dirichlet(_dofs(c, (0, 1))), Dirichlet(_dofs(a, (1,))), *pins]
     return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
 
@@ -182,7 +180,7 @@ def _suspended_compression(model, cfg, options, on_increment, _):
 
     rec.measure = measure
     pinned = cc["pole_support"] == "pinned"
-    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False, pin_pole=pinned, held=pre.state),
+    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False, pin_pole=pinned),
                     contacts=[top, bottom], n_increments=int(cc["n_increments"]))
     res = solve(model.element_sets, model.dofmap, model.state0, [step],
                 options if pinned else _with_tilt_stabilization(model, cfg, options), rec, resume=pre)
@@ -392,19 +390,19 @@ def top_face_traction_forces(model, total_force_pN: float, axis: int = 0) -> tup
     return 3 * nodes + axis, total_force_pN * w[nodes] / w.sum()
 
 
-def _top_face_shear_displacement(top, prestressed, reading: str, shear_um: float) -> tuple[Dirichlet, np.ndarray]:
-    """The flat shear's prescribed top-face displacements and their DOFs (paper 2.4.1).
+def _top_face_shear_displacement(top, reading: str, shear_um: float) -> tuple[Dirichlet, np.ndarray]:
+    """The flat shear's prescribed top-face displacements and their DOFs (paper 2.4.1), for a
+    step that starts from the prestressed state.
 
-    x_increment: u_x = u_x(prestressed) + shear, y and z free.  rigid_increment: u = u(prestressed)
-    + (shear, 0, 0), all three prescribed.  x_total: u_x = shear from the undeformed mesh, y and z
-    free (this also undoes the prestress's contraction of the face in x).
+    x_increment: u_x moves by the shear from there, y and z free.  rigid_increment: u moves by
+    (shear, 0, 0) from there, all three prescribed.  x_total: u_x = shear from the undeformed
+    mesh, y and z free (this also undoes the prestress's contraction of the face in x).
     """
-    u_pre = prestressed.u_um[top]
     if reading == "x_increment":
-        return Dirichlet(3 * top, u_pre[:, 0] + shear_um), 3 * top
+        return Dirichlet(3 * top, shear_um, from_step_start=True), 3 * top
     if reading == "rigid_increment":
         dofs = (3 * top[:, None] + np.arange(3)).ravel()
-        return Dirichlet(dofs, (u_pre + [shear_um, 0.0, 0.0]).ravel()), dofs
+        return Dirichlet(dofs, np.tile([shear_um, 0.0, 0.0], top.size), from_step_start=True), dofs
     if reading == "x_total":
         return Dirichlet(3 * top, np.full(top.size, shear_um)), 3 * top
     raise ValueError(f"cases.flat.shear.top_face: unknown reading {reading!r}; "
@@ -434,7 +432,7 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
     summary = {"deformation_measure": "mean x displacement of the top face from the prestressed state / undeformed thickness"}
     if model.name == "flat":
         rec.measure = shear_measure
-        disp, top_dofs = _top_face_shear_displacement(top, pre.state, cc["top_face"], cc["top_displacement_fraction"] * t)
+        disp, top_dofs = _top_face_shear_displacement(top, cc["top_face"], cc["top_displacement_fraction"] * t)
         step = LoadStep("shear", dirichlet=supports + [disp], n_increments=int(cc["n_increments"]))
         res_d = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
         f_total = float(res_d.residual[3 * top].sum())

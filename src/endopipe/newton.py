@@ -5,7 +5,9 @@ increments; every quantity of the step is ramped linearly in lam from its value 
 the previous step to the step's own value:
 
 - `Dirichlet(dofs, values)`: prescribed total displacements (um) at the end of the step.  A DOF
-  prescribed now but free before ramps from its current displacement.  For rotational DOFs the
+  prescribed now but free before ramps from its current displacement.  With
+  `from_step_start=True` the values are displacements over the step, added to where the step
+  starts (0 holds a DOF where an earlier step left it).  For rotational DOFs the
   values are spatial rotation increments over the step (0 = clamped).  DOFs not listed are free.
 - `NodalForce(dofs, values)`: external nodal forces (pN); the external force vector at the end
   of a step is exactly the sum of the step's `NodalForce`s (unlisted forces ramp to zero).
@@ -41,6 +43,7 @@ from .state import DofMap, State
 class Dirichlet:
     dofs: np.ndarray
     values: np.ndarray | float = 0.0
+    from_step_start: bool = False  # values are displacements over the step, not totals
 
 
 @dataclass
@@ -263,13 +266,15 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
 
     for step_index, step in enumerate(steps):
         # --- what this step ramps ----------------------------------------------------------
-        d_dofs, d_end = [], []
+        d_dofs, d_end, d_relative = [], [], []
         for bc in step.dirichlet:
             dofs = np.asarray(bc.dofs, dtype=np.int64).reshape(-1)
             d_dofs.append(dofs)
             d_end.append(_as_values(bc.values, dofs.size))
+            d_relative.append(np.full(dofs.size, bool(bc.from_step_start)))
         d_dofs = np.concatenate(d_dofs) if d_dofs else np.zeros(0, dtype=np.int64)
         d_end = np.concatenate(d_end) if d_end else np.zeros(0)
+        d_relative = np.concatenate(d_relative) if d_relative else np.zeros(0, dtype=bool)
         if np.unique(d_dofs).size != d_dofs.size:
             raise ValueError(f"step {step.name!r}: a DOF is prescribed twice")
         if d_dofs.size and (d_dofs.min() < 0 or d_dofs.max() >= n):
@@ -278,6 +283,9 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         if np.any(d_end[d_dofs >= n_t] != 0.0):
             raise ValueError(f"step {step.name!r}: prescribed rotations must be 0 (clamped); "
                              "apply a moment with NodalForce instead")
+        # rotation values are increments over the step already
+        shifted = d_relative & (d_dofs < n_t)
+        d_end[shifted] += d_start[shifted]
         f_ext_end = np.zeros(n)
         for fl in step.forces:
             dofs = np.asarray(fl.dofs, dtype=np.int64).reshape(-1)
