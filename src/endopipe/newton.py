@@ -326,9 +326,12 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
         dlam_max = step.max_increment or min(1.0, 2.0 / max(1, step.n_increments))
         cutbacks_total = 0
         last_residual = np.nan
-        # costs since the last converged increment (cut-back attempts included)
-        mark = {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear,
-                "factorisations": getattr(solver, "factorisations", 0) or 0, "cutbacks": 0}
+        def cost_mark() -> dict:
+            """Cost counters now, for a record's costs since the last converged increment."""
+            return {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear,
+                    "factorisations": getattr(solver, "factorisations", 0) or 0, "cutbacks": 0}
+
+        mark = cost_mark()
         while lam < 1.0 - 1e-12:
             dlam = min(dlam, 1.0 - lam)
             lam_new = lam + dlam
@@ -370,10 +373,9 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
                 "cutbacks_before": mark["cutbacks"],
                 "assembly_s": ev.time_assembly_s - mark["assembly_s"],
                 "linear_solve_s": time_linear - mark["linear_solve_s"],
-                "factorisations": (getattr(solver, "factorisations", 0) or 0) - mark["factorisations"],
+                "factorisations": cost_mark()["factorisations"] - mark["factorisations"],
             }
-            mark = {"assembly_s": ev.time_assembly_s, "linear_solve_s": time_linear,
-                    "factorisations": getattr(solver, "factorisations", 0) or 0, "cutbacks": 0}
+            mark = cost_mark()
             result.residual = outcome["residual_vector"]
             result.constrained_dofs = outcome["constrained_dofs"]
             result.f_ext = outcome["f_ext"]

@@ -317,8 +317,7 @@ def collect_summaries(status_paths, out_csv, out_status_csv=None):
     df = df.sort_values(["model", "case", "variant", "quantity"], kind="stable").reset_index(drop=True)
     write_csv(Path(out_csv), df)
     if out_status_csv is not None:
-        cost_cols = ["increments", "active_set_passes", "cutbacks", "factorisations", "assembly_s", "linear_solve_s",
-                     "other_s"]
+        cost_cols = [k for k in ("increments", *COST_KEYS, "other_s") if k != "newton_iterations"]  # that one is top-level
         cols = ["model", "case", "variant", "status", "wall_time_s", "newton_iterations", *cost_cols, "n_dofs", "step",
                 "load_fraction", "message", "run_dir"]
         for record in statuses:  # the cost profile of a converged run, flat
