@@ -84,11 +84,14 @@ topology:                          # Section 2; our choices are marked, see conf
   af_pairs: all_pairs              # every FA pair clearing the nucleus (paper's text); 60 AFs, paper 36
   sphere_fa_latitude_deg: 26.565051177077986   # atan(1/2): square side faces, even FA spacing
   sphere_load_axis: normal_to_fa_hexagons      # or along_fa_hexagon_diameter (config/README.md)
+  sphere_fa_arrangement: latitude  # hexagons at -/+ sphere_fa_latitude_deg; or prism_proportions (1.146 deg)
   adherent_fa_height_fraction: 0.2 # FA ring 1.6 um above the substrate, at the periphery
   adherent_fa_azimuth_offset_deg: 15.0   # FA mirror pairs across yz: bundles along x
   ab_max_angle_to_x_deg: 10.0      # "longitudinal" bundles
   centrosome_offset_um: 0.5        # gap to the nucleus surface, horizontal
   centrosome_azimuth_deg: 30.0     # between two FA azimuths
+  mt_element: beam_chain           # or single_beam: one straight element per MT (config/README.md)
+  mt_route: spiral                 # or shortest_clear: straight where clear, else round the nucleus
   mt_elements_per_filament: 8
   mt_turn_fraction: 0.75
   mt_min_sagitta_ratio: 0.05       # MTs initially curved

@@ -1,15 +1,17 @@
-"""Parameter studies (config key `studies`): named override sets and one-key sweeps.
+"""Parameter studies (config key `studies`): named override sets, one-key sweeps and named points.
 
 A study reruns chosen (model, case, variant) jobs with its `overrides` applied to the main
-config and, with a `sweep`, once per value of one config key.  Each value is a *point* with its
-own resolved config and its own results tree `results/studies/{study}/{point}/` (config,
-meshes, topology, runs, summary.csv), built by the same workflow rules as `results/`.  No job
-runs twice: a point whose config is the main config and whose runs are all main runs (e.g.
-the default-size point of a mesh-convergence study) reads the main tree `results/`, and
-points of different studies with the same config share the tree of the first of them, which
-runs the union of their jobs; each point takes only its own runs from its tree.  A point's
-config is validated like the main one, so a sweep value out of range stops the run before
-any job, naming the study, the value and the bound.
+config and, with a `sweep`, once per value of one config key, or, with `points`, once per named
+set of overrides (several keys at once; a point's keys win over the study's `overrides`). Each
+value or named set is a *point* with its own resolved config and its own results tree
+`results/studies/{study}/{point}/` (config, meshes, topology, runs, summary.csv), built by the
+same workflow rules as `results/`.  No job runs twice: a point whose config is the main config
+and whose runs are all main runs (e.g. the default-size point of a mesh-convergence study)
+reads the main tree `results/`, and points of different studies with the same config share the
+tree of the first of them, which runs the union of their jobs; each point takes only its own
+runs from its tree.  A point's config is validated like the main one, so a sweep value out of
+range stops the run before any job, naming the study, the value (or the point and its key) and
+the bound.
 """
 from __future__ import annotations
 
@@ -31,7 +33,8 @@ NOT_OVERRIDABLE = ("studies", "validation", "results_root")
 
 @dataclass(frozen=True)
 class StudyPoint:
-    """One point of one study: its folder, swept value, resolved config and jobs."""
+    """One point of one study: its folder, swept value (a `points` study: the point's name),
+    resolved config and jobs."""
 
     study: str
     name: str
@@ -121,8 +124,10 @@ def _base_config(cfg: dict) -> dict:
 
 
 def _point_overrides(spec: dict) -> list[tuple[str, object, dict]]:
-    """[(point name, swept value, overrides)] of one study spec."""
+    """[(point name, swept value, overrides)] of one study spec; a named point's value is its name."""
     overrides = dict(spec.get("overrides") or {})
+    if spec.get("points"):
+        return [(str(point), str(point), {**overrides, **(own or {})}) for point, own in spec["points"].items()]
     sweep = spec.get("sweep")
     if not sweep:
         return [("base", None, overrides)]
@@ -153,7 +158,14 @@ def study_problems(cfg: dict) -> list[str]:
             if case not in CASES[model]:
                 problems.append(f"{where}.runs[{i}]: {run!r} -- model {model} has no case {case}; "
                                 f"its cases: {', '.join(CASES[model])}")
+        if spec.get("points") and spec.get("sweep"):
+            problems.append(f"{where}: both sweep and points given -- give either sweep (one key over a list of "
+                            "values) or points (named sets of overrides); a swept value can be a point, "
+                            "e.g. points: {<name>: {<sweep key>: <value>}}")
+            continue
         keys = [(f"{where}.overrides.{k}", k) for k in (spec.get("overrides") or {})]
+        for point, own in (spec.get("points") or {}).items():
+            keys += [(f"{where}.points.{point}.{k}", k) for k in (own or {})]
         if spec.get("sweep"):
             keys.append((f"{where}.sweep.key", spec["sweep"]["key"]))
             if spec["sweep"]["key"] in (spec.get("overrides") or {}):
@@ -181,7 +193,7 @@ def study_problems(cfg: dict) -> list[str]:
                 validate_config(apply_overrides(_base_config(cfg), overrides))
             except ConfigError as exc:
                 for p in exc.problems:
-                    line = f"{_point_label(where, spec, value, p)} -- gives an invalid config: {p}"
+                    line = f"{_point_label(where, spec, point, value, p)} -- gives an invalid config: {p}"
                     if p not in inherited and line not in problems:  # an override's problem is shared by every point
                         problems.append(line)
     return problems
@@ -210,9 +222,23 @@ def _part_by_part(key: str, leaves) -> list[str]:
     return sorted(found)[:2]
 
 
-def _point_label(where: str, spec: dict, value, problem: str) -> str:
-    """'studies.X.overrides.<key>: <value>' when `problem` is about an override, else the sweep value."""
+def _point_label(where: str, spec: dict, point: str, value, problem: str) -> str:
+    """'studies.X.overrides.<key>: <value>' when `problem` is about an override, else the sweep value,
+    or for a `points` study 'studies.X.points.<point>.<key>: <value>' (the point's keys first)."""
     path = problem.split(":", 1)[0]
+    if spec.get("points"):
+        own = spec["points"][point] or {}
+        for key, override in own.items():
+            if path == key or path.startswith((key + ".", key + "[")):
+                return f"{where}.points.{point}.{key}: {_show(override)}"
+        for key, override in (spec.get("overrides") or {}).items():
+            if path == key or path.startswith((key + ".", key + "[")):
+                return f"{where}.overrides.{key}: {_show(override)}"
+        # a check across keys (e.g. a nucleus that no longer fits): the point's key it names, if one
+        for key, override in own.items():
+            if re.search(rf"(?<![\w.]){re.escape(key)}(?![\w])", problem):
+                return f"{where}.points.{point}.{key}: {_show(override)}"
+        return f"{where}.points.{point}"
     sweep = spec.get("sweep") or {}
     if sweep and (path == sweep["key"] or path.startswith((sweep["key"] + ".", sweep["key"] + "["))):
         return f"{where}.sweep.values: {_show(value)}"

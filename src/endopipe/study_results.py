@@ -1,10 +1,12 @@
 """One study's points side by side: results/studies/{study}/study_summary.csv, changes.csv, plot.png.
 
 `study_summary.csv`: every point's summary.csv rows with the columns study, point,
-swept_key, swept_value in front.  `changes.csv`: for each run and quantity, the change from
-each point to the next, (value_to - value_from) / |value_from|; for a sweep of
-mesh.size_factor from h to h/2 this is the mesh-convergence figure of paper Section 2.5.
-`plot.png`: each plotted quantity against the swept value, one line per run, each run in one
+swept_key, swept_value in front (a `points` study: swept_key "point", swept_value the point's
+name, then point_overrides, the point's own settings as "key=value; ...").  `changes.csv`: for
+each run and quantity, the change from each point to the next (in config order),
+(value_to - value_from) / |value_from|; for a sweep of mesh.size_factor from h to h/2 this is
+the mesh-convergence figure of paper Section 2.5.  `plot.png`: each plotted quantity against
+the swept value (a `points` study: against the point names), one line per run, each run in one
 colour in every panel, named in the figure's one legend.
 """
 from __future__ import annotations
@@ -30,7 +32,8 @@ def study_table(cfg: dict, study: str, point_summaries) -> pd.DataFrame:
         raise ValueError(f"studies.{study}: no such enabled study in the config")
     by_root = {str(Path(s).parent): s for s in point_summaries}
     spec = cfg["studies"][study]
-    key = (spec.get("sweep") or {}).get("key", "")
+    named = spec.get("points") or {}
+    key = "point" if named else (spec.get("sweep") or {}).get("key", "")
     frames = []
     for p in points:
         if p.root not in by_root:
@@ -39,12 +42,19 @@ def study_table(cfg: dict, study: str, point_summaries) -> pd.DataFrame:
         # a point whose tree is shared (the main one, or another study's) takes only its own runs
         ran = pd.Series(list(zip(df["model"], df["case"], df["variant"])), index=df.index).isin(set(p.runs))
         df = df[ran].reset_index(drop=True)
+        if named:
+            df.insert(0, "point_overrides", point_overrides_text(named[p.name]))
         df.insert(0, "swept_value", p.value if p.value is not None else "")
         df.insert(0, "swept_key", key)
         df.insert(0, "point", p.name)
         df.insert(0, "study", study)
         frames.append(df)
     return pd.concat(frames, ignore_index=True)
+
+
+def point_overrides_text(overrides) -> str:
+    """A point's own settings as 'key=value; key=value' ('' for none)."""
+    return "; ".join(f"{k}={v}" for k, v in (overrides or {}).items())
 
 
 def point_changes(table: pd.DataFrame) -> pd.DataFrame:
@@ -114,8 +124,10 @@ def study_figure(cfg: dict, study: str, table: pd.DataFrame):
         unit = sub["unit"].iloc[0]
         ax.set_title(f"{q} ({unit})", fontsize=9)
         ax.set_xlabel(key, fontsize=8)
-        if not numeric:
-            ax.set_xticks(x, [str(p) for p in points], fontsize=7)
+        if not numeric:  # categorical: one tick per point, tilted when the names are long
+            long = max(len(str(p)) for p in points) > 10
+            ax.set_xticks(x, [str(p) for p in points], fontsize=7, rotation=25 if long else 0,
+                          ha="right" if long else "center")
         ax.grid(alpha=0.3)
     if styles:
         from matplotlib.lines import Line2D

@@ -58,11 +58,14 @@ PARAMETERS = {
     "af_pairs": ("all_pairs", None, None, ("all_pairs", "layers_and_verticals")),
     "sphere_fa_latitude_deg": (26.565051177077986, 1.0, 80.0, "number"),
     "sphere_load_axis": ("normal_to_fa_hexagons", None, None, ("normal_to_fa_hexagons", "along_fa_hexagon_diameter")),
+    "sphere_fa_arrangement": ("latitude", None, None, ("latitude", "prism_proportions")),
     "adherent_fa_height_fraction": (0.2, 0.01, 0.99, "number"),
     "adherent_fa_azimuth_offset_deg": (15.0, 0.0, 360.0, "number"),
     "ab_max_angle_to_x_deg": (10.0, 0.0, 90.0, "number"),
     "centrosome_offset_um": (0.5, 0.01, 100.0, "number"),
     "centrosome_azimuth_deg": (30.0, 0.0, 360.0, "number"),
+    "mt_element": ("beam_chain", None, None, ("beam_chain", "single_beam")),
+    "mt_route": ("spiral", None, None, ("spiral", "shortest_clear")),
     "mt_elements_per_filament": (8, 2, 100, "integer"),
     "mt_turn_fraction": (0.75, 0.1, 1.0, "number"),
     "mt_min_sagitta_ratio": (0.05, 0.0, 0.3, "number"),
@@ -280,6 +283,20 @@ def focal_adhesions_um(geo: CellGeometry, par: dict) -> np.ndarray:
     return np.column_stack([ring * np.cos(ang), ring * np.sin(ang), np.full(N_FA, z)])
 
 
+def sphere_fa_latitude_deg(par: dict, geometry_cfg: dict) -> float:
+    """Latitude (deg) of the sphere's two FA hexagons.
+
+    `sphere_fa_arrangement: latitude`: `sphere_fa_latitude_deg`.  `prism_proportions`: the
+    flat prism's corners seen from its centre, atan((t / 2) / edge) (geometry.flat; 1.146 deg
+    for t = 0.5 um, edge 12.5 um): "the same arrangement" carried onto the sphere in its
+    proportions, two hexagons close to the equator.
+    """
+    if par["sphere_fa_arrangement"] == "prism_proportions":
+        flat = geometry_cfg["flat"]
+        return math.degrees(math.atan(0.5 * float(flat["thickness_um"]) / float(flat["edge_um"])))
+    return float(par["sphere_fa_latitude_deg"])
+
+
 def centrosome_um(geo: CellGeometry, par: dict) -> np.ndarray:
     """Centrosome: nucleus centre + (a + offset) (cos phi, sin phi, 0); must lie in the cytoplasm."""
     nuc = geo.nucleus
@@ -299,9 +316,8 @@ def _smoothstep(x):
     return x * x * (3.0 - 2.0 * x)
 
 
-def _mt_route_um(geo: CellGeometry, par: dict, c_um: np.ndarray, f_um: np.ndarray) -> tuple[np.ndarray, dict]:
-    """Nodes (n + 1, 3) of the MT from the centrosome `c_um` to the FA `f_um` (rule in the module docstring)."""
-    nuc, n = geo.nucleus, par["mt_elements_per_filament"]
+def _spiral_base_um(nuc: Ellipsoid, n: int, turn_fraction: float, c_um: np.ndarray, f_um: np.ndarray) -> tuple:
+    """`mt_route: spiral`: nodes (n + 1, 3) and the turn (deg) of the route round the nucleus's axis."""
     s = np.arange(n + 1) / n
     pc, pf = nuc.to_unit_sphere(c_um), nuc.to_unit_sphere(f_um)
     rho_c, rho_f = np.hypot(pc[0], pc[1]), np.hypot(pf[0], pf[1])
@@ -309,18 +325,96 @@ def _mt_route_um(geo: CellGeometry, par: dict, c_um: np.ndarray, f_um: np.ndarra
     dpsi = (psi_f - psi_c + math.pi) % (2.0 * math.pi) - math.pi  # short way round, in [-pi, pi)
     if abs(abs(dpsi) - math.pi) < 1e-9:  # FA exactly behind the nucleus: turn counter-clockwise
         dpsi = math.pi
-    psi = psi_c + dpsi * _smoothstep(s / par["mt_turn_fraction"])
+    psi = psi_c + dpsi * _smoothstep(s / turn_fraction)
     rho = rho_c + (rho_f - rho_c) * s
     z = pc[2] + (pf[2] - pc[2]) * s
     base = nuc.from_unit_sphere(np.column_stack([rho * np.cos(psi), rho * np.sin(psi), z]))
     base[0], base[-1] = c_um, f_um
+    return base, math.degrees(dpsi)
 
+
+def _shortest_clear_base_um(nuc: Ellipsoid, n: int, clearance_um: float, c_um: np.ndarray,
+                            f_um: np.ndarray) -> np.ndarray | None:
+    """`mt_route: shortest_clear`: the shortest route from the centrosome to the FA that keeps
+    2 x `clearance_um` from a spherical nucleus (the chord's dips between nodes keep the rest).
+
+    Straight if the chord keeps that distance.  Otherwise, in the plane of the centrosome C, the
+    FA F and the nucleus centre O, with rho = R + 2 clearance: the tangent from C to the circle
+    of radius rho, the arc, and the tangent to F (the shortest path round a convex obstacle),
+    the n + 1 nodes evenly spaced along it.  None where it does not apply (a non-spherical
+    nucleus whose chord does not clear it, or C or F within rho): the spiral route is used.
+    """
+    s = np.arange(n + 1) / n
+    straight = c_um + s[:, None] * (f_um - c_um)
+    if (nuc.segment_min_level(c_um[None], f_um[None])[0] >= 1.0
+            and segment_nucleus_distance_um(nuc, c_um[None], f_um[None])[0] >= 2.0 * clearance_um):
+        return straight
+    if abs(nuc.horizontal_semi_axis_um - nuc.vertical_semi_axis_um) > 1e-12:
+        return None
+    o = np.asarray(nuc.center_um, float)
+    rho = nuc.horizontal_semi_axis_um + 2.0 * clearance_um
+    pc, pf = c_um - o, f_um - o
+    dc, df = float(np.linalg.norm(pc)), float(np.linalg.norm(pf))
+    if min(dc, df) <= rho * (1.0 + 1e-9):
+        return None
+    e1 = pc / dc  # in-plane basis: e1 towards C, e2 towards F's side
+    e2 = pf - (pf @ e1) * e1
+    if np.linalg.norm(e2) < 1e-12 * df:  # F exactly behind the nucleus: wrap round over +z (or +y)
+        e2 = np.cross(e1, np.cross([0.0, 0.0, 1.0], e1))
+        if np.linalg.norm(e2) < 1e-12:
+            e2 = np.cross(e1, [0.0, 1.0, 0.0])
+    e2 = e2 / np.linalg.norm(e2)
+    theta = math.atan2(float(pf @ e2), float(pf @ e1))  # angle C-O-F in [0, pi]
+    alpha_c, alpha_f = math.acos(rho / dc), math.acos(rho / df)
+    arc = theta - alpha_c - alpha_f
+    if arc <= 0.0:  # the chord clears the circle of radius rho: straight
+        return straight
+    legs = np.array([math.sqrt(dc**2 - rho**2), rho * arc, math.sqrt(df**2 - rho**2)])
+    t = s * legs.sum()
+    pts = np.empty((n + 1, 2))  # in-plane coordinates (along e1, e2)
+    tc = rho * np.array([math.cos(alpha_c), math.sin(alpha_c)])
+    phi_f = theta - alpha_f
+    tf = rho * np.array([math.cos(phi_f), math.sin(phi_f)])
+    c2, f2 = np.array([dc, 0.0]), df * np.array([math.cos(theta), math.sin(theta)])
+    for k, tk in enumerate(t):
+        if tk <= legs[0]:
+            pts[k] = c2 + (tc - c2) * tk / legs[0]
+        elif tk <= legs[0] + legs[1]:
+            phi = alpha_c + (tk - legs[0]) / rho
+            pts[k] = rho * np.array([math.cos(phi), math.sin(phi)])
+        else:
+            pts[k] = tf + (f2 - tf) * (tk - legs[0] - legs[1]) / legs[2]
+    base = o + pts[:, :1] * e1 + pts[:, 1:] * e2
+    base[0], base[-1] = c_um, f_um
+    return base
+
+
+def _mt_route_um(geo: CellGeometry, par: dict, c_um: np.ndarray, f_um: np.ndarray) -> tuple[np.ndarray, dict]:
+    """Nodes of the MT from the centrosome `c_um` to the FA `f_um` (rules in the module docstring).
+
+    `mt_element: single_beam`: the two end nodes only (one straight element).
+    """
     chord = f_um - c_um
     length = float(np.linalg.norm(chord))
+    if par["mt_element"] == "single_beam":
+        nodes = np.vstack([c_um, f_um])
+        return nodes, {"turn_deg": 0.0, "bow_um": 0.0, "sagitta_ratio": 0.0, "length_um": length,
+                       "chord_um": length}
+    nuc, n = geo.nucleus, par["mt_elements_per_filament"]
+    s = np.arange(n + 1) / n
+    base, dpsi_deg = _spiral_base_um(nuc, n, par["mt_turn_fraction"], c_um, f_um)
+    if par["mt_route"] == "shortest_clear":
+        shortest = _shortest_clear_base_um(nuc, n, par["mt_nucleus_clearance_um"], c_um, f_um)
+        if shortest is not None:
+            base, dpsi_deg = shortest, 0.0
     perp = np.cross([0.0, 0.0, 1.0], chord)
     perp = perp / np.linalg.norm(perp) if np.linalg.norm(perp) > 1e-12 * length else np.array([1.0, 0.0, 0.0])
     dev = (base - c_um) @ perp
-    sign = math.copysign(1.0, dev[np.argmax(np.abs(dev))]) if np.max(np.abs(dev)) > 1e-12 * length else 1.0
+    if np.max(np.abs(dev)) > 1e-12 * length:
+        sign = math.copysign(1.0, dev[np.argmax(np.abs(dev))])
+    else:  # a straight route: bow away from the nucleus centre
+        away = (0.5 * (c_um + f_um) - np.asarray(nuc.center_um, float)) @ perp
+        sign = math.copysign(1.0, away) if abs(away) > 1e-12 * length else 1.0
     bow = np.sin(np.pi * s)[:, None] * (sign * perp)
 
     def sagitta(b):
@@ -338,7 +432,7 @@ def _mt_route_um(geo: CellGeometry, par: dict, c_um: np.ndarray, f_um: np.ndarra
             lo, hi = (mid, hi) if sagitta(mid) < target else (lo, mid)
         b = hi
     nodes = base + b * bow
-    return nodes, {"turn_deg": math.degrees(dpsi), "bow_um": b, "sagitta_ratio": sagitta(b),
+    return nodes, {"turn_deg": dpsi_deg, "bow_um": b, "sagitta_ratio": sagitta(b),
                    "length_um": float(np.sum(np.linalg.norm(np.diff(nodes, axis=0), axis=1))), "chord_um": length}
 
 
@@ -346,9 +440,11 @@ def _check_mts(geo: CellGeometry, par: dict, routes: list) -> list:
     """Raise unless every MT node is in the cell and every element clears the nucleus.
 
     Returns the smallest nucleus distance (um) of each MT.  All MTs are checked in one batch.
+    With `mt_element: single_beam` the straight elements are only measured (the paper's "12 beam
+    elements" cannot all clear the nucleus; MTs touch nothing but their end nodes, Section 2).
     """
-    n = par["mt_elements_per_filament"]
     nodes = np.stack(routes)  # (12, n + 1, 3)
+    n = nodes.shape[1] - 1
     inside = geo.contains(nodes, tol_um=1e-9)
     if not np.all(inside):
         mt, k = (int(v[0]) for v in np.nonzero(~inside))
@@ -360,7 +456,7 @@ def _check_mts(geo: CellGeometry, par: dict, routes: list) -> list:
     level = geo.nucleus.segment_min_level(a, b).reshape(-1, n)
     dist = segment_nucleus_distance_um(geo.nucleus, a, b).reshape(-1, n)
     bad = (level < 1.0) | (dist < par["mt_nucleus_clearance_um"])
-    if np.any(bad):
+    if np.any(bad) and par["mt_element"] != "single_beam":
         mt, k = (int(v[0]) for v in np.nonzero(bad))
         raise TopologyError(
             f"{geo.model}: MT {mt} (centrosome -> FA {mt}): element {k} comes {dist[mt, k]:.4g} um from the nucleus "
@@ -396,8 +492,9 @@ def actin_pairs(geo: CellGeometry, par: dict, fa_um: np.ndarray) -> tuple[str, n
 
 
 # ---------------------------------------------------------------------------- IFs
-def if_anchors_um(nucleus: Ellipsoid, fa_um: np.ndarray, per_fa: int, phase_deg: float) -> np.ndarray:
-    """Tangent points (n_fa, per_fa, 3) on the nucleus of IFs from each FA (rule in the docstring)."""
+def if_anchors_um(nucleus: Ellipsoid, fa_um: np.ndarray, per_fa: int, phase_deg) -> np.ndarray:
+    """Tangent points (n_fa, per_fa, 3) on the nucleus of IFs from each FA (rule in the docstring);
+    `phase_deg` one value or one per FA."""
     p = nucleus.to_unit_sphere(fa_um)
     norm = np.linalg.norm(p, axis=1)
     if np.any(norm <= 1.0):
@@ -410,9 +507,10 @@ def if_anchors_um(nucleus: Ellipsoid, fa_um: np.ndarray, per_fa: int, phase_deg:
     v = np.cross(ph, u)
     centre = ph / norm[:, None]
     radius = np.sqrt(1.0 - 1.0 / norm**2)
-    alpha = np.deg2rad(phase_deg + 360.0 * np.arange(per_fa) / per_fa)
-    t = centre[:, None, :] + radius[:, None, None] * (np.cos(alpha)[None, :, None] * u[:, None, :]
-                                                       + np.sin(alpha)[None, :, None] * v[:, None, :])
+    phase = np.broadcast_to(np.asarray(phase_deg, float), (len(p),))
+    alpha = np.deg2rad(phase[:, None] + 360.0 * np.arange(per_fa)[None, :] / per_fa)  # (n_fa, per_fa)
+    t = centre[:, None, :] + radius[:, None, None] * (np.cos(alpha)[:, :, None] * u[:, None, :]
+                                                       + np.sin(alpha)[:, :, None] * v[:, None, :])
     t /= np.linalg.norm(t, axis=2, keepdims=True)  # on the unit sphere to rounding
     return nucleus.from_unit_sphere(t)
 
@@ -425,14 +523,22 @@ def build_topology(model: str, cfg: dict) -> Topology:
     par = topology_params(cfg)
     geo = build_geometry(model, cfg["geometry"])
     sections = filament_sections(cfg["materials"])
-    fa = focal_adhesions_um(geo, par)
+    latitude_deg = sphere_fa_latitude_deg(par, cfg["geometry"])
+    fa = focal_adhesions_um(geo, {**par, "sphere_fa_latitude_deg": latitude_deg})
     cs = centrosome_um(geo, par)
 
     coords = [fa, cs[None, :]]
     kind = ["fa"] * N_FA + ["centrosome"]
     fa_ids, cs_id = np.arange(N_FA), N_FA
 
-    anchors = if_anchors_um(geo.nucleus, fa, par["if_per_fa"], par["if_circle_phase_deg"]).reshape(-1, 3)
+    phase = np.full(N_FA, float(par["if_circle_phase_deg"]))
+    if model == "suspended" and par["sphere_fa_arrangement"] == "prism_proportions":
+        # the two hexagons are then 0.15 um apart and the IF circles of FAs k and k + 6 nearly
+        # coincide: the rings' anchors are turned 90 deg apart, -45 and +45 deg from the phase
+        # (closest anchors 0.32 um apart for the default phase of 45 deg: horizontal / vertical)
+        phase[:6] -= 45.0
+        phase[6:] += 45.0
+    anchors = if_anchors_um(geo.nucleus, fa, par["if_per_fa"], phase).reshape(-1, 3)
     first_anchor = N_FA + 1
     coords.append(anchors)
     kind += ["nucleus_anchor"] * len(anchors)
@@ -468,12 +574,14 @@ def build_topology(model: str, cfg: dict) -> Topology:
         "min_if_anchor_spacing_um": min_gap,
         "if_min_segment_level": float(if_level.min()),
         "mt_min_nucleus_distance_um": float(min(mt_clear)),
+        "mt_entering_nucleus": int(sum(d <= 0.0 for d in mt_clear)),
         "mt_sagitta_ratio": [round(m["sagitta_ratio"], 6) for m in mt_info],
         "mt_turn_deg": [round(m["turn_deg"], 6) for m in mt_info],
         "mt_length_um": [round(m["length_um"], 6) for m in mt_info],
         "actin_pairs": actin_info,
     }
     if model == "suspended":
+        diagnostics["sphere_fa_latitude_deg"] = latitude_deg
         diagnostics["af_count_vs_fa_latitude_deg"] = af_count_vs_latitude(geo, par)
     topo = Topology(model=model, coordinates_um=coords, kind=kind, focal_adhesions=fa_ids, centrosome=cs_id,
                     microtubules=microtubules, actin_family=family, actin_elements=fa_ids[pairs] if len(pairs) else

@@ -471,6 +471,14 @@ properties:
         type: string
         enum: [normal_to_fa_hexagons, along_fa_hexagon_diameter]
         default: normal_to_fa_hexagons
+      sphere_fa_arrangement:
+        description: >-
+          Suspended model: where the two FA hexagons sit. latitude = at -/+ sphere_fa_latitude_deg;
+          prism_proportions = "the same arrangement" as the flat prism in its proportions, at
+          -/+ atan((thickness / 2) / edge) of geometry.flat (1.146 deg), close to the equator.
+        type: string
+        enum: [latitude, prism_proportions]
+        default: latitude
       adherent_fa_height_fraction:
         description: >-
           Adherent model: height of the ring of 12 FAs on the cap, as a fraction of the cell height (1,
@@ -512,6 +520,26 @@ properties:
         minimum: 0
         maximum: 360
         default: 30.0
+      mt_element:
+        description: >-
+          How an MT is meshed: beam_chain = mt_elements_per_filament corotational beams along the
+          route (it can buckle between its nodes); single_beam = one straight corotational beam from
+          the centrosome to the FA, as a linear BEAM188 element behaves (no buckling mode between its
+          nodes; the route keys are then unused and the element may pass through the nucleus, which
+          it does not touch).
+        type: string
+        enum: [beam_chain, single_beam]
+        default: beam_chain
+      mt_route:
+        description: >-
+          Route of a beam_chain MT: spiral = round the nucleus's vertical axis (mt_turn_fraction);
+          shortest_clear = straight where the chord keeps 2 x mt_nucleus_clearance_um from the nucleus,
+          else the tangent-arc-tangent path round a spherical nucleus (the shortest path); on a
+          non-spherical nucleus an MT whose chord does not clear it keeps the spiral. The
+          mt_min_sagitta_ratio bow is added to both.
+        type: string
+        enum: [spiral, shortest_clear]
+        default: spiral
       mt_elements_per_filament:
         description: >-
           Number of straight beam elements per microtubule (1, count).
@@ -927,7 +955,7 @@ properties:
 
   # ------------------------------------------------------------------ studies
   studies:
-    description: 'Named parameter studies (config/README.md, "Studies"): each reruns chosen (model, case, variant) jobs with a set of overrides and, optionally, a sweep of one config key over a list of values; every point is an ordinary job of the workflow under results/studies/{name}/{point}/.'
+    description: 'Named parameter studies (config/README.md, "Studies"): each reruns chosen (model, case, variant) jobs with a set of overrides and, optionally, a sweep of one config key over a list of values or named points (each a set of overrides); every point is an ordinary job of the workflow under results/studies/{name}/{point}/.'
     type: object
     additionalProperties: false
     x-name-pattern: lowercase letters, digits and _, starting with a letter
@@ -975,6 +1003,18 @@ properties:
                 minItems: 1
                 uniqueItems: true
                 default: []
+          points:
+            description: 'Named points instead of a sweep (not with sweep): point name -> overrides of that point as dotted key paths (several keys at once, checked like overrides; a point''s key wins over the same key in overrides), e.g. {default: {}, turned_axis: {topology.sphere_load_axis: along_fa_hexagon_diameter}}; {} = no points; each point''s folder is results/studies/{study}/{point}/.'
+            type: object
+            additionalProperties: false
+            x-name-pattern: letters, digits, _, ., + and -, starting with a letter, digit or _ (a folder name)
+            patternProperties:
+              "^[A-Za-z0-9_][A-Za-z0-9_.+-]*$":
+                description: One point's overrides (dotted config key paths; {} = the study's overrides alone).
+                type: object
+                x-free-mapping: dotted config key paths
+                default: {}
+            default: {}
           quantities:
             description: Quantities of results/summary.csv plotted against the swept value (empty = a standard set).
             type: array
