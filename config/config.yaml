@@ -92,6 +92,7 @@ topology:                          # Section 2; our choices are marked, see conf
   centrosome_azimuth_deg: 30.0     # between two FA azimuths
   mt_element: beam_chain           # or single_beam: one straight element per MT (config/README.md)
   mt_route: spiral                 # or shortest_clear: straight where clear, else round the nucleus
+  prestress_order: together        # MTs and IFs present in the prestress step; or actin_first (config/README.md)
   mt_elements_per_filament: 8
   mt_turn_fraction: 0.75
   mt_min_sagitta_ratio: 0.05       # MTs initially curved

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolveResult, SolverOptions, plane_force, solve
+from .prestress import run_prestress
 
 CASES = {
     "suspended": ("compression", "tension"),
@@ -59,11 +60,6 @@ def _dofs(node, axes):
 
 def _mesh_nodes(model):
     return np.arange(model.n_mesh_nodes)
-
-
-def prestress_step(cfg_case: dict, supports: list) -> LoadStep:
-    return LoadStep("prestress", dirichlet=supports, prestrain_scale=1.0,
-                    n_increments=int(cfg_case["prestress_increments"]))
 
 
 def run_case(model, case: str, cfg: dict, options: SolverOptions, on_increment=None,
@@ -167,7 +163,7 @@ def _suspended_compression(model, cfg, options, on_increment, _):
     supports = _sphere_supports(model)
     outer = model.outer_nodes()
     rec = _Recorder(_at_rest, on_increment)
-    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+    pre = run_prestress(model, cfg, cc, supports, options, rec)
     zmin, zmax = _extent(pre.state, outer, 2)
     half_gap_end = 0.5 * diameter * (1.0 - cc["compression"])
     top = RigidPlane("top", outer, 2, -1, zmax, half_gap_end)
@@ -194,7 +190,7 @@ def _suspended_tension(model, cfg, options, on_increment, _):
     supports = _sphere_supports(model)
     outer = model.outer_nodes()
     rec = _Recorder(lambda r, s, res: {"deformation": np.nan, "force_pN": 0.0, "plate_gap_um": np.nan}, on_increment)
-    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+    pre = run_prestress(model, cfg, cc, supports, options, rec)
     zmin, zmax = _extent(pre.state, outer, 2)
     press_half = 0.5 * diameter * (1.0 - cc["bond_compression"])
     planes = {}
@@ -259,7 +255,7 @@ def _adherent_compression(model, cfg, options, on_increment, _):
     supports = [Dirichlet((3 * base[:, None] + np.arange(3)).ravel())]
     outer = model.outer_nodes()
     rec = _Recorder(_at_rest, on_increment)
-    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+    pre = run_prestress(model, cfg, cc, supports, options, rec)
     _, zmax = _extent(pre.state, outer, 2)
     top = RigidPlane("top", outer, 2, -1, zmax, height * (1.0 - cc["compression"]))
 
@@ -297,11 +293,10 @@ def _slab_compression(model, cfg, options, on_increment, _):
     cc = _case_cfg(cfg, model.name, "compression")
     t = cfg["geometry"]["flat"]["thickness_um"]
     if cc["plates"] != "contact":
-        return _slab_compression_prescribed(model, cc, t, options, on_increment)
+        return _slab_compression_prescribed(model, cfg, cc, t, options, on_increment)
     outer = model.outer_nodes()
     rec = _Recorder(_at_rest, on_increment)
-    pre = solve(model.element_sets, model.dofmap, model.state0,
-                [prestress_step(cc, _slab_in_plane_supports(model, True))], options, rec)
+    pre = run_prestress(model, cfg, cc, _slab_in_plane_supports(model, True), options, rec)
     zmin, zmax = _extent(pre.state, outer, 2)
     mid, half_end = 0.5 * t, 0.5 * t * (1.0 - cc["compression"])
     top = RigidPlane("top", outer, 2, -1, zmax, mid + half_end)
@@ -319,7 +314,7 @@ def _slab_compression(model, cfg, options, on_increment, _):
     return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed thickness"})
 
 
-def _slab_compression_prescribed(model, cc, thickness_um, options, on_increment):
+def _slab_compression_prescribed(model, cfg, cc, thickness_um, options, on_increment):
     """Flat compression by prescribed face displacements (`plates: bonded_bottom | sliding`).
 
     Through the prestress every face node is held at its z (z = t on top, 0 at the bottom) and
@@ -339,7 +334,7 @@ def _slab_compression_prescribed(model, cc, thickness_um, options, on_increment)
     travel_um = 0.5 * thickness_um * cc["compression"]
     rec = _Recorder(_at_rest, on_increment)
     held = in_plane + [Dirichlet(bottom_z, 0.0), Dirichlet(top_z, 0.0)]
-    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, held)], options, rec)
+    pre = run_prestress(model, cfg, cc, held, options, rec)
 
     def pulling_pN(res):
         return float(np.clip(res.residual[top_z], 0.0, None).sum())
@@ -421,7 +416,7 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
     top = model.face_nodes("top")
     supports = [Dirichlet((3 * bottom[:, None] + np.arange(3)).ravel())]
     rec = _Recorder(_at_rest, on_increment)
-    pre = solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cc, supports)], options, rec)
+    pre = run_prestress(model, cfg, cc, supports, options, rec)
 
     def shear_measure(r, s, res):
         # x force carried through the top face: f_int = reaction + applied force there

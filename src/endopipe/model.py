@@ -81,10 +81,8 @@ def load_topology(json_path) -> dict:
 def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, variant: str = "hybrid",
                      quadrature_degree: int | None = None) -> CellModel:
     """Element sets, DOF map and initial state of `model` in knockout `variant`."""
-    from .elements.beam import BeamElementSet
     from .elements.membrane import MembraneElementSet
     from .elements.solid import SolidElementSet
-    from .elements.truss import TrussElementSet
 
     if variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
@@ -144,15 +142,26 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
     family_sets = {}
     for fam, spec in families.items():
         conn = topo_node[np.asarray(spec["elements"], dtype=np.int64)]
-        sec = spec["section"]
-        if fam == "MT":
-            es = BeamElementSet("MT", conn, x0, dofmap.beam_element_dofs(conn), dofmap.rot_index_of_node[conn],
-                                sec["youngs_modulus_Pa"], sec["shear_modulus_Pa"], sec["area_um2"],
-                                sec["second_moment_um4"], sec["polar_moment_um4"])
-        else:
-            es = TrussElementSet(fam, conn, x0, dofmap.solid_element_dofs(conn), sec["EA_pN"], sec["prestrain"],
-                                 tension_only=True,
-                                 slack_smoothing_strain=cfg["solver"]["truss_slack_smoothing_strain"])
+        es = filament_element_set(fam, conn, x0, dofmap, spec["section"], cfg)
         sets.append(es)
         family_sets[fam] = es
     return CellModel(model, variant, dofmap, state0, sets, mesh, topology, topo_node, family_sets)
+
+
+def filament_element_set(family: str, conn: np.ndarray, x_ref_um: np.ndarray, dofmap: DofMap, section: dict,
+                         cfg: dict):
+    """The element set of one filament family, stress-free (but for its prestrain) at `x_ref_um`.
+
+    MT: corotational beams (E, G, A, I, J of the tube); AF / AB / IF: tension-only trusses (EA,
+    prestrain eps0, smoothed by solver.truss_slack_smoothing_strain).
+    """
+    from .elements.beam import BeamElementSet
+    from .elements.truss import TrussElementSet
+
+    if family == "MT":
+        return BeamElementSet("MT", conn, x_ref_um, dofmap.beam_element_dofs(conn), dofmap.rot_index_of_node[conn],
+                              section["youngs_modulus_Pa"], section["shear_modulus_Pa"], section["area_um2"],
+                              section["second_moment_um4"], section["polar_moment_um4"])
+    return TrussElementSet(family, conn, x_ref_um, dofmap.solid_element_dofs(conn), section["EA_pN"],
+                           section["prestrain"], tension_only=True,
+                           slack_smoothing_strain=cfg["solver"]["truss_slack_smoothing_strain"])

@@ -66,6 +66,7 @@ PARAMETERS = {
     "centrosome_azimuth_deg": (30.0, 0.0, 360.0, "number"),
     "mt_element": ("beam_chain", None, None, ("beam_chain", "single_beam")),
     "mt_route": ("spiral", None, None, ("spiral", "shortest_clear")),
+    "prestress_order": ("together", None, None, ("together", "actin_first")),
     "mt_elements_per_filament": (8, 2, 100, "integer"),
     "mt_turn_fraction": (0.75, 0.1, 1.0, "number"),
     "mt_min_sagitta_ratio": (0.05, 0.0, 0.3, "number"),

@@ -540,6 +540,14 @@ properties:
         type: string
         enum: [spiral, shortest_clear]
         default: spiral
+      prestress_order:
+        description: >-
+          When the MTs and IFs join the AF/AB prestress step: together = present through it (they help
+          balance the prestress); actin_first = attached after it, stress-free in the prestressed state
+          (their nodes carried along with the cell). Read by the load cases, not by the generator.
+        type: string
+        enum: [together, actin_first]
+        default: together
       mt_elements_per_filament:
         description: >-
           Number of straight beam elements per microtubule (1, count).
