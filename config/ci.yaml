@@ -39,9 +39,16 @@ studies:
     overrides: {mesh.size_factor: 3.0}
     sweep: {key: cases.flat.shear.top_face, values: [x_increment, rigid_increment, x_total]}
     quantities: [shear_force_pN, nucleus_max_eps1, cytoplasm_max_shear_strain]
-  sphere_load_axis:
-    description: Suspended tension loaded normal to the FA hexagons or along a hexagon diameter (CI meshes).
+  readings_compression: {enabled: false}
+  readings_tension: {enabled: false}
+  readings:                      # a new name: a study's points merge key by key with the default's
+    description: Suspended tension under five cytoskeleton readings (CI meshes).
     runs: [suspended/tension/hybrid, suspended/tension/no_AF, suspended/tension/no_CSK]
     overrides: {mesh.size_factor: 3.0}
-    sweep: {key: topology.sphere_load_axis, values: [normal_to_fa_hexagons, along_fa_hexagon_diameter]}
-    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count]
+    points:
+      default: {}
+      mt_single_beam: {topology.mt_element: single_beam}
+      fa_prism_proportions: {topology.sphere_fa_arrangement: prism_proportions}
+      axis_along_diameter: {topology.sphere_load_axis: along_fa_hexagon_diameter}
+      actin_first: {topology.prestress_order: actin_first}
+    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN]

@@ -183,12 +183,6 @@ studies:
     runs: [suspended/tension/hybrid]
     overrides: {mesh.size_factor: 2.0}
     sweep: {key: materials.actin_filament.prestrain, values: [0.0, -0.08, -0.16, -0.24]}
-  af_pairs:                        # our 60 AFs (the text's rule) against 36 (probably the paper's set)
-    description: The AF set of the suspended cell, all pairs (60 AFs) or layers and verticals (36 AFs, as the paper counts).
-    runs: [suspended/tension/hybrid, suspended/tension/no_AF, suspended/compression/hybrid, suspended/compression/no_AF]
-    overrides: {mesh.size_factor: 2.0}
-    sweep: {key: topology.af_pairs, values: [all_pairs, layers_and_verticals]}
-    quantities: [reaction_force_at_max, nucleus_max_eps1, force_ratio_to_hybrid, secant_modulus]
   load_steps:                      # how much the results depend on the load-step sequence
     description: Suspended compression with 10, 20 and 40 initial increments (the step size then adapts).
     runs: [suspended/compression/hybrid, suspended/compression/no_CSK]
@@ -207,12 +201,28 @@ studies:
     overrides: {mesh.size_factor: 2.0}
     sweep: {key: cases.flat.shear.top_face, values: [x_increment, rigid_increment, x_total]}
     quantities: [shear_force_pN, nucleus_max_eps1, cytoplasm_max_shear_strain]
-  sphere_load_axis:                # the paper gives the FA hexagons' arrangement, not the load axis relative to it
-    description: Suspended cell loaded normal to the FA hexagons (default) or along a hexagon diameter, whose corners then sit at the poles.
-    runs: [suspended/compression/hybrid, suspended/compression/no_AF, suspended/compression/no_CSK, suspended/tension/hybrid, suspended/tension/no_AF, suspended/tension/no_CSK]
-    overrides: {mesh.size_factor: 2.0}
-    sweep: {key: topology.sphere_load_axis, values: [normal_to_fa_hexagons, along_fa_hexagon_diameter]}
-    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count]
+  readings_tension:                # the cytoskeleton readings the paper leaves open (config/README.md, "Readings")
+    description: Suspended tension at 50% under each cytoskeleton reading, one at a time from the default, and the turned axis with the prism's proportions.
+    runs: [suspended/tension/hybrid, suspended/tension/no_AF, suspended/tension/no_MT, suspended/tension/no_IF, suspended/tension/no_CSK]
+    overrides: {mesh.size_factor: 3.0}
+    points: &readings
+      default: {}
+      mt_single_beam: {topology.mt_element: single_beam}
+      mt_shortest_route: {topology.mt_route: shortest_clear}
+      fa_prism_proportions: {topology.sphere_fa_arrangement: prism_proportions}
+      axis_along_diameter: {topology.sphere_load_axis: along_fa_hexagon_diameter}
+      af_36: {topology.af_pairs: layers_and_verticals}
+      actin_first: {topology.prestress_order: actin_first}
+      diameter_and_prism: {topology.sphere_load_axis: along_fa_hexagon_diameter, topology.sphere_fa_arrangement: prism_proportions}
+    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, prestress_fa_displacement_mean_um, prestress_cell_volume_change, prestress_MT_max_compression_pN, fa_bonded_count, MT_max_axial_force_pN, IF_max_force_pN]
+  readings_compression:            # the same readings in compression, and the determinate supports
+    description: Suspended compression at 50% under each cytoskeleton reading, and with determinate supports (no pin at the pole).
+    runs: [suspended/compression/hybrid, suspended/compression/no_AF, suspended/compression/no_CSK]
+    overrides: {mesh.size_factor: 3.0}
+    points:
+      <<: *readings
+      pole_free: {cases.suspended.compression.pole_support: free}
+    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN, IF_max_force_pN, newton_iterations]
   flat_compression_membrane:       # why our flat nucleus strain is about a third of the paper's 0.25
     description: Flat compression (faces sliding, no cytoskeleton) against the membrane's shear modulus, which holds the slab's lateral expansion.
     runs: [flat/compression/no_CSK]  # hybrid with a softer membrane fails at 46-54% (sliding faces, size factor 2)

@@ -52,6 +52,10 @@ def test_points_with_equal_values_of_different_types_share_one_tree():
     assert canonical_json({"x": [2, True]}) == canonical_json({"x": [2.0, True]}) != canonical_json({"x": [2.0, 1]})
 
 
+READINGS = ["default", "mt_single_beam", "mt_shortest_route", "fa_prism_proportions", "axis_along_diameter", "af_36",
+            "actin_first", "diameter_and_prism"]
+
+
 def test_point_folder_names_by_value_and_the_default_studies_keep_theirs(default_config):
     assert point_name(G, 170) == point_name(G, 170.0) == "shear_modulus_Pa_170.0"
     n = "cases.suspended.compression.n_increments"  # an integer setting keeps integer names
@@ -65,11 +69,11 @@ def test_point_folder_names_by_value_and_the_default_studies_keep_theirs(default
         "flat_shear_cytoplasm_modulus": ["shear_modulus_Pa_12.5", "shear_modulus_Pa_42.5", "shear_modulus_Pa_85.0",
                                          "shear_modulus_Pa_170.0"],
         "af_prestrain": ["prestrain_0.0", "prestrain_-0.08", "prestrain_-0.16", "prestrain_-0.24"],
-        "af_pairs": ["af_pairs_all_pairs", "af_pairs_layers_and_verticals"],
         "load_steps": ["n_increments_10", "n_increments_20", "n_increments_40"],
         "flat_compression_faces": ["plates_bonded_bottom", "plates_sliding"],
         "flat_shear_top_face": ["top_face_x_increment", "top_face_rigid_increment", "top_face_x_total"],
-        "sphere_load_axis": ["sphere_load_axis_normal_to_fa_hexagons", "sphere_load_axis_along_fa_hexagon_diameter"],
+        "readings_tension": READINGS,
+        "readings_compression": READINGS + ["pole_free"],
         "flat_compression_membrane": ["shear_modulus_Pa_33.0", "shear_modulus_Pa_3300.0", "shear_modulus_Pa_330000.0"],
     }
 

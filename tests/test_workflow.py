@@ -32,19 +32,20 @@ def test_dry_run_of_the_default_config(repo):
     assert set(counts) <= RULES, f"unknown rules: {set(counts) - RULES}"
     # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves.  Studies: no job runs twice.  mesh_convergence's
     # size-1 point is the main config (it reads results/); its size-2 point has the config of
-    # flat_shear_cytoplasm_modulus at 170 Pa, af_prestrain at -0.24, af_pairs all_pairs,
-    # load_steps at 20 increments, flat_compression_faces bonded_bottom, flat_shear_top_face
-    # x_increment and sphere_load_axis normal_to_fa_hexagons, so one tree runs their 11 distinct
-    # jobs; then 3 x 1 + 3 x 1 (the other moduli and prestrains), 1 x 4 (af_pairs
-    # layers_and_verticals), 2 x 2 (load_steps 10, 40), 1 x 2 (flat_compression_faces sliding,
-    # whose tree flat_compression_membrane's paper modulus shares), 2 x 1 (the other moduli),
-    # 2 x 3 (flat_shear_top_face's other readings) and 1 x 6 (sphere_load_axis turned)
-    assert counts["solve"] == 22 + 11 + 3 + 3 + 4 + 4 + 2 + 2 + 6 + 6
-    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 1 + 2 + 1 + 2 + 2 + 1 and counts["collect_study"] == 9
+    # flat_shear_cytoplasm_modulus at 170 Pa, af_prestrain at -0.24, load_steps at 20
+    # increments, flat_compression_faces bonded_bottom and flat_shear_top_face x_increment, so
+    # one tree runs their 8 distinct jobs; then 3 x 1 + 3 x 1 (the other moduli and prestrains),
+    # 2 x 2 (load_steps 10, 40), 1 x 2 (flat_compression_faces sliding, whose tree
+    # flat_compression_membrane's paper modulus shares), 2 x 3 (flat_shear_top_face's other
+    # readings), 8 x 8 (each reading's tree holds 5 tension and 3 compression jobs of
+    # readings_tension and readings_compression), 1 x 3 (readings_compression's pole_free) and
+    # 2 x 1 (the other membrane moduli)
+    assert counts["solve"] == 22 + 8 + 3 + 3 + 4 + 2 + 6 + 64 + 3 + 2
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 1 + 2 and counts["collect_study"] == 9
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
     # every tree meshes what its runs need: main 4 models, the shared tree 3, then
-    # 3 + 3 + 1 + 2 + 1 + 2 + 2 x 2 + 1
-    assert counts["mesh"] == counts["topology"] == 4 + 3 + 3 + 3 + 1 + 2 + 1 + 2 + 4 + 1
+    # 3 + 3 + 2 + 1 + 2 x 2 + 8 + 1 + 2
+    assert counts["mesh"] == counts["topology"] == 4 + 3 + 3 + 3 + 2 + 1 + 4 + 8 + 1 + 2
     assert "results/studies/mesh_convergence/size_factor_1.0/" not in res.stdout
     assert "results/studies/af_prestrain/prestrain_-0.24/" not in res.stdout
     assert "results/runs/flat/shear/hybrid/status.json" in res.stdout
@@ -67,8 +68,9 @@ def test_dry_run_of_a_subset(repo):
     # the main tree meshes the flat model only; the CI studies mesh their own points: 3 flat
     # (mesh_convergence's two sizes, flat_compression_faces sliding), 2 suspended, the dome in
     # the size-3 tree that flat_shear_top_face's x_increment shares, and flat and dome for each
-    # of its two other readings, and the suspended cell of sphere_load_axis turned
-    assert counts["topology"] == 1 + 5 + 1 + 2 * 2 + 1 and counts["mesh"] == 1 + 5 + 1 + 2 * 2 + 1
+    # of its two other readings, and the suspended cell of the four readings other than the
+    # default (whose point shares the size-3 tree)
+    assert counts["topology"] == 1 + 5 + 1 + 2 * 2 + 4 and counts["mesh"] == 1 + 5 + 1 + 2 * 2 + 4
     # config/ci.yaml's results_root: the coarse run never writes into the default config's tree
     assert "results/ci/meshes/flat.npz" in res.stdout and "results/ci/meshes/suspended.npz" not in res.stdout
     assert not re.search(r"results/(meshes|runs|topology)/", res.stdout)

@@ -304,7 +304,9 @@ def prestress_network_summary(model, prestressed_table: pd.DataFrame) -> dict:
       filament's prestrain asks for on a rigid cell (1 = nothing relaxed; absent without prestrain);
     - `prestress_MT_max_compression_pN`: the largest compressive axial force of any MT element
       (0 if none is compressed);
-    - `prestress_MT_compressed_count`: MTs whose mean axial force over their elements is compressive.
+    - `prestress_MT_compressed_count`: MTs whose mean axial force over their elements is compressive
+      (below -1e-6 pN: a stress-free MT, `topology.prestress_order: actin_first`, carries round-off
+      of ~1e-10 pN).
     """
     out = {}
     for fam in ("AF", "AB"):
@@ -321,7 +323,7 @@ def prestress_network_summary(model, prestressed_table: pd.DataFrame) -> dict:
         out["prestress_MT_max_compression_pN"] = float(max(0.0, -axial.min()))
         filament = np.asarray(model.topology["families"]["MT"]["filament"], dtype=np.int64)
         mean_axial = np.bincount(filament, weights=axial) / np.bincount(filament)
-        out["prestress_MT_compressed_count"] = int(np.sum(mean_axial < 0.0))
+        out["prestress_MT_compressed_count"] = int(np.sum(mean_axial < -1e-6))
     return out
 
 
