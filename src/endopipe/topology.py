@@ -25,6 +25,12 @@ Rules (the paper's text, Section 2, and our reading of it):
   the sagitta / chord ratio is at least `mt_min_sagitta_ratio` (the paper's MTs are curved).
   Every MT is then checked: all nodes inside the cell, every element at least
   `mt_nucleus_clearance_um` away from the nucleus; a failure raises an error naming the MT.
+  Readings (config/README.md): `mt_route: shortest_clear` replaces the spiral by the straight
+  chord where it clears the nucleus and by the tangent-arc-tangent path round a spherical
+  nucleus where it does not; `mt_element: single_beam` makes each MT one straight element
+  (no inner nodes; its chord may pass through the nucleus, which it does not touch).
+  Suspended FAs: `sphere_fa_arrangement: prism_proportions` puts the hexagons at
+  atan((t / 2) / edge) of the flat prism instead of `sphere_fa_latitude_deg`.
 - AF (suspended, flat, dome): `af_pairs` = all_pairs joins every pair of FAs whose straight
   segment stays at least `af_nucleus_clearance_um` from the nucleus (with 0: does not enter
   it); layers_and_verticals keeps only pairs within one hexagon plus the 6 vertical ones.
@@ -630,11 +636,18 @@ def _rules(model: str, par: dict, family: str, n_actin: int) -> dict:
     return {
         "focal_adhesions": fa,
         "centrosome": "nucleus centre + (horizontal semi-axis + centrosome_offset_um) along azimuth centrosome_azimuth_deg",
-        "microtubules": ("one per FA, mt_elements_per_filament straight beams; in the nucleus's unit-sphere space the "
-                         "radius about the vertical axis and the height go linearly, the azimuth turns the short way "
-                         "round (smoothstep, completed at mt_turn_fraction); a horizontal sin(pi s) bow brings the "
-                         "sagitta/chord ratio to at least mt_min_sagitta_ratio; checked inside the cell and at least "
-                         "mt_nucleus_clearance_um from the nucleus"),
+        "microtubules": (("one per FA, a single straight beam from the centrosome to the FA (mt_element: single_beam); "
+                          "chords through the nucleus counted in diagnostics.mt_entering_nucleus")
+                         if par["mt_element"] == "single_beam" else
+                         ("one per FA, mt_elements_per_filament straight beams; " + (
+                             "in the nucleus's unit-sphere space the radius about the vertical axis and the height go "
+                             "linearly, the azimuth turns the short way round (smoothstep, completed at "
+                             "mt_turn_fraction)" if par["mt_route"] == "spiral" else
+                             "the chord where it keeps 2 mt_nucleus_clearance_um from the nucleus, else the tangent-arc-"
+                             "tangent path round a spherical nucleus (the spiral round a non-spherical one)")
+                          + "; a horizontal sin(pi s) bow brings the sagitta/chord ratio to at least "
+                            "mt_min_sagitta_ratio; checked inside the cell and at least mt_nucleus_clearance_um from "
+                            "the nucleus")),
         "actin": actin,
         "intermediate_filaments": ("if_per_fa trusses from each FA tangent to the nucleus: on the circle of tangent "
                                    "points (unit-sphere space), at angles if_circle_phase_deg + 360 k / if_per_fa from "
