@@ -261,10 +261,12 @@ def _differences(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame) -> 
             "softer membrane.</li>")
     ko = sorted(i for i in differs if i.startswith("ko_"))
     if ko:
-        items.append(f"<li><b>Knockout ratios</b> ({', '.join(ko)}). Not isolated; candidates: the paper's AF set "
-                     "is not fully given (its text's rule gives 60 AFs on the sphere where it counts 36: "
-                     "<code>topology.af_pairs</code>, and study <code>af_pairs</code> compares both), and our membrane "
-                     "is a tension-field layer without bending stiffness where the paper used shells.</li>")
+        items.append(f"<li><b>Knockout ratios</b> ({', '.join(ko)}). Our MTs and IFs carry almost nothing: the AF "
+                     "prestress collapses the FA network against the continuum, the IFs stay slack, and a one-node FA "
+                     "on the soft continuum is a weak anchor. The section <a href='#readings'>The cytoskeleton "
+                     "readings</a> runs every reading the paper leaves open (MT element and route, FA arrangement, "
+                     "load axis, the AF set of 60 or 36, prestress order, supports) and says which of them reproduce "
+                     "the paper's findings.</li>")
     strains = sorted(i for i in differs if i.startswith(("nuc_eps1", "cyto_shear")))
     if strains:
         items.append(f"<li><b>Peak strains</b> ({', '.join(strains)}): maxima over elements are sensitive to the "
@@ -411,6 +413,7 @@ def build_report(cfg: dict, results_dir, out_dir, config_name: str | None = None
     """Write out_dir/index.html and out_dir/figures/*.png from a results folder; returns index.html."""
     from . import render
     from .experimental import ExperimentalCurveError, validate_experimental_dir
+    from .readings_report import readings_section
 
     results, out = Path(results_dir), Path(out_dir)
     figs = out / "figures"
@@ -488,6 +491,11 @@ def build_report(cfg: dict, results_dir, out_dir, config_name: str | None = None
     ratios = summary[summary.quantity == "force_ratio_to_hybrid"][["model", "case", "variant", "value"]]
     parts.append("<h2 id='knockouts'>Knockouts (paper Figures 15-16)</h2>" + _img("figures/knockouts.png", "knockouts")
                  + _table(ratios.rename(columns={"value": "force_ratio_to_hybrid"})))
+
+    # the cytoskeleton readings
+    section, section_warnings = readings_section(cfg, results, out)
+    parts.append(section)
+    warnings += section_warnings
 
     # strain pictures
     parts.append("<h2 id='strains'>Nucleus and cytoplasm strains (final state, hybrid)</h2><div class='grid'>")
