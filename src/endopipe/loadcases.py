@@ -10,9 +10,10 @@ sets that the symmetric solution does not load) unless the paper fixes a face:
   frictionless plates only the in-plane modes need supports (centre (x, y), (R, 0, 0) (y): a
   determinate set, whose reactions vanish at equilibrium); the tilts, free while the plates
   touch the poles only, are held by a pin of the top pole in x and y
-  (`cases.suspended.compression.pole_support: pinned`, the default; it over-constrains the
-  cell, and the nucleus's peak strain sits at the centre node) or, with `free`, by a
-  pseudo-viscous force at the pole only, so that the cell may reorient.  In tension the bond
+  (`cases.suspended.compression.pole_support: pinned`, the default: its reaction is a couple
+  that holds the prestressed cell, taller along z than across, upright, and the nucleus's peak
+  strain sits at the centre node) or, with `free`, by a pseudo-viscous force at the pole only,
+  so that the cell may reorient (it falls over and rolls).  In tension the bond
   step has the determinate set and the pole force; bonded pipettes then hold the cell, so
   pull-back and stretch have no supports;
 - adherent: the base face fixed to the substrate (all three directions);
@@ -113,7 +114,7 @@ def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False):
     plates hold z and no support may carry z (top and bottom forces then balance): the centre
     node (x, y) and the (R, 0, 0) node (y), the three in-plane rigid modes (determinate: no
     reaction at equilibrium); `pin_pole` adds the top pole node (x, y), which holds the tilts
-    while the plates touch only the poles but over-constrains the cell afterwards.  The pole is
+    (the pins then carry the couple that keeps the prestressed cell from rolling over).  The pole is
     free through the prestress, so it is pinned where the step finds it (not pulled back to its
     undeformed x, y).  Without it the tilts are left to the plates and to
     `_with_tilt_stabilization`.
