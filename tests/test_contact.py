@@ -215,6 +215,29 @@ def test_default_keeps_a_node_activated_in_the_same_increment():
     assert z2[1] == pytest.approx(0.79, abs=1e-12) and r2[0] == pytest.approx(-0.56, abs=1e-9)
 
 
+def test_held_plate_keeps_every_node_it_reached_and_may_pull():
+    """mode "held" (the paper's prescribed flattening, Section 2.2.1): the two springs as above;
+    in the next increment the frictionless plate releases C, the held plate keeps it on the
+    plate and pulls on it (closed form with the active set {B, C} at the same plate height)."""
+    sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
+    press = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8, "held")
+    hold = RigidPlane("plate", [0, 1], 2, -1, 0.8, 0.8, "held")
+    seen = []
+    solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[press], n_increments=1),
+                         LoadStep("hold", dirichlet=[held], contacts=[hold], n_increments=1)],
+          SolverOptions(linear_solver="superlu", contact_releases_per_increment=1),
+          on_increment=lambda rec, s, r: seen.append((set(r.contact_active["plate"]), s.x_um[:, 2].copy(),
+                                                      r.residual[[2, 5]].copy())))
+    z_both, r_both = with_active_set(SPRINGS_K, SPRINGS_Z0, 0.8, {0, 1})
+    for act, z, r in seen:
+        assert act == {0, 1}
+        np.testing.assert_allclose(z, z_both, atol=1e-12)
+        np.testing.assert_allclose(r, r_both, atol=1e-9)
+        assert r[1] == pytest.approx(0.05, abs=1e-9)  # the plate pulls on C (side -1: r > 0 pulls)
+    with pytest.raises(ValueError, match="frictionless, held, bonded"):
+        RigidPlane("plate", [0], 2, -1, 1.0, 0.5, "sticky")
+
+
 def test_one_release_leaves_no_pulling_node():
     """contact_releases_per_increment = 1 on the two springs: C is released in the increment
     that activated it (closed form above)."""

@@ -38,14 +38,14 @@ def test_dry_run_of_the_default_config(repo):
     # 2 x 2 (load_steps 10, 40), 1 x 2 (flat_compression_faces sliding, whose tree
     # flat_compression_membrane's paper modulus shares), 2 x 3 (flat_shear_top_face's other
     # readings), 8 x 8 (each reading's tree holds 5 tension and 3 compression jobs of
-    # readings_tension and readings_compression), 1 x 3 (readings_compression's pole_free) and
-    # 2 x 1 (the other membrane moduli)
-    assert counts["solve"] == 22 + 8 + 3 + 3 + 4 + 2 + 6 + 64 + 3 + 2
-    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 1 + 2 and counts["collect_study"] == 9
+    # readings_tension and readings_compression), 2 x 3 (readings_compression's two support
+    # readings) and 2 x 1 (the other membrane moduli)
+    assert counts["solve"] == 22 + 8 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 and counts["collect_study"] == 9
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
     # every tree meshes what its runs need: main 4 models, the shared tree 3, then
-    # 3 + 3 + 2 + 1 + 2 x 2 + 8 + 1 + 2
-    assert counts["mesh"] == counts["topology"] == 4 + 3 + 3 + 3 + 2 + 1 + 4 + 8 + 1 + 2
+    # 3 + 3 + 2 + 1 + 2 x 2 + 8 + 2 + 2
+    assert counts["mesh"] == counts["topology"] == 4 + 3 + 3 + 3 + 2 + 1 + 4 + 8 + 2 + 2
     assert "results/studies/mesh_convergence/size_factor_1.0/" not in res.stdout
     assert "results/studies/af_prestrain/prestrain_-0.24/" not in res.stdout
     assert "results/runs/flat/shear/hybrid/status.json" in res.stdout

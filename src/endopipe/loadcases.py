@@ -12,8 +12,12 @@ sets that the symmetric solution does not load) unless the paper fixes a face:
   touch the poles only, are held by a pin of the top pole in x and y
   (`cases.suspended.compression.pole_support: pinned`, the default: its reaction is a couple
   that holds the prestressed cell, taller along z than across, upright, and the nucleus's peak
-  strain sits at the centre node) or, with `free`, by a pseudo-viscous force at the pole only,
-  so that the cell may reorient (it falls over and rolls).  In tension the bond
+  strain sits at the centre node) or, with `free` (the paper's "fixed in its central node"), by
+  a pseudo-viscous force at the pole only, so that the cell may reorient: between frictionless
+  plates it falls over and rolls about 90 deg.  `plate_contact: held` keeps every node a plate
+  has reached on it (the paper's "vertical displacements were prescribed on both top and
+  bottom sides to flatten the area being in contact", Section 2.2.1); with a free pole the
+  cell then still rolls about 55 deg, and which nodes are held depends on the increments.  In tension the bond
   step has the determinate set and the pole force; bonded pipettes then hold the cell, so
   pull-back and stretch have no supports;
 - adherent: the base face fixed to the substrate (all three directions);
@@ -32,7 +36,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolveResult, SolverOptions, plane_force, solve
+from .newton import (Dirichlet, LoadStep, NodalForce, RigidPlane, SolveResult, SolverOptions, plane_force,
+                     plane_pulling_force_pN, solve)
 from .prestress import run_prestress
 
 CASES = {
@@ -167,8 +172,9 @@ def _suspended_compression(model, cfg, options, on_increment, _):
     pre = run_prestress(model, cfg, cc, supports, options, rec)
     zmin, zmax = _extent(pre.state, outer, 2)
     half_gap_end = 0.5 * diameter * (1.0 - cc["compression"])
-    top = RigidPlane("top", outer, 2, -1, zmax, half_gap_end)
-    bottom = RigidPlane("bottom", outer, 2, +1, zmin, -half_gap_end)
+    mode = cc["plate_contact"]  # frictionless or held (the paper's prescribed flattening)
+    top = RigidPlane("top", outer, 2, -1, zmax, half_gap_end, mode)
+    bottom = RigidPlane("bottom", outer, 2, +1, zmin, -half_gap_end, mode)
 
     def measure(r, s, res):
         gap = top.position(r["load_fraction"]) - bottom.position(r["load_fraction"])
@@ -181,7 +187,8 @@ def _suspended_compression(model, cfg, options, on_increment, _):
                     contacts=[top, bottom], n_increments=int(cc["n_increments"]))
     res = solve(model.element_sets, model.dofmap, model.state0, [step],
                 options if pinned else _with_tilt_stabilization(model, cfg, options), rec, resume=pre)
-    return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed diameter"})
+    return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed diameter",
+                                            "plate_pulling_force_pN": plane_pulling_force_pN(res, top)})
 
 
 def _suspended_tension(model, cfg, options, on_increment, _):

@@ -52,6 +52,9 @@ class NodalForce:
     values: np.ndarray | float
 
 
+PLANE_MODES = ("frictionless", "held", "bonded")
+
+
 @dataclass
 class RigidPlane:
     """Rigid plate {x : x[axis] = position} acting on `nodes` from one side.
@@ -60,9 +63,13 @@ class RigidPlane:
     The plate moves linearly from `start_um` to `end_um` over the step.  Contact is an active
     set: a candidate node that penetrates becomes active, and then its `axis` displacement is
     prescribed to follow the plate.  "frictionless": tangential motion free; the node is
-    released when the plate would have to pull it.  "bonded": once in contact, the node is tied
-    to the plate in all three directions and never released (pipette faces).  The active set
-    persists across steps for planes of the same `name`.
+    released when the plate would have to pull it.  "held": tangential motion free, never
+    released: the node's `axis` displacement stays prescribed once it has reached the plate, so
+    the plate may pull on it (the paper's suspended compression, Section 2.2.1: "vertical
+    displacements were prescribed on both top and bottom sides to flatten the area being in
+    contact with the microplates").  "bonded": once in contact, the node is tied to the plate in
+    all three directions and never released (pipette faces).  The active set persists across
+    steps for planes of the same `name`.
     """
 
     name: str
@@ -78,8 +85,8 @@ class RigidPlane:
             raise ValueError(f"RigidPlane {self.name!r}: axis must be 0, 1 or 2, not {self.axis!r}")
         if self.side not in (1, -1):
             raise ValueError(f"RigidPlane {self.name!r}: side must be +1 or -1, not {self.side!r}")
-        if self.mode not in ("frictionless", "bonded"):
-            raise ValueError(f"RigidPlane {self.name!r}: mode must be 'frictionless' or 'bonded'")
+        if self.mode not in PLANE_MODES:
+            raise ValueError(f"RigidPlane {self.name!r}: mode must be one of {', '.join(PLANE_MODES)}")
         self.nodes = np.asarray(self.nodes, dtype=np.int64)
 
     def position(self, lam: float) -> float:
@@ -590,6 +597,17 @@ def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
                 history[("releases", plane.name, node)] = releases + 1
                 changed = True
     return changed
+
+
+def plane_pulling_force_pN(result: SolveResult, plane: RigidPlane) -> float:
+    """Sum of the `axis` reactions with which the plate pulls on its active nodes (pN, >= 0):
+    a plate with `side` s pulls where s r < 0 (zero for a frictionless plate at equilibrium,
+    but for nodes kept in the increment that activated them)."""
+    nodes = np.array(sorted(result.contact_active.get(plane.name, {})), dtype=np.int64)
+    if nodes.size == 0:
+        return 0.0
+    r = plane.side * result.residual[3 * nodes + plane.axis]
+    return float(np.clip(-r, 0.0, None).sum())
 
 
 def plane_force(result: SolveResult, plane: RigidPlane) -> np.ndarray:

@@ -660,10 +660,15 @@ properties:
                 exclusiveMinimum: 0
                 exclusiveMaximum: 1
               pole_support:
-                description: 'How the sphere''s tilts are held between the plates: pinned = the top pole node fixed in x and y besides the centre (x, y) and (R, 0, 0) (y) supports (over-constrains the cell: the pins carry load and the nucleus''s peak strain sits at the centre node); free = only those determinate supports, the tilts held by the plates and a pseudo-viscous force at the pole (solver.sphere_tilt_stabilization_pN_per_um), so the cell may reorient between the frictionless plates (slower, and less robust on coarse meshes).'
+                description: 'How the sphere''s tilts are held between the plates: pinned = the top pole node fixed in x and y besides the centre (x, y) and (R, 0, 0) (y) supports (their reaction is a couple that holds the prestressed cell upright; the nucleus''s peak strain sits at the centre node); free = only the centre and (R, 0, 0) supports, the tilts held by the plates and a pseudo-viscous force at the pole (solver.sphere_tilt_stabilization_pN_per_um), so the cell may reorient between the plates (with frictionless plates it rolls over).'
                 type: string
                 enum: [pinned, free]
                 default: pinned
+              plate_contact:
+                description: 'What a plate does to the nodes it reaches: frictionless = their vertical displacement follows the plate, sliding in plane, released when the plate would pull; held = the same, never released, as the paper prescribes "vertical displacements ... on both top and bottom sides to flatten the area being in contact with the microplates" (Section 2.2.1), so the flattened areas also hold the tilts.'
+                type: string
+                enum: [frictionless, held]
+                default: frictionless
           tension:
             description: 'Micropipette tension (Section 2.2.2): bond by pressing, pull back to zero force (L0), stretch.'
             type: object
