@@ -24,6 +24,8 @@ import pandas as pd
 
 from .strain import axis_index, engineering_shear_strain, principal_log_strains
 
+MT_ROUND_OFF_PN = 1e-6  # axial force below which an MT counts as stress-free (round-off ~1e-9 pN)
+
 TRUSS_FAMILIES = ("AF", "AB", "IF")
 BEAM_FAMILIES = ("MT",)
 FAMILY_ORDER = TRUSS_FAMILIES + BEAM_FAMILIES
@@ -303,10 +305,10 @@ def prestress_network_summary(model, prestressed_table: pd.DataFrame) -> dict:
     - `prestress_{AF,AB}_force_fraction`: the mean truss force over EA |eps0|, the force each
       filament's prestrain asks for on a rigid cell (1 = nothing relaxed; absent without prestrain);
     - `prestress_MT_max_compression_pN`: the largest compressive axial force of any MT element
-      (0 if none is compressed);
+      (0 if none is compressed by more than MT_ROUND_OFF_PN);
     - `prestress_MT_compressed_count`: MTs whose mean axial force over their elements is compressive
-      (below -1e-6 pN: a stress-free MT, `topology.prestress_order: actin_first`, carries round-off
-      of ~1e-10 pN).
+      (below -MT_ROUND_OFF_PN: a stress-free MT, `topology.prestress_order: actin_first`, carries
+      round-off of ~1e-9 pN).
     """
     out = {}
     for fam in ("AF", "AB"):
@@ -320,10 +322,11 @@ def prestress_network_summary(model, prestressed_table: pd.DataFrame) -> dict:
     mt = prestressed_table[prestressed_table["family"] == "MT"]
     if len(mt) and model.topology is not None:
         axial = mt["axial_force_pN"].to_numpy(float)
-        out["prestress_MT_max_compression_pN"] = float(max(0.0, -axial.min()))
+        compression = float(max(0.0, -axial.min()))
+        out["prestress_MT_max_compression_pN"] = compression if compression > MT_ROUND_OFF_PN else 0.0
         filament = np.asarray(model.topology["families"]["MT"]["filament"], dtype=np.int64)
         mean_axial = np.bincount(filament, weights=axial) / np.bincount(filament)
-        out["prestress_MT_compressed_count"] = int(np.sum(mean_axial < -1e-6))
+        out["prestress_MT_compressed_count"] = int(np.sum(mean_axial < -MT_ROUND_OFF_PN))
     return out
 
 
