@@ -17,9 +17,9 @@ sets that the symmetric solution does not load) unless the paper fixes a face:
   plates it falls over and rolls about 90 deg.  `plate_contact: held` keeps every node a plate
   has reached on it (the paper's "vertical displacements were prescribed on both top and
   bottom sides to flatten the area being in contact", Section 2.2.1); with a free pole the
-  cell then still rolls about 55 deg, and which nodes are held depends on the increments.  In tension the bond
-  step has the determinate set and the pole force; bonded pipettes then hold the cell, so
-  pull-back and stretch have no supports;
+  cell then still rolls about 55 deg, and which nodes are held depends on the increments.
+  In tension the bond step has the determinate set and the pole force; bonded pipettes then
+  hold the cell, so pull-back and stretch have no supports;
 - adherent: the base face fixed to the substrate (all three directions);
 - flat/dome: bottom face fixed (shear, and compression with `cases.flat.compression.plates:
   bonded_bottom`, where the top plate holds the top face in z from the start); with `sliding`
