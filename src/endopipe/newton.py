@@ -599,11 +599,16 @@ def _update_active_sets(step, lam, state, r, active, opt, history) -> bool:
     return changed
 
 
+def _active_nodes(result: SolveResult, plane: RigidPlane) -> np.ndarray:
+    """The plate's active nodes at the end of `result`, sorted."""
+    return np.array(sorted(result.contact_active.get(plane.name, {})), dtype=np.int64)
+
+
 def plane_pulling_force_pN(result: SolveResult, plane: RigidPlane) -> float:
     """Sum of the `axis` reactions with which the plate pulls on its active nodes (pN, >= 0):
     a plate with `side` s pulls where s r < 0 (zero for a frictionless plate at equilibrium,
     but for nodes kept in the increment that activated them)."""
-    nodes = np.array(sorted(result.contact_active.get(plane.name, {})), dtype=np.int64)
+    nodes = _active_nodes(result, plane)
     if nodes.size == 0:
         return 0.0
     r = plane.side * result.residual[3 * nodes + plane.axis]
@@ -612,7 +617,7 @@ def plane_pulling_force_pN(result: SolveResult, plane: RigidPlane) -> float:
 
 def plane_force(result: SolveResult, plane: RigidPlane) -> np.ndarray:
     """Total force (3,) the plate exerts on the body (pN), from the reactions of its active nodes."""
-    nodes = np.array(sorted(result.contact_active.get(plane.name, {})), dtype=np.int64)
+    nodes = _active_nodes(result, plane)
     if nodes.size == 0:
         return np.zeros(3)
     return result.residual[(3 * nodes[:, None] + np.arange(3)).ravel()].reshape(-1, 3).sum(axis=0)

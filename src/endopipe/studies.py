@@ -222,6 +222,19 @@ def _part_by_part(key: str, leaves) -> list[str]:
     return sorted(found)[:2]
 
 
+def _under(path: str, key: str) -> bool:
+    """A problem's config path is `key` or lies below it."""
+    return path == key or path.startswith((key + ".", key + "["))
+
+
+def _override_label(where: str, overrides: dict, path: str) -> str | None:
+    """'studies.X.overrides.<key>: <value>' for the override `path` lies under, else None."""
+    for key, override in (overrides or {}).items():
+        if _under(path, key):
+            return f"{where}.overrides.{key}: {_show(override)}"
+    return None
+
+
 def _point_label(where: str, spec: dict, point: str, value, problem: str) -> str:
     """'studies.X.overrides.<key>: <value>' when `problem` is about an override, else the sweep value,
     or for a `points` study 'studies.X.points.<point>.<key>: <value>' (the point's keys first)."""
@@ -229,22 +242,22 @@ def _point_label(where: str, spec: dict, point: str, value, problem: str) -> str
     if spec.get("points"):
         own = spec["points"][point] or {}
         for key, override in own.items():
-            if path == key or path.startswith((key + ".", key + "[")):
+            if _under(path, key):
                 return f"{where}.points.{point}.{key}: {_show(override)}"
-        for key, override in (spec.get("overrides") or {}).items():
-            if path == key or path.startswith((key + ".", key + "[")):
-                return f"{where}.overrides.{key}: {_show(override)}"
+        label = _override_label(where, spec.get("overrides"), path)
+        if label:
+            return label
         # a check across keys (e.g. a nucleus that no longer fits): the point's key it names, if one
         for key, override in own.items():
             if re.search(rf"(?<![\w.]){re.escape(key)}(?![\w])", problem):
                 return f"{where}.points.{point}.{key}: {_show(override)}"
         return f"{where}.points.{point}"
     sweep = spec.get("sweep") or {}
-    if sweep and (path == sweep["key"] or path.startswith((sweep["key"] + ".", sweep["key"] + "["))):
+    if sweep and _under(path, sweep["key"]):
         return f"{where}.sweep.values: {_show(value)}"
-    for key, override in (spec.get("overrides") or {}).items():
-        if path == key or path.startswith((key + ".", key + "[")):
-            return f"{where}.overrides.{key}: {_show(override)}"
+    label = _override_label(where, spec.get("overrides"), path)
+    if label:
+        return label
     if spec.get("sweep"):
         return f"{where}.sweep.values: {_show(value)}"
     return f"{where}.overrides"

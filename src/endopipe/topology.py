@@ -409,11 +409,12 @@ def _mt_route_um(geo: CellGeometry, par: dict, c_um: np.ndarray, f_um: np.ndarra
                        "chord_um": length}
     nuc, n = geo.nucleus, par["mt_elements_per_filament"]
     s = np.arange(n + 1) / n
-    base, dpsi_deg = _spiral_base_um(nuc, n, par["mt_turn_fraction"], c_um, f_um)
-    if par["mt_route"] == "shortest_clear":
-        shortest = _shortest_clear_base_um(nuc, n, par["mt_nucleus_clearance_um"], c_um, f_um)
-        if shortest is not None:
-            base, dpsi_deg = shortest, 0.0
+    shortest = (_shortest_clear_base_um(nuc, n, par["mt_nucleus_clearance_um"], c_um, f_um)
+                if par["mt_route"] == "shortest_clear" else None)
+    if shortest is None:  # the spiral, also where shortest_clear does not apply
+        base, dpsi_deg = _spiral_base_um(nuc, n, par["mt_turn_fraction"], c_um, f_um)
+    else:
+        base, dpsi_deg = shortest, 0.0
     perp = np.cross([0.0, 0.0, 1.0], chord)
     perp = perp / np.linalg.norm(perp) if np.linalg.norm(perp) > 1e-12 * length else np.array([1.0, 0.0, 0.0])
     dev = (base - c_um) @ perp
