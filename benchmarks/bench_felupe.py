@@ -1,11 +1,11 @@
 """Benchmark: endopipe against felupe on the same continuum sphere compression.
 
 The problem of `bench_sphere_compression.py`: cytoplasm + nucleus, quadratic tetrahedra
-(the same gmsh nodes and tet10 cells from `endopipe.mesh.build_mesh`, VTK node order, which
+(the same gmsh nodes and tet10 cells from `endopipe.frame.mesh.build_mesh`, VTK node order, which
 is felupe's too), the same 4-point quadrature, frictionless rigid plates moving from the
 poles to +-D/4, the same in-plane supports.  Material: felupe's `NeoHooke(mu, bulk)` is
 W = mu/2 (J^(-2/3) tr C - 3) + bulk/2 (J - 1)^2, the strain energy of
-`endopipe.materials.NeoHookean` term by term (G = mu, K = bulk); this is checked numerically
+`endopipe.fem.materials.NeoHookean` term by term (G = mu, K = bulk); this is checked numerically
 below (energy, stress and tangent at a random F).
 
 endopipe runs first with its adaptive increments; felupe is then given exactly the load
@@ -56,10 +56,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_sphere_compression import sphere_compression_problem  # noqa: E402
 
 from endopipe.config import load_config  # noqa: E402
-from endopipe.elements.solid import SolidElementSet  # noqa: E402
-from endopipe.linsolve import AVAILABLE  # noqa: E402
-from endopipe.materials import NeoHookean  # noqa: E402
-from endopipe.newton import SolverOptions, plane_force, solve  # noqa: E402
+from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
+from endopipe.fem.linsolve import AVAILABLE  # noqa: E402
+from endopipe.fem.materials import NeoHookean  # noqa: E402
+from endopipe.fem.newton import SolverOptions, plane_force, solve  # noqa: E402
 
 GOAL_TIME_RATIO = 0.5
 GOAL_FORCE_DIFFERENCE = 0.01

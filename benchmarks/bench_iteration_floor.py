@@ -1,7 +1,7 @@
 """Benchmark: what one Newton iteration costs beside the linear solve it cannot avoid.
 
 Problem: the continuum sphere of `bench_sphere_compression.py` (quadratic neo-Hookean
-tetrahedra, frictionless rigid plates), default mesh density.  `endopipe.newton.solve` runs
+tetrahedra, frictionless rigid plates), default mesh density.  `endopipe.fem.newton.solve` runs
 the first load increment only (stopped from `on_increment`), with the element evaluation
 (`_Evaluator.evaluate`) and the linear solver wrapped by timers.  An iteration is the span
 from the end of one linear solve to the end of the next: line search and state update,
@@ -14,7 +14,7 @@ median iteration is reported (the fastest too).
 
 Floor: one factorisation + solve of the same matrix (the tangent and right-hand side of the
 last iteration), by pypardiso directly: real symmetric indefinite (mtype -2, as
-`endopipe.linsolve`) on the upper triangle, analysis (phase 11) done once beforehand, then
+`endopipe.fem.linsolve`) on the upper triangle, analysis (phase 11) done once beforehand, then
 phase 23 (factorise + solve) repeated `--repeats` times; the median is the floor (the minimum
 is printed too).  Goal: median iteration <= 1.5 x median floor.  Single-threaded BLAS/MKL.
 
@@ -36,9 +36,9 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_sphere_compression import sphere_compression_problem  # noqa: E402
 
-import endopipe.newton as newton  # noqa: E402
+import endopipe.fem.newton as newton  # noqa: E402
 from endopipe.config import load_config  # noqa: E402
-from endopipe.newton import SolverOptions  # noqa: E402
+from endopipe.fem.newton import SolverOptions  # noqa: E402
 
 GOAL_ITERATION_OVER_SOLVE = 1.5
 

@@ -2,7 +2,7 @@
 
 Assembles the neo-Hookean tangent of the continuum sphere at a compressed state (uniform
 F = diag(1.1, 1.1, 0.8) imposed on every node, a typical Newton state), clamps the nodes of
-the lower cap, and times each solver of `endopipe.linsolve` on the same matrix and
+the lower cap, and times each solver of `endopipe.fem.linsolve` on the same matrix and
 right-hand side: first solve (analysis + factorisation + solve) and a repeated solve with new
 values on the same pattern (what a Newton iteration costs), plus the solution's agreement.
 
@@ -22,11 +22,11 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from endopipe.config import load_config  # noqa: E402
-from endopipe.elements.solid import SolidElementSet  # noqa: E402
-from endopipe.linsolve import AVAILABLE, make_linear_solver  # noqa: E402
-from endopipe.mesh import build_mesh  # noqa: E402
-from endopipe.newton import _Evaluator  # noqa: E402
-from endopipe.state import DofMap, State  # noqa: E402
+from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
+from endopipe.fem.linsolve import AVAILABLE, make_linear_solver  # noqa: E402
+from endopipe.frame.mesh import build_mesh  # noqa: E402
+from endopipe.fem.newton import _Evaluator  # noqa: E402
+from endopipe.fem.state import DofMap, State  # noqa: E402
 
 
 def main(argv=None):

@@ -4,7 +4,7 @@ The problem of `bench_sphere_compression.py` (quadratic neo-Hookean tetrahedra, 
 meshed at several `mesh.size_factor`s (element size h x factor; DOFs grow as factor^-3).
 Each size runs in its own subprocess, so the peak memory (max RSS, from `os.wait4` of that
 child) is per size.  A worker meshes (gmsh, timed), builds the element sets and runs
-`endopipe.newton.solve` on the first load increment until `--solves` linear solves are done
+`endopipe.fem.newton.solve` on the first load increment until `--solves` linear solves are done
 (the run is stopped there).  The first solve includes PARDISO's one-off analysis; the later
 iterations give assembly (element evaluation + scatter into the CSR data) and linear solve
 (numerical factorisation + solve, MKL PARDISO mtype -2) per iteration, the median over them.
@@ -42,7 +42,7 @@ DEFAULT_SIZE_FACTORS = (2.0, 1.0, 0.7, 0.5)
 
 def worker(size_factor: float, n_solves: int, config: str) -> dict:
     """Measure one size in this process; returns the figures as a dict."""
-    import endopipe.newton as newton
+    import endopipe.fem.newton as newton
     from bench_iteration_floor import _Clock, _instrument, _Stop, iteration_breakdown
     from bench_sphere_compression import sphere_compression_problem
     from endopipe.config import load_config

@@ -2,7 +2,7 @@
 
 Cytoplasm + nucleus (quadratic neo-Hookean tetrahedra, paper Table 2), no membrane and no
 cytoskeleton, frictionless rigid plates moving symmetrically from the poles to +-D/4.
-Rigid-body modes are removed as in the pipeline's load case (`endopipe.loadcases`): the plates
+Rigid-body modes are removed as in the pipeline's load case (`endopipe.job.loadcases`): the plates
 hold z and, through the pole nodes, the tilts; in plane the node nearest the centre (x, y), the
 node nearest (R, 0, 0) (y) and the top pole (x, y).  No support carries z, so the two plate
 forces must balance; the largest support reaction is printed as a check.
@@ -27,10 +27,10 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from endopipe.config import load_config  # noqa: E402
-from endopipe.elements.solid import SolidElementSet  # noqa: E402
-from endopipe.mesh import build_mesh  # noqa: E402
-from endopipe.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve  # noqa: E402
-from endopipe.state import DofMap, State  # noqa: E402
+from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
+from endopipe.frame.mesh import build_mesh  # noqa: E402
+from endopipe.fem.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve  # noqa: E402
+from endopipe.fem.state import DofMap, State  # noqa: E402
 
 
 def sphere_compression_problem(cfg, size_factor: float, order: int):

@@ -29,8 +29,8 @@ def raw_default_config() -> dict:
 
 def write_frame(model: str, cfg: dict, d: Path) -> Path:
     """Topology (t.json, t.png) and mesh (m.vtu, m.npz, q.json) of one model in folder d."""
-    from endopipe.mesh import write_mesh
-    from endopipe.topology import write_topology
+    from endopipe.frame.mesh import write_mesh
+    from endopipe.frame.topology import write_topology
 
     d.mkdir(parents=True, exist_ok=True)
     write_topology(model, cfg, d / "t.json", d / "t.png")

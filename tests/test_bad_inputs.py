@@ -19,7 +19,7 @@ import pytest
 
 from endopipe.cli import main
 from endopipe.config import ConfigError, load_config, validate_config
-from endopipe.experimental import ExperimentalCurveError, load_experimental_curve
+from endopipe.results.experimental import ExperimentalCurveError, load_experimental_curve
 
 
 class Bad(NamedTuple):

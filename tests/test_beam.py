@@ -9,8 +9,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from endopipe.elements.beam import BeamElementSet, tube_section
-from endopipe.state import DofMap, State, rotation_matrix, rotation_vector, skew
+from endopipe.fem.elements.beam import BeamElementSet, tube_section
+from endopipe.fem.state import DofMap, State, rotation_matrix, rotation_vector, skew
 
 E_MT, D_OUT, D_IN = 1.2e9, 25e-3, 17e-3
 
@@ -92,7 +92,7 @@ def test_angle_from_sine_helper():
     # central differences (q = 0.9)
     from math import comb
 
-    from endopipe.elements.beam import _asin_ratio
+    from endopipe.fem.elements.beam import _asin_ratio
 
     q = np.array([0.0, 1e-6, 9.9e-3, 1.01e-2, 0.3])
     F, F1, F2 = _asin_ratio(q)
@@ -338,7 +338,7 @@ def test_elastica_reference_values():
 
 
 def test_cantilever_large_tip_load_matches_elastica():
-    from endopipe import newton
+    from endopipe.fem import newton
     L, n_el = 10.0, 20
     sec = tube_section(D_OUT, D_IN)
     x0, bs, dm = _cantilever(n_el, L, E_MT, E_MT / 2.6, sec)
@@ -373,7 +373,7 @@ def test_tip_moment_rolls_cantilever_into_a_circle():
     """M = 2 pi EI / L: every element subtends 2 pi / n and has its reference length (N = 0),
     so the nodes sit on the regular polygon inscribed in a circle, and the tip comes back to
     the clamp with its rotation the identity (exact up to the solver tolerance)."""
-    from endopipe import newton
+    from endopipe.fem import newton
     L, n_el = 10.0, 20
     sec = tube_section(D_OUT, D_IN)
     x0, bs, dm = _cantilever(n_el, L, E_MT, E_MT / 2.6, sec)
@@ -406,7 +406,7 @@ def test_imperfect_column_approaches_euler_load():
     midspan deflection a0 / (1 - P / P_E) (Timoshenko & Gere, Theory of Elastic Stability, 1.12);
     a Southwell plot (delta / P against delta, delta the added deflection) has slope 1 / P_E,
     P_E = pi^2 EI / L^2.  With 20 elements the Southwell load is 1.0022 P_E (tolerance 0.5%)."""
-    from endopipe import newton
+    from endopipe.fem import newton
     L, n_el, a0 = 10.0, 20, 0.01
     sec = tube_section(D_OUT, D_IN)
     s = np.linspace(0.0, L, n_el + 1)

@@ -1,4 +1,4 @@
-"""Command-line interface (endopipe.cli) and the frame tables (endopipe.frame_summary)."""
+"""Command-line interface (endopipe.cli) and the frame tables (endopipe.frame.frame_summary)."""
 import json
 import subprocess
 import sys

@@ -6,7 +6,7 @@ import jsonschema
 import pytest
 import yaml
 
-from endopipe import geometry
+from endopipe.frame import geometry
 from endopipe.config import (ConfigError, apply_overrides, load_config, load_schema, parse_override,
                              validate_config)
 
@@ -187,7 +187,7 @@ def test_results_root_must_be_a_relative_folder(root):
 
 
 def test_study_trees_live_under_the_results_root():
-    from endopipe.studies import expand_studies
+    from endopipe.config.studies import expand_studies
 
     cfg = validate_config({"results_root": "results/mine", "studies": {
         "g": {"runs": ["flat/shear/hybrid"], "sweep": {"key": "materials.cytoplasm.shear_modulus_Pa", "values": [85.0, 170.0]}}}})

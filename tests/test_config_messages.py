@@ -20,7 +20,7 @@ import yaml
 from endopipe.cli import main
 from endopipe.config import (ConfigError, canonical_json, config_digest, merge_configs, origin_hint,
                              validate_config)
-from endopipe.studies import expand_studies, point_name
+from endopipe.config.studies import expand_studies, point_name
 
 needs_snakemake = pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
 

@@ -13,10 +13,10 @@ Units: um, pN, Pa.
 import numpy as np
 import pytest
 
-from endopipe.elements.solid import SolidElementSet
-from endopipe.materials import NeoHookean
-from endopipe.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve
-from endopipe.state import DofMap, State
+from endopipe.fem.elements.solid import SolidElementSet
+from endopipe.fem.materials import NeoHookean
+from endopipe.fem.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve
+from endopipe.fem.state import DofMap, State
 
 from conftest import COARSE, REPO
 
@@ -399,9 +399,9 @@ def test_stabilization_is_negligible_against_the_plate_force(coarse_sphere_frame
     largest pseudo-viscous force (curve column stabilization_force_max_pN) is below 1e-3 of
     the plate force.  Measured: 1.9e-4 at the first increment, 2e-5 to 5e-5 after."""
     from endopipe.config import load_config
-    from endopipe.loadcases import run_case
-    from endopipe.model import build_cell_model, load_mesh, load_topology
-    from endopipe.run import solver_options
+    from endopipe.job.loadcases import run_case
+    from endopipe.job.model import build_cell_model, load_mesh, load_topology
+    from endopipe.job.run import solver_options
 
     cfg = load_config(REPO / "config" / "ci.yaml", COARSE)
     cfg["cases"]["suspended"]["compression"].update(compression=0.2, n_increments=4, prestress_increments=1)

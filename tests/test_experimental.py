@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from endopipe.experimental import (ExperimentalCurve, ExperimentalCurveError, load_experimental_curve,
+from endopipe.results.experimental import (ExperimentalCurve, ExperimentalCurveError, load_experimental_curve,
                                    model_curve_from_csv, normalised_force_pN, normalised_force_sd_pN,
                                    score_curve, validate_experimental_dir)
 

@@ -14,8 +14,8 @@ import pytest
 
 from endopipe.cli import main
 from endopipe.config import load_config
-from endopipe.newton import SolverError
-from endopipe.run import collect_summaries, run_job
+from endopipe.fem.newton import SolverError
+from endopipe.job.run import collect_summaries, run_job
 
 from conftest import COARSE
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from endopipe.geometry import Ellipsoid, build_geometry, hexagon_area_um2, hexagon_contains
+from endopipe.frame.geometry import Ellipsoid, build_geometry, hexagon_area_um2, hexagon_contains
 
 GEOMETRY = {
     "suspended": {"cell_diameter_um": 7.4, "nucleus_diameter_um": 3.0},

@@ -1,8 +1,8 @@
 """The solve jobs' runtime estimates (Snakemake `runtime`, minutes): never below the measured times."""
 import pytest
 
-from endopipe.job_estimates import SLOWEST_RUN_AT_PAPER_DENSITY_MIN, solve_runtime_min
-from endopipe.loadcases import CASES
+from endopipe.config.job_estimates import SLOWEST_RUN_AT_PAPER_DENSITY_MIN, solve_runtime_min
+from endopipe.job.loadcases import CASES
 
 # the slowest run of each case measured at the paper's density on two cores (seconds)
 MEASURED_S = {("suspended", "compression"): 3595, ("suspended", "tension"): 1164, ("flat", "shear"): 311,

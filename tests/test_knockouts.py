@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from endopipe.config import load_config
-from endopipe.elements.membrane import MembraneElementSet
-from endopipe.elements.solid import SolidElementSet
-from endopipe.elements.truss import TrussElementSet
-from endopipe.model import VARIANTS, build_cell_model, load_mesh, load_topology
-from endopipe.newton import Dirichlet, LoadStep, SolverOptions, solve
-from endopipe.run import collect_summaries, write_status
-from endopipe.state import DofMap, State
+from endopipe.fem.elements.membrane import MembraneElementSet
+from endopipe.fem.elements.solid import SolidElementSet
+from endopipe.fem.elements.truss import TrussElementSet
+from endopipe.job.model import VARIANTS, build_cell_model, load_mesh, load_topology
+from endopipe.fem.newton import Dirichlet, LoadStep, SolverOptions, solve
+from endopipe.job.run import collect_summaries, write_status
+from endopipe.fem.state import DofMap, State
 
 from conftest import COARSE, REPO, write_frame
 from test_membrane import rect_tri3

@@ -1,9 +1,9 @@
-"""The linear solvers on one small sparse system (endopipe.linsolve)."""
+"""The linear solvers on one small sparse system (endopipe.fem.linsolve)."""
 import numpy as np
 import pytest
 
-from endopipe.assembly import SparsePattern
-from endopipe.linsolve import LinearSolverError, make_linear_solver
+from endopipe.fem.assembly import SparsePattern
+from endopipe.fem.linsolve import LinearSolverError, make_linear_solver
 
 
 def chain_system(n_el=400, seed=0):

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from endopipe.materials import NeoHookean
-from endopipe.strain import engineering_shear_strain, principal_log_strains
+from endopipe.fem.materials import NeoHookean
+from endopipe.fem.strain import engineering_shear_strain, principal_log_strains
 
 G_PA, K_PA = 170.0, 2770.0  # cytoplasm, SPEC Table 1
 

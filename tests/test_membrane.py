@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from endopipe.elements.membrane import MembraneElementSet
-from endopipe.elements.quadrature import shape_functions, tri_rule
-from endopipe.state import DofMap, State
+from endopipe.fem.elements.membrane import MembraneElementSet
+from endopipe.fem.elements.quadrature import shape_functions, tri_rule
+from endopipe.fem.state import DofMap, State
 
 CM = (0.33e6, 0.01)  # cell membrane: G (Pa), thickness (um); SPEC Table "Surface layers"
 AC = (0.67e3, 0.2)  # actin cortex
@@ -304,7 +304,7 @@ def test_admissible_and_bad_input():
     assert len(tri_rule(2)[1]) == 3
 
 
-from endopipe.newton import Dirichlet, LoadStep, SolverOptions, solve
+from endopipe.fem.newton import Dirichlet, LoadStep, SolverOptions, solve
 
 
 @pytest.mark.parametrize("quadratic", [False, True])

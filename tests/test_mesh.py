@@ -10,10 +10,10 @@ import pytest
 
 gmsh = pytest.importorskip("gmsh")
 
-from endopipe import mesh as M  # noqa: E402
-from endopipe import mesh_quality as mq  # noqa: E402
+from endopipe.frame import mesh as M  # noqa: E402
+from endopipe.frame import mesh_quality as mq  # noqa: E402
 from endopipe.config import load_config  # noqa: E402
-from endopipe.geometry import build_geometry, hexagon_corners_um  # noqa: E402
+from endopipe.frame.geometry import build_geometry, hexagon_corners_um  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 MODELS = ("suspended", "adherent", "flat", "dome")
@@ -355,7 +355,7 @@ def test_a_gmsh_that_cannot_load_its_library_names_the_packages(monkeypatch):
     OSError; the mesh job says which system packages to install instead of a bare OSError."""
     import builtins
 
-    from endopipe.mesh import GMSH_SYSTEM_PACKAGES, MeshError, check_gmsh_library
+    from endopipe.frame.mesh import GMSH_SYSTEM_PACKAGES, MeshError, check_gmsh_library
 
     real_import = builtins.__import__
 

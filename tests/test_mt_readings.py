@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from endopipe import newton
+from endopipe.fem import newton
 from endopipe.config import load_config
-from endopipe.elements.beam import BeamElementSet, tube_section
-from endopipe.elements.truss import TrussElementSet
-from endopipe.geometry import MODELS, build_geometry
-from endopipe.state import DofMap, State
-from endopipe.topology import build_topology, segment_nucleus_distance_um
+from endopipe.fem.elements.beam import BeamElementSet, tube_section
+from endopipe.fem.elements.truss import TrussElementSet
+from endopipe.frame.geometry import MODELS, build_geometry
+from endopipe.fem.state import DofMap, State
+from endopipe.frame.topology import build_topology, segment_nucleus_distance_um
 
 ROOT = Path(__file__).resolve().parents[1]
 

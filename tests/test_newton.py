@@ -6,8 +6,8 @@ cubic hardening) so that every expected number is a closed form.
 import numpy as np
 import pytest
 
-from endopipe.newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolverError, SolverOptions, plane_force, solve
-from endopipe.state import DofMap, State
+from endopipe.fem.newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolverError, SolverOptions, plane_force, solve
+from endopipe.fem.state import DofMap, State
 
 
 class Springs:

@@ -14,10 +14,10 @@ import pytest
 
 from endopipe.cli import main
 from endopipe.config import load_config
-from endopipe.model import build_cell_model, load_mesh, load_topology
-from endopipe.newton import SolverError
-from endopipe.run import CURVE_COLUMNS, run_job
-from endopipe.vtu import REGION_IDS, write_state_vtu
+from endopipe.job.model import build_cell_model, load_mesh, load_topology
+from endopipe.fem.newton import SolverError
+from endopipe.job.run import CURVE_COLUMNS, run_job
+from endopipe.job.vtu import REGION_IDS, write_state_vtu
 
 from conftest import COARSE, REPO
 
@@ -163,7 +163,7 @@ def test_von_mises_of_a_homogeneous_uniaxial_state_is_the_closed_form(coarse_sph
 def _fail_after(monkeypatch, n_increments: int):
     """Make every Newton increment after the first `n_increments` fail (the solver then cuts back
     until the increment is too small and raises SolverError with the last converged state)."""
-    from endopipe import newton
+    from endopipe.fem import newton
 
     real, calls = newton._solve_increment, []
 

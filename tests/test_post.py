@@ -16,14 +16,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from endopipe import post
-from endopipe.elements.beam import BeamElementSet, tube_section
-from endopipe.elements.quadrature import tet_rule
-from endopipe.elements.solid import SolidElementSet
-from endopipe.elements.truss import TrussElementSet
-from endopipe.model import CellModel
-from endopipe.state import DofMap, State, rotation_matrix
-from endopipe.vtu import CELL_FIELDS, write_state_vtu
+from endopipe.job import post
+from endopipe.fem.elements.beam import BeamElementSet, tube_section
+from endopipe.fem.elements.quadrature import tet_rule
+from endopipe.fem.elements.solid import SolidElementSet
+from endopipe.fem.elements.truss import TrussElementSet
+from endopipe.job.model import CellModel
+from endopipe.fem.state import DofMap, State, rotation_matrix
+from endopipe.job.vtu import CELL_FIELDS, write_state_vtu
 
 G_PA, K_PA = 170.0, 2770.0
 EA_AF, EPS0_AF = 3.50e4, -0.24
@@ -396,7 +396,7 @@ def test_cross_section_of_a_faceted_surface():
     square of area 0.5; the same surface as tri6 with straight edges gives the same."""
     from types import SimpleNamespace
 
-    from endopipe.post import cross_section_area_um2
+    from endopipe.job.post import cross_section_area_um2
 
     v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
     tris = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
@@ -426,7 +426,7 @@ def test_prestress_network_summary_and_bonded_focal_adhesions():
     the FAs tied at the end, on a hand-made network whose answers are counted by hand."""
     from types import SimpleNamespace
 
-    from endopipe.post import fa_bonded_count, prestress_network_summary
+    from endopipe.job.post import fa_bonded_count, prestress_network_summary
 
     af = SimpleNamespace(EA_pN=np.array([100.0, 200.0]), prestrain=np.array([-0.1, -0.05]))
     mt = SimpleNamespace()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import COARSE, REPO
-from endopipe.prestress import displacement_in_tetrahedra, run_prestress
+from endopipe.job.prestress import displacement_in_tetrahedra, run_prestress
 
 
 def test_displacement_in_tetrahedra_is_exact_for_an_affine_field():
@@ -30,7 +30,7 @@ def test_displacement_in_tetrahedra_is_exact_for_an_affine_field():
 @pytest.fixture(scope="module")
 def sphere(coarse_sphere_frame):
     from endopipe.config import load_config
-    from endopipe.model import load_mesh, load_topology
+    from endopipe.job.model import load_mesh, load_topology
 
     cfg = load_config(REPO / "config" / "ci.yaml", COARSE)
     cfg["cases"]["suspended"]["compression"]["prestress_increments"] = 2
@@ -39,9 +39,9 @@ def sphere(coarse_sphere_frame):
 
 
 def _prestressed(cfg, mesh, topology, order, drop=()):
-    from endopipe.loadcases import _sphere_supports
-    from endopipe.model import build_cell_model
-    from endopipe.run import solver_options
+    from endopipe.job.loadcases import _sphere_supports
+    from endopipe.job.model import build_cell_model
+    from endopipe.job.run import solver_options
 
     cfg = copy.deepcopy(cfg)
     cfg["topology"]["prestress_order"] = order

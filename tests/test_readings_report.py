@@ -1,5 +1,5 @@
-"""The report section "The cytoskeleton readings" (endopipe.readings_report) and the picture of the
-prestressed network (endopipe.render_network).
+"""The report section "The cytoskeleton readings" (endopipe.results.readings_report) and the picture of the
+prestressed network (endopipe.results.render_network).
 
 Data: tests/data/readings_ci_study_summary.csv, the study_summary.csv of a CI run of the study
 `readings` (tension only; hybrid, no_AF, no_CSK; the quantities the table uses), and synthetic
@@ -14,9 +14,9 @@ import pandas as pd
 import pytest
 
 from endopipe.config import validate_config
-from endopipe.readings_report import NOT_RUN, claim_sentences, readings_section, readings_table
-from endopipe.render_network import network_lines, render_prestressed_network
-from endopipe import render
+from endopipe.results.readings_report import NOT_RUN, claim_sentences, readings_section, readings_table
+from endopipe.results.render_network import network_lines, render_prestressed_network
+from endopipe.results import render
 
 DATA = Path(__file__).parent / "data" / "readings_ci_study_summary.csv"
 COLS = ["study", "point", "swept_key", "swept_value", "point_overrides", "model", "case", "variant", "quantity",
@@ -282,8 +282,8 @@ def test_section_reads_the_readings_studies_and_draws_the_main_networks(tmp_path
 
 
 def test_report_has_the_section_after_the_knockouts(tmp_path):
-    from endopipe.report import build_report
-    from endopipe.validation import validate
+    from endopipe.results.report import build_report
+    from endopipe.results.validation import validate
 
     from test_validation import _write_tree
 

@@ -1,10 +1,10 @@
-"""Report pictures from state VTU files (endopipe.render), on a tiny hand-made VTU.
+"""Report pictures from state VTU files (endopipe.results.render), on a tiny hand-made VTU.
 
 The tiny cell: the box [0, 2] x [0, 1] x [0, 1] um made of two unit cubes, each split into six
 tetrahedra along its main diagonal (Kuhn), quadratic (tetra10) like the real meshes.  The cube
 x < 1 is cytoplasm (region 1), the cube x > 1 the nucleus (region 2); the box surface is the
 membrane (triangle6, region 3); three lines are AF, IF and MT.  Written with meshio in the layout
-of endopipe.vtu.write_state_vtu (one block per set, every field on every block, NaN where a
+of endopipe.job.vtu.write_state_vtu (one block per set, every field on every block, NaN where a
 field does not apply).
 """
 import itertools
@@ -12,7 +12,7 @@ import itertools
 import numpy as np
 import pytest
 
-from endopipe import render
+from endopipe.results import render
 
 CELL_FIELDS = ("eps1_log_max", "eps3_log_min", "J", "shear_strain_xz_abs_max", "force_pN", "strain", "slack",
                "bending_moment_max_pN_um")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from endopipe.config import load_config
-from endopipe.run import collect_summaries, run_job
+from endopipe.job.run import collect_summaries, run_job
 
 from conftest import COARSE, write_frame
 

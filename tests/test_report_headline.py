@@ -13,9 +13,9 @@ from matplotlib.colors import to_rgba
 
 from endopipe.cli import main
 from endopipe.config import dump_config, validate_config
-from endopipe.report import PAPER, build_report
-from endopipe.study_results import study_figure
-from endopipe.validation import validate
+from endopipe.results.report import PAPER, build_report
+from endopipe.results.study_results import study_figure
+from endopipe.results.validation import validate
 
 from test_validation import _write_tree
 
@@ -36,7 +36,7 @@ def _cfg(size_factor=1.0, order=2):
 
 def _tree(tmp_path, cfg):
     """The synthetic tree with 3 paper numbers 1.5x off and one softening curve, validated."""
-    from endopipe.targets import paper_targets
+    from endopipe.config.targets import paper_targets
 
     tree = _write_tree(tmp_path)
     summary = pd.read_csv(tree / "summary.csv")

@@ -6,10 +6,10 @@ import pandas as pd
 import pytest
 
 from endopipe.config import load_config
-from endopipe.mesh import write_mesh
-from endopipe.newton import SolverError
-from endopipe.run import collect_summaries, run_job
-from endopipe.topology import write_topology
+from endopipe.frame.mesh import write_mesh
+from endopipe.fem.newton import SolverError
+from endopipe.job.run import collect_summaries, run_job
+from endopipe.frame.topology import write_topology
 
 from conftest import COARSE
 
@@ -99,9 +99,9 @@ def test_force_controlled_shear_reproduces_the_displacement_controlled_state(coa
 
 def _flat_compression(d, cfg, variant: str, **case):
     """run_case of the flat compression on the coarse slab, with `case` keys overriding the CI's."""
-    from endopipe.loadcases import run_case
-    from endopipe.model import build_cell_model, load_mesh, load_topology
-    from endopipe.run import solver_options
+    from endopipe.job.loadcases import run_case
+    from endopipe.job.model import build_cell_model, load_mesh, load_topology
+    from endopipe.job.run import solver_options
 
     cfg = json.loads(json.dumps(cfg))
     cfg["cases"]["flat"]["compression"].update(n_increments=4, prestress_increments=2, **case)
@@ -153,7 +153,7 @@ def test_flat_compression_by_contact_plates(coarse_slabs):
 def test_flat_compression_with_sliding_faces(coarse_slabs):
     """`plates: sliding`: both faces held in z only; the slab expands in plane, and the
     determinate in-plane supports carry nothing (nothing else pushes in plane)."""
-    from endopipe.loadcases import _slab_in_plane_supports
+    from endopipe.job.loadcases import _slab_in_plane_supports
 
     cfg, d = coarse_slabs
     t = cfg["geometry"]["flat"]["thickness_um"]
@@ -193,9 +193,9 @@ def test_pipette_tension_protocol(coarse_sphere):
 
 def test_adherent_compression_balances_the_base(tmp_path_factory):
     """Base fixed, a plate on top: the plate force is carried by the base's reactions."""
-    from endopipe.loadcases import run_case
-    from endopipe.model import build_cell_model, load_mesh, load_topology
-    from endopipe.run import solver_options
+    from endopipe.job.loadcases import run_case
+    from endopipe.job.model import build_cell_model, load_mesh, load_topology
+    from endopipe.job.run import solver_options
 
     from conftest import write_frame
 

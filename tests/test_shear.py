@@ -14,17 +14,17 @@ import numpy as np
 import pytest
 
 from endopipe.config import load_config
-from endopipe.loadcases import _top_face_node_weights_um2, run_case, top_face_traction_forces
-from endopipe.mesh import write_mesh
-from endopipe.model import build_cell_model, load_mesh, load_topology
-from endopipe.newton import Dirichlet, LoadStep, NodalForce, solve
-from endopipe.run import solver_options
-from endopipe.topology import write_topology
+from endopipe.job.loadcases import _top_face_node_weights_um2, run_case, top_face_traction_forces
+from endopipe.frame.mesh import write_mesh
+from endopipe.job.model import build_cell_model, load_mesh, load_topology
+from endopipe.fem.newton import Dirichlet, LoadStep, NodalForce, solve
+from endopipe.job.run import solver_options
+from endopipe.frame.topology import write_topology
 
 THETAS = np.arange(6) * np.pi / 3  # side-face directions to x
 
 
-# ---- shape functions and quadrature of our own (independent of endopipe.elements) ---------------
+# ---- shape functions and quadrature of our own (independent of endopipe.fem.elements) ---------------
 
 
 def _gauss_triangle(n):

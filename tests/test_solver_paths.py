@@ -8,10 +8,10 @@ import pytest
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
-from endopipe.elements.beam import BeamElementSet, tube_section
-from endopipe.elements.truss import TrussElementSet
-from endopipe.newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolverOptions, solve
-from endopipe.state import DofMap, State
+from endopipe.fem.elements.beam import BeamElementSet, tube_section
+from endopipe.fem.elements.truss import TrussElementSet
+from endopipe.fem.newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolverOptions, solve
+from endopipe.fem.state import DofMap, State
 
 E_MT, D_OUT, D_IN = 1.2e9, 25e-3, 17e-3  # microtubule: E (Pa), tube diameters (um)
 

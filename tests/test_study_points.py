@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 from endopipe.config import ConfigError, validate_config
-from endopipe.studies import expand_studies, tree_jobs
-from endopipe.study_results import collect_study, study_figure, study_table
+from endopipe.config.studies import expand_studies, tree_jobs
+from endopipe.results.study_results import collect_study, study_figure, study_table
 
 P = "materials.actin_filament.prestrain"
 G = "materials.cytoplasm.shear_modulus_Pa"

@@ -9,9 +9,9 @@ pins carry the load that keeps the cell from reorienting (here measured, not bou
 import numpy as np
 
 from endopipe.config import load_config
-from endopipe.loadcases import _sphere_supports, run_case
-from endopipe.model import build_cell_model, load_mesh, load_topology
-from endopipe.run import solver_options
+from endopipe.job.loadcases import _sphere_supports, run_case
+from endopipe.job.model import build_cell_model, load_mesh, load_topology
+from endopipe.job.run import solver_options
 
 from conftest import COARSE
 

@@ -1,4 +1,4 @@
-"""Cytoskeleton generator (paper, Section 2): every rule of `endopipe.topology` checked on all four models."""
+"""Cytoskeleton generator (paper, Section 2): every rule of `endopipe.frame.topology` checked on all four models."""
 import copy
 import json
 import os
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from endopipe.config import ConfigError, load_config, load_schema
-from endopipe.geometry import MODELS, Ellipsoid, build_geometry
-from endopipe.topology import (
+from endopipe.frame.geometry import MODELS, Ellipsoid, build_geometry
+from endopipe.frame.topology import (
     PARAMETERS,
     Topology,
     TopologyError,

@@ -5,8 +5,8 @@ Closed forms are written out next to each check with their tolerance.
 import numpy as np
 import pytest
 
-from endopipe.elements.truss import TrussElementSet, axial_stiffness_pN
-from endopipe.state import DofMap, State, rotation_matrix
+from endopipe.fem.elements.truss import TrussElementSet, axial_stiffness_pN
+from endopipe.fem.state import DofMap, State, rotation_matrix
 
 
 def make_set(x0, conn, EA=2.0e3, eps0=-0.24, tension_only=True, name="trusses"):
@@ -201,7 +201,7 @@ def test_prestressed_star_with_hanging_load_matches_statics():
 
     Statics of the sagged centre at depth w: l = sqrt(a^2 + w^2), N = EA (l / a - 1 + 0.24),
     4 N w / l = P.  We pick w, compute P from it, apply P and compare (rel 1e-6)."""
-    from endopipe import newton
+    from endopipe.fem import newton
     a, EA = 2.0, 3.5e4
     x0 = np.array([[0, 0, 0], [a, 0, 0], [-a, 0, 0], [0, a, 0], [0, -a, 0]], float)
     # the wavy cables join neighbouring supports, which are fixed: strain 0 < 0.2, always slack

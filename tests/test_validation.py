@@ -1,4 +1,4 @@
-"""The reproduction check (endopipe.validation), the studies (endopipe.studies, study_results)
+"""The reproduction check (endopipe.results.validation), the studies (endopipe.config.studies, study_results)
 and the report on a synthetic results tree (no solver needed)."""
 import json
 
@@ -7,11 +7,11 @@ import pandas as pd
 import pytest
 
 from endopipe.config import validate_config
-from endopipe.report import build_report
-from endopipe.studies import expand_studies, point_name
-from endopipe.study_results import point_changes
-from endopipe.targets import paper_targets
-from endopipe.validation import AGREES, DIFFERS, NOT_COMPUTED, check, stiffening_ratio, validate
+from endopipe.results.report import build_report
+from endopipe.config.studies import expand_studies, point_name
+from endopipe.results.study_results import point_changes
+from endopipe.config.targets import paper_targets
+from endopipe.results.validation import AGREES, DIFFERS, NOT_COMPUTED, check, stiffening_ratio, validate
 
 QUANTITY = {"shear_force": "shear_force_pN", "reference_area": "reference_area_um2"}
 
@@ -134,7 +134,7 @@ def test_study_points_and_their_changes():
 
 
 def test_status_json_of_a_run_is_read_by_collect(tmp_path):
-    from endopipe.run import collect_summaries
+    from endopipe.job.run import collect_summaries
 
     run = tmp_path / "runs" / "flat" / "shear" / "hybrid"
     run.mkdir(parents=True)
@@ -162,8 +162,8 @@ def test_no_study_job_runs_twice(tmp_path, monkeypatch):
     """A point identical to the main config reads results/; points of two studies with the same
     config share the first one's tree, which runs the union of their jobs; a point takes only its
     own runs from its tree."""
-    from endopipe.study_results import study_table
-    from endopipe.studies import tree_jobs
+    from endopipe.results.study_results import study_table
+    from endopipe.config.studies import tree_jobs
 
     cfg = validate_config({"studies": {
         "conv": {"runs": ["flat/shear/hybrid"], "sweep": {"key": "mesh.size_factor", "values": [2.0, 1.0]}},

@@ -14,9 +14,9 @@ from pathlib import Path
 from endopipe import __version__
 from endopipe.config import (ConfigError, describe_layers, dump_config, load_config, load_layered_config,
                              parse_override)
-from endopipe.frame_summary import SummaryInputError
+from endopipe.frame.frame_summary import SummaryInputError
 
-MODELS = ("suspended", "adherent", "flat", "dome")  # as endopipe.geometry.MODELS, without importing numpy
+MODELS = ("suspended", "adherent", "flat", "dome")  # as endopipe.frame.geometry.MODELS, without importing numpy
 
 
 class UsageError(Exception):
@@ -206,20 +206,20 @@ def cmd_check_config(args) -> int:
 
 def cmd_topology(args) -> int:
     cfg = _config(args)
-    write_topology = _lazy("endopipe.topology", "write_topology")
+    write_topology = _lazy("endopipe.frame.topology", "write_topology")
     write_topology(args.model, cfg, args.out_json, args.out_png)
     return 0
 
 
 def cmd_mesh(args) -> int:
     cfg = _config(args)
-    write_mesh = _lazy("endopipe.mesh", "write_mesh")
+    write_mesh = _lazy("endopipe.frame.mesh", "write_mesh")
     write_mesh(args.model, cfg, args.topology, args.out_vtu, args.out_npz, args.out_quality)
     return 0
 
 
 def cmd_collect_frame(args) -> int:
-    from endopipe.frame_summary import collect_frame
+    from endopipe.frame.frame_summary import collect_frame
 
     collect_frame(args.quality, args.topology, args.out_quality_csv, args.out_counts_csv)
     return 0
@@ -227,7 +227,7 @@ def cmd_collect_frame(args) -> int:
 
 def cmd_solve(args) -> int:
     cfg = _config(args)
-    from endopipe.loadcases import CASES
+    from endopipe.job.loadcases import CASES
 
     if args.case not in CASES[args.model]:
         raise UsageError(f"--case {args.case}: model {args.model!r} has no case {args.case!r}; "
@@ -236,8 +236,8 @@ def cmd_solve(args) -> int:
         raise UsageError("--shear-reference is required for dome/shear and allowed only there")
     import time
 
-    from endopipe.newton import SolverError
-    from endopipe.run import run_job
+    from endopipe.fem.newton import SolverError
+    from endopipe.job.run import run_job
 
     job = f"{args.model}/{args.case}/{args.variant}"
     done = {"increments": 0, "iterations": 0}
@@ -264,7 +264,7 @@ def cmd_solve(args) -> int:
 
 
 def cmd_collect_runs(args) -> int:
-    from endopipe.run import collect_summaries
+    from endopipe.job.run import collect_summaries
 
     missing = [p for p in args.runs if not Path(p).exists()]
     if missing:
@@ -279,7 +279,7 @@ def cmd_collect_study(args) -> int:
         raise UsageError(f"--study {args.study!r}: not a study of the config; its studies: "
                          f"{', '.join(cfg['studies']) or '(none)'}")
     _existing("--point-summaries", args.point_summaries)
-    from endopipe.study_results import collect_study
+    from endopipe.results.study_results import collect_study
 
     collect_study(cfg, args.study, args.point_summaries, args.out_csv, args.out_changes_csv, args.out_png)
     return 0
@@ -288,7 +288,7 @@ def cmd_collect_study(args) -> int:
 def cmd_validate(args) -> int:
     cfg = _config(args)
     _existing("--summary/--run-status/--convergence", [args.summary, args.run_status, args.convergence])
-    from endopipe.validation import write_validation
+    from endopipe.results.validation import write_validation
 
     table = write_validation(cfg, args.summary, args.run_status, args.runs_dir, args.out_csv, args.convergence)
     counts = table["verdict"].value_counts().to_dict()
@@ -301,7 +301,7 @@ def cmd_check(args) -> int:
     _existing("--validation/--run-status", [args.validation, args.run_status])
     import pandas as pd
 
-    from endopipe.validation import check, mesh_density, split_sentences, verdict_split
+    from endopipe.results.validation import check, mesh_density, split_sentences, verdict_split
 
     problems = check(cfg, args.validation, args.run_status)
     Path(args.out).unlink(missing_ok=True)
@@ -327,7 +327,7 @@ def cmd_check(args) -> int:
 def cmd_report(args) -> int:
     cfg = _config(args)
     _existing("--results", [Path(args.results) / "summary.csv", Path(args.results) / "validation.csv"])
-    from endopipe.report import build_report
+    from endopipe.results.report import build_report
 
     name = args.config_name or " ".join([str(args.config), *(f"--set {o}" for o in args.overrides)])
     index = build_report(cfg, args.results, args.out_dir, config_name=name)

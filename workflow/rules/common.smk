@@ -13,8 +13,8 @@ from snakemake.exceptions import WorkflowError
 
 from endopipe.config import (ConfigError, config_digest, describe_layers, snakemake_layers, validate_config,
                              write_config)
-from endopipe.job_estimates import solve_runtime_min
-from endopipe.studies import expand_studies, main_jobs, tree_jobs
+from endopipe.config.job_estimates import solve_runtime_min
+from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
 
 # What Snakemake merged into `config`, in order: the configfile above, --configfile, --config.
 CONFIG_LAYERS = snakemake_layers(workflow.configfiles, workflow.config_settings.configfiles,
@@ -27,7 +27,7 @@ except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 
 # Experimental curves (data/experimental/README.md) are checked here too, before any job.
-from endopipe.experimental import ExperimentalCurveError, validate_experimental_dir
+from endopipe.results.experimental import ExperimentalCurveError, validate_experimental_dir
 
 try:
     EXPERIMENTAL_CURVES = validate_experimental_dir("data/experimental")
@@ -41,7 +41,7 @@ VERSION = endopipe.__version__
 MAIN = CFG["results_root"]  # the main tree: results/ by default, results/ci for config/ci.yaml
 STUDY_POINTS = expand_studies(CFG)
 # root -> resolved config of that tree (points with the same config share one tree, and a point
-# identical to the main config reads the main tree: endopipe.studies)
+# identical to the main config reads the main tree: endopipe.config.studies)
 CONFIGS = {MAIN: CFG, **{p.root: p.config for p in STUDY_POINTS if p.root != MAIN}}
 STUDIES = {}  # study name -> [points]
 for _p in STUDY_POINTS:

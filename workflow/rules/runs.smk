@@ -32,7 +32,7 @@ rule solve:
     conda:
         "../envs/endopipe.yaml"
     resources:
-        # minutes: measured at the paper's density, scaled to the tree's mesh (endopipe.job_estimates)
+        # minutes: measured at the paper's density, scaled to the tree's mesh (endopipe.config.job_estimates)
         runtime=lambda wildcards: solve_runtime_min(wildcards.model, wildcards.case,
                                                     CONFIGS[wildcards.root]["mesh"]["size_factor"]),
         mem_mb=6000,

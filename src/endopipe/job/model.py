@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .state import DofMap, State
+from endopipe.fem.state import DofMap, State
 
 VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
 REMOVED_FAMILIES = {
@@ -81,8 +81,8 @@ def load_topology(json_path) -> dict:
 def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, variant: str = "hybrid",
                      quadrature_degree: int | None = None) -> CellModel:
     """Element sets, DOF map and initial state of `model` in knockout `variant`."""
-    from .elements.membrane import MembraneElementSet
-    from .elements.solid import SolidElementSet
+    from endopipe.fem.elements.membrane import MembraneElementSet
+    from endopipe.fem.elements.solid import SolidElementSet
 
     if variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
@@ -155,8 +155,8 @@ def filament_element_set(family: str, conn: np.ndarray, x_ref_um: np.ndarray, do
     MT: corotational beams (E, G, A, I, J of the tube); AF / AB / IF: tension-only trusses (EA,
     prestrain eps0, smoothed by solver.truss_slack_smoothing_strain).
     """
-    from .elements.beam import BeamElementSet
-    from .elements.truss import TrussElementSet
+    from endopipe.fem.elements.beam import BeamElementSet
+    from endopipe.fem.elements.truss import TrussElementSet
 
     if family == "MT":
         return BeamElementSet("MT", conn, x_ref_um, dofmap.beam_element_dofs(conn), dofmap.rot_index_of_node[conn],

@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from endopipe.geometry import CellGeometry, build_geometry, hexagon_corners_um
-from endopipe import mesh_quality as mq
+from endopipe.frame.geometry import CellGeometry, build_geometry, hexagon_corners_um
+from endopipe.frame import mesh_quality as mq
 
 REGION_CYTOPLASM, REGION_NUCLEUS, REGION_MEMBRANE = 1, 2, 3
 FACE_IDS = {

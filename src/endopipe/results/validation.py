@@ -2,7 +2,7 @@
 
 One row per paper target (package data `data/paper_targets.csv`, carried verbatim), one derived
 reading of a paper number, and our checks of what the paper states without numbers or what any
-correct run must satisfy (ids in `endopipe.targets`).  Columns:
+correct run must satisfy (ids in `endopipe.config.targets`).  Columns:
 
     id, kind, model, case, variant, quantity, unit, paper_value, paper_plus_minus, ours,
     difference, relative_difference, tolerance, tolerance_rule, verdict, required, source_class,
@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .atomic import write_csv
-from .experimental import MAIN_LOAD_STEPS
-from .targets import CONSISTENCY_CHECKS, paper_targets
+from endopipe.atomic import write_csv
+from endopipe.results.experimental import MAIN_LOAD_STEPS
+from endopipe.config.targets import CONSISTENCY_CHECKS, paper_targets
 
 # paper_targets.csv quantity -> our summary.csv quantity
 QUANTITY_NAMES = {

@@ -1,6 +1,6 @@
 """The prestressed cytoskeleton beside the undeformed one (PNG, matplotlib, Agg).
 
-Reads a state VTU written by `endopipe.vtu.write_state_vtu` with `endopipe.render.read_vtu`: the
+Reads a state VTU written by `endopipe.job.vtu.write_state_vtu` with `endopipe.results.render.read_vtu`: the
 cells of the ``line`` blocks whose region is AF, AB, IF or MT (`render.REGIONS`), point data
 ``displacement_um`` and cell data ``force_pN`` (truss force; MT axial force, pN).  Left: the
 lines at their reference positions x0, coloured by family; right: at x0 + displacement_um,
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import render
+from endopipe.results import render
 
 FAMILIES = ("AF", "AB", "IF", "MT")
 FORCE_CMAP = "RdBu_r"  # blue below 0 (compression), red above (tension)

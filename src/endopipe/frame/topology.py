@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from endopipe.config import ConfigError
-from endopipe.geometry import MODELS, CellGeometry, Ellipsoid, build_geometry
+from endopipe.frame.geometry import MODELS, CellGeometry, Ellipsoid, build_geometry
 
 N_FA = 12
 PAPER_COUNTS = {"MT": 12, "AF": 36, "IF": 24}
@@ -673,7 +673,7 @@ def write_topology(model: str, cfg: dict, out_json, out_png=None) -> dict:
     tmp.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
     tmp.replace(out_json)
     if out_png is not None:
-        from endopipe.topology_plot import plot_topology
+        from endopipe.frame.topology_plot import plot_topology
 
         plot_topology(topo, build_geometry(model, cfg["geometry"]), out_png)
     c, p = data["counts"], data["paper_counts"]

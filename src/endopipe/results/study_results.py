@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .atomic import write_csv
-from .studies import expand_studies
+from endopipe.atomic import write_csv
+from endopipe.config.studies import expand_studies
 
 STANDARD_QUANTITIES = ("reaction_force_at_max", "nucleus_max_eps1", "nucleus_min_eps3", "secant_modulus",
                        "shear_force_pN", "cytoplasm_max_shear_strain", "force_ratio_to_hybrid",

@@ -1,6 +1,6 @@
 """Pictures of a run's VTU output for the report (PNG, matplotlib, Agg backend).
 
-Reads the files written by `endopipe.vtu.write_state_vtu` (reference coordinates, point data
+Reads the files written by `endopipe.job.vtu.write_state_vtu` (reference coordinates, point data
 ``displacement_um``, per-cell ``region`` 1 cytoplasm, 2 nucleus, 3 membrane, 4-7 AF/AB/IF/MT)
 and draws:
 
@@ -9,7 +9,7 @@ and draws:
 - `render_cytoplasm_shear`: the cytoplasm's shear strain on the vertical section through the
   cell centre;
 - `render_model_overview`: the undeformed cell, its nucleus and its cytoskeleton;
-- `render_run_figures`: the standard set of one run (``python -m endopipe.render RUN_DIR OUT_DIR CASE``).
+- `render_run_figures`: the standard set of one run (``python -m endopipe.results.render RUN_DIR OUT_DIR CASE``).
 
 Lengths in um.  The flat and dome cells are 0.5 um thick and 25 um wide: for such slabs the
 vertical axis is drawn exaggerated (the factor is written in the title and the z-axis label).
@@ -124,7 +124,7 @@ class VtuCells:
 
 
 def read_vtu(vtu_path) -> VtuCells:
-    """Read a state VTU (see `endopipe.vtu`): every cell block with its ``region`` and cell fields."""
+    """Read a state VTU (see `endopipe.job.vtu`): every cell block with its ``region`` and cell fields."""
     import meshio
 
     path = Path(vtu_path)
@@ -137,7 +137,7 @@ def read_vtu(vtu_path) -> VtuCells:
     else:
         u = np.zeros_like(x0)
     if "region" not in mesh.cell_data:
-        raise ValueError(f"{path}: no cell data 'region' (not a state file written by endopipe.vtu)")
+        raise ValueError(f"{path}: no cell data 'region' (not a state file written by endopipe.job.vtu)")
     blocks = []
     for i, block in enumerate(mesh.cells):
         n_cells = len(block.data)
@@ -777,7 +777,7 @@ def render_run_figures(run_dir, out_dir, case, *, model=None, variant=None) -> l
 def main(argv=None) -> int:
     import argparse
 
-    p = argparse.ArgumentParser(prog="python -m endopipe.render", description=render_run_figures.__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m endopipe.results.render", description=render_run_figures.__doc__.split("\n")[0])
     p.add_argument("run_dir")
     p.add_argument("out_dir")
     p.add_argument("case")

@@ -60,8 +60,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .solid import _check_common
-from .quadrature import shape_functions, tri_rule
+from endopipe.fem.elements.solid import _check_common
+from endopipe.fem.elements.quadrature import shape_functions, tri_rule
 
 DEFAULT_DEGREE = {"tri3": 1, "tri6": 2}
 

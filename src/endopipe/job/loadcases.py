@@ -36,9 +36,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .newton import (Dirichlet, LoadStep, NodalForce, RigidPlane, SolveResult, SolverOptions, plane_force,
+from endopipe.fem.newton import (Dirichlet, LoadStep, NodalForce, RigidPlane, SolveResult, SolverOptions, plane_force,
                      plane_pulling_force_pN, solve)
-from .prestress import run_prestress
+from endopipe.job.prestress import run_prestress
 
 CASES = {
     "suspended": ("compression", "tension"),
@@ -70,7 +70,7 @@ def _mesh_nodes(model):
 
 def run_case(model, case: str, cfg: dict, options: SolverOptions, on_increment=None,
              shear_total_force_pN: float | None = None) -> CaseOutcome:
-    """Run `case` on the assembled `model` (endopipe.model.CellModel)."""
+    """Run `case` on the assembled `model` (endopipe.job.model.CellModel)."""
     if case not in CASES.get(model.name, ()):
         raise ValueError(f"model {model.name!r} has no case {case!r}; its cases: {', '.join(CASES[model.name])}")
     runner = {
@@ -364,7 +364,7 @@ def _slab_compression_prescribed(model, cfg, cc, thickness_um, options, on_incre
 
 def _top_face_node_weights_um2(model) -> np.ndarray:
     """Integral of every node's surface shape function over the reference top face (um^2)."""
-    from .elements.quadrature import shape_functions, tri_rule
+    from endopipe.fem.elements.quadrature import shape_functions, tri_rule
 
     tris = model.face_tris("top")
     x0 = model.state0.x0_um

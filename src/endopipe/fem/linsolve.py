@@ -2,7 +2,7 @@
 
 `make_linear_solver(name)` returns an object with `solve(pattern, data, rhs) -> x`, where
 `data` is the CSR data of the full (Dirichlet-modified) tangent on `pattern`
-(`endopipe.assembly.SparsePattern`).  Solvers:
+(`endopipe.fem.assembly.SparsePattern`).  Solvers:
 
 - "pardiso": MKL PARDISO, real symmetric indefinite (mtype -2, Bunch-Kaufman pivoting with
   perturbation) on the upper triangle of (K + K^T)/2.  The symbolic analysis (fill-reducing

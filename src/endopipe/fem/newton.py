@@ -34,9 +34,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .assembly import SparsePattern, assemble_vector
-from .linsolve import LinearSolverError, make_linear_solver
-from .state import DofMap, State
+from endopipe.fem.assembly import SparsePattern, assemble_vector
+from endopipe.fem.linsolve import LinearSolverError, make_linear_solver
+from endopipe.fem.state import DofMap, State
 
 
 @dataclass

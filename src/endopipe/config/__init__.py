@@ -197,7 +197,7 @@ def _semantic_problems(cfg: dict, bad_paths: set[str]) -> list[str]:
                 f"({inradius:g}, sqrt(3)/2 x geometry.flat.edge_um) so the raised region covers the nucleus "
                 "and stays inside the cell")
     if ok("studies") and cfg.get("studies"):
-        from .studies import study_problems
+        from endopipe.config.studies import study_problems
 
         problems += study_problems(cfg)
     if ok("validation"):
@@ -218,7 +218,7 @@ def _semantic_problems(cfg: dict, bad_paths: set[str]) -> list[str]:
 
 
 def _validation_problems(v: dict) -> list[str]:
-    from .targets import is_check_id, target_ids
+    from endopipe.config.targets import is_check_id, target_ids
 
     out = []
     for key in v["tolerances"]:

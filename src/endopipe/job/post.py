@@ -7,7 +7,7 @@ each run must write"; paper Sections 3.1-3.6).
   det(J0) w_q (the reference volume each point stands for).
 - Solids: Cauchy stress sigma = P F^T / J and von Mises stress (for the VTU files).
 - Cytoplasm: engineering shear strain gamma_ij (angle change between the reference directions
-  e_i, e_j, `endopipe.strain.engineering_shear_strain`) in the plane of a shear load.
+  e_i, e_j, `endopipe.fem.strain.engineering_shear_strain`) in the plane of a shear load.
 - Filaments: one row per truss (AF, AB, IF) and per beam element (MT): lengths (um), strain,
   force (pN), slack flags, MT axial force (pN) and end bending moments (pN um).
 - Reactions (pN) summed from the solver's residual f_int - f_ext on constrained DOFs.
@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .strain import axis_index, engineering_shear_strain, principal_log_strains
+from endopipe.fem.strain import axis_index, engineering_shear_strain, principal_log_strains
 
 MT_ROUND_OFF_PN = 1e-6  # axial force below which an MT counts as stress-free (round-off ~1e-9 pN)
 
@@ -48,7 +48,7 @@ def element_set(model, name: str):
 
 def solid_sets(model) -> list:
     """The continuum (tetrahedron) sets of `model`: cytoplasm and nucleus."""
-    from .elements.solid import SolidElementSet
+    from endopipe.fem.elements.solid import SolidElementSet
 
     return [es for es in model.element_sets if isinstance(es, SolidElementSet)]
 
@@ -99,7 +99,7 @@ def _plane(plane) -> tuple[int, int]:
 
 def _qp_positions_um(es, coords_um) -> np.ndarray:
     """Positions (n_elem, n_qp, 3) of the quadrature points in the configuration `coords_um`."""
-    from .elements.quadrature import shape_functions
+    from endopipe.fem.elements.quadrature import shape_functions
 
     N, _ = shape_functions(es.kind, es.qp_ref)  # (q, a)
     return np.einsum("qa,eai->eqi", N, np.asarray(coords_um)[es.conn])
@@ -177,7 +177,7 @@ def cytoplasm_shear_strain(model, state, plane=(0, 2), set_name: str = "cytoplas
 
 def cauchy_stress_Pa(es, state, F=None) -> np.ndarray:
     """True (Cauchy) stress sigma = P F^T / J (Pa), (n_elem, n_qp, 3, 3), at every quadrature
-    point of a solid set, from its neo-Hookean law (`endopipe.materials.NeoHookean`)."""
+    point of a solid set, from its neo-Hookean law (`endopipe.fem.materials.NeoHookean`)."""
     F = quadrature_F(es, state) if F is None else F
     P = es.material.first_piola(F)
     return np.matmul(P, F.swapaxes(-1, -2)) / np.linalg.det(F)[..., None, None]

@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import __version__
-from .atomic import write_text
-from .config import dump_config
-from .validation import (AGREES, DIFFERS, NOT_COMPUTED, PAPER_KINDS, lookup, main_curve, mesh_density,
+from endopipe import __version__
+from endopipe.atomic import write_text
+from endopipe.config import dump_config
+from endopipe.results.validation import (AGREES, DIFFERS, NOT_COMPUTED, PAPER_KINDS, lookup, main_curve, mesh_density,
                          split_sentences, verdict_split)
 
 VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
@@ -101,7 +101,7 @@ def curves_figure(results: Path, model: str, case: str, variants, experimental, 
     """Force against deformation for every variant of one (model, case); returns notes."""
     from matplotlib.figure import Figure
 
-    from .experimental import normalised_force_pN, score_curve
+    from endopipe.results.experimental import normalised_force_pN, score_curve
 
     fig = Figure(figsize=(6.4, 4.0), dpi=100, layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
@@ -139,7 +139,7 @@ def knockout_figure(summary: pd.DataFrame, out: Path) -> None:
     """Reaction force at the maximum deformation per variant, panels as the paper's Figures 15-16."""
     from matplotlib.figure import Figure
 
-    from .targets import paper_targets
+    from endopipe.config.targets import paper_targets
 
     paper = {(t["model"], t["case"], t["variant"]): float(t["value"]) for t in paper_targets()
              if t["quantity"] == "force_ratio_to_hybrid"}
@@ -411,9 +411,9 @@ def _headline(cfg: dict, validation: pd.DataFrame, status: pd.DataFrame, config_
 
 def build_report(cfg: dict, results_dir, out_dir, config_name: str | None = None) -> Path:
     """Write out_dir/index.html and out_dir/figures/*.png from a results folder; returns index.html."""
-    from . import render
-    from .experimental import ExperimentalCurveError, validate_experimental_dir
-    from .readings_report import readings_section
+    from endopipe.results import render
+    from endopipe.results.experimental import ExperimentalCurveError, validate_experimental_dir
+    from endopipe.results.readings_report import readings_section
 
     results, out = Path(results_dir), Path(out_dir)
     figs = out / "figures"

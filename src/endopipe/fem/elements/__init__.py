@@ -8,12 +8,12 @@ Protocol of an element set (duck-typed):
 
     name : str
     dofs : int array (n_elem, n_edof)
-        global DOF indices of each element (see `endopipe.state.DofMap`), in the element's
+        global DOF indices of each element (see `endopipe.fem.state.DofMap`), in the element's
         own local order.
     evaluate(state, load) -> (fe, ke)
         fe (n_elem, n_edof): internal nodal forces (pN; moments in pN um) at `state`;
         ke (n_elem, n_edof, n_edof): consistent tangent d fe / d (DOF increment), with
-        rotational increments spatial and multiplicative (see `endopipe.state`).
+        rotational increments spatial and multiplicative (see `endopipe.fem.state`).
         `load` is a dict of load-step scalars; "prestrain_scale" (0..1) multiplies every
         prestrain eps0 (ramped in the prestress step).
     energy(state, load) -> float

@@ -5,7 +5,7 @@ section), run as one point of a study whose name starts with ``readings``; each 
 results/studies/<study>/study_summary.csv (long format: study, point, point_overrides, model,
 case, variant, quantity, value, unit).  `readings_table` puts one row per reading (the suspended
 cell's runs), under a first row with the paper's numbers (package data paper_targets.csv, loaded
-as `endopipe.validation` loads it); `claim_sentences` says, claim by claim, which readings
+as `endopipe.results.validation` loads it); `claim_sentences` says, claim by claim, which readings
 reproduce the paper's finding and which cannot, and why, every number from the table:
 
 a. "The prestress in AFs is balanced mainly by MTs but partly also by continuum parts and the
@@ -34,8 +34,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .targets import paper_targets
-from .validation import _float, _tolerance
+from endopipe.config.targets import paper_targets
+from endopipe.results.validation import _float, _tolerance
 
 MODEL = "suspended"
 CASES = ("tension", "compression")
@@ -303,8 +303,8 @@ def readings_section(cfg: dict, results_dir, out_dir) -> tuple[str, list[str]]:
 
     Pictures (out_dir/figures/network_suspended_<case>.png) of the main tree's suspended hybrid
     runs, results/runs/suspended/<case>/hybrid/prestressed.vtu, where they exist."""
-    from .render_network import render_prestressed_network
-    from .report import _e, _img, _render, _table
+    from endopipe.results.render_network import render_prestressed_network
+    from endopipe.results.report import _e, _img, _render, _table
 
     results, out = Path(results_dir), Path(out_dir)
     frames, missing = load_study_summaries(cfg, results)

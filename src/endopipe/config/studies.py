@@ -22,9 +22,9 @@ import math
 import re
 from dataclasses import dataclass
 
-from .config import ConfigError, _show, apply_overrides, canonical_json, load_schema, validate_config
+from endopipe.config import ConfigError, _show, apply_overrides, canonical_json, load_schema, validate_config
 
-# Cases of each model (as endopipe.loadcases.CASES, kept import-light for the Snakefile).
+# Cases of each model (as endopipe.job.loadcases.CASES, kept import-light for the Snakefile).
 CASES = {"suspended": ("compression", "tension"), "adherent": ("compression",),
          "flat": ("compression", "shear"), "dome": ("shear",)}
 MAIN_ROOT = "results"  # the default of `results_root`: the main tree of a config

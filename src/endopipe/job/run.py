@@ -22,12 +22,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import __version__
-from .atomic import write_csv, write_text
-from .experimental import MAIN_LOAD_STEPS
-from .loadcases import run_case, top_face_area_um2
-from .model import build_cell_model, load_mesh, load_topology
-from .newton import SolverError, SolverOptions
+from endopipe import __version__
+from endopipe.atomic import write_csv, write_text
+from endopipe.results.experimental import MAIN_LOAD_STEPS
+from endopipe.job.loadcases import run_case, top_face_area_um2
+from endopipe.job.model import build_cell_model, load_mesh, load_topology
+from endopipe.fem.newton import SolverError, SolverOptions
 
 
 def solver_options(cfg: dict, log, model=None) -> SolverOptions:
@@ -72,8 +72,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     (1, 2, ... over the job), `step`, `load_fraction`, `iterations` and `elapsed_s` (wall time
     since the job started).
     """
-    from . import post
-    from .vtu import write_pvd, write_state_vtu
+    from endopipe.job import post
+    from endopipe.job.vtu import write_pvd, write_state_vtu
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -241,7 +241,7 @@ def _failure_outputs(out: Path, model, err: SolverError, rows_seen: list, log) -
     """After a failed solve: make sure `curve.partial.csv` exists (the header only when no
     increment converged) and write the last converged state to `last_converged.vtu`; returns
     the failure message naming both."""
-    from .vtu import write_state_vtu
+    from endopipe.job.vtu import write_state_vtu
 
     partial = out / "curve.partial.csv"
     if not rows_seen:

@@ -1,6 +1,6 @@
 """Element geometry checks of tetrahedral meshes: quality, Jacobians, volumes, edge lengths.
 
-Lengths in um, volumes in um^3.  Node order is VTK's (see `endopipe.mesh`):
+Lengths in um, volumes in um^3.  Node order is VTK's (see `endopipe.frame.mesh`):
 tet10 mid nodes 4:(0,1) 5:(1,2) 6:(0,2) 7:(0,3) 8:(1,3) 9:(2,3).
 
 Quality is gamma = 3 r_in / R_circ of the straight-sided tetrahedron (its four vertices),

@@ -44,8 +44,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from . import post
-from .strain import engineering_shear_strain, principal_log_strains
+from endopipe.job import post
+from endopipe.fem.strain import engineering_shear_strain, principal_log_strains
 
 REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF": 6, "MT": 7}
 CELL_FIELDS = ("eps1_log_max", "eps3_log_min", "J", "shear_strain_xz_abs_max", "force_pN", "strain", "slack",

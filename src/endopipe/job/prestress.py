@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import filament_element_set
-from .newton import Dirichlet, LoadStep, SolveResult, SolverOptions, solve
+from endopipe.job.model import filament_element_set
+from endopipe.fem.newton import Dirichlet, LoadStep, SolveResult, SolverOptions, solve
 
 PRESTRESS_ORDERS = ("together", "actin_first")
 LATE_FAMILIES = ("MT", "IF")  # attached after the prestress with `actin_first`

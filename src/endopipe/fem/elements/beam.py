@@ -26,7 +26,7 @@ theta_a), and U is the classical 12 x 12 Euler-Bernoulli stiffness (EA/L, GJ/L, 
 6EI/L^2, 4EI/L, 2EI/L).
 
 Rotations are the nodal rotation matrices R_i, varied spatially: dR_i = skew(dw_i) R_i
-(see `endopipe.state`).  With the stresses sig = (N, J_a g_a, J_b g_b, T) conjugate to
+(see `endopipe.fem.state`).  With the stresses sig = (N, J_a g_a, J_b g_b, T) conjugate to
 (u_l, s_a, s_b, phi), g_i = dU/db_i, J_i = db_i/ds_i, and B = d(u_l, s_a, s_b, phi) /
 d(dx_a, dw_a, dx_b, dw_b):
 
@@ -49,9 +49,9 @@ from math import comb
 
 import numpy as np
 
-from endopipe.state import skew
+from endopipe.fem.state import skew
 
-from . import per_element
+from endopipe.fem.elements import per_element
 
 __all__ = ["BeamElementSet", "TubeSection", "tube_section"]
 

@@ -4,7 +4,7 @@
 number the paper publishes about its results, with its section and `source_class`
 (model_published, experiment_as_quoted, model_published_qualitative).  Nothing is added to it;
 the one reading we derive from it (the tension modulus recomputed from f/a at 50%) is a
-separate row built in `endopipe.validation` and marked as derived.
+separate row built in `endopipe.results.validation` and marked as derived.
 
 Check ids (rows of results/validation.csv that are not paper numbers):
 

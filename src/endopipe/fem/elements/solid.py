@@ -7,7 +7,7 @@ For element e with nodes a, quadrature points q (reference weight w_q):
     ke_aibk   = sum_q dN_a/dX_J A_iJkL dN_b/dX_L det(J0) w_q   (tangent, pN/um)
     energy    = sum_q W(F) det(J0) w_q                     (pN um)
 
-with P = dW/dF and A = d2W/dF dF from `endopipe.materials.NeoHookean`, J0 = dX/dxi.
+with P = dW/dF and A = d2W/dF dF from `endopipe.fem.materials.NeoHookean`, J0 = dX/dxi.
 Local DOF order is node-major (x, y, z per node), as `DofMap.solid_element_dofs`.
 The reference gradients dN/dX and det(J0) w_q are computed once at construction.
 
@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..materials import NeoHookean
-from ..strain import principal_log_strains
-from .quadrature import element_kind, shape_functions, tet_rule
+from endopipe.fem.materials import NeoHookean
+from endopipe.fem.strain import principal_log_strains
+from endopipe.fem.elements.quadrature import element_kind, shape_functions, tet_rule
 
 DEFAULT_DEGREE = {"tet4": 1, "tet10": 2}
 

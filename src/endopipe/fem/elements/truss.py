@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import per_element
+from endopipe.fem.elements import per_element
 
 __all__ = ["TrussElementSet", "solid_circle_area_um2", "axial_stiffness_pN"]
 
