@@ -56,10 +56,12 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_sphere_compression import sphere_compression_problem  # noqa: E402
 
 from endopipe.config import load_config  # noqa: E402
+from endopipe.fem.contact import plane_force  # noqa: E402
 from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
 from endopipe.fem.linsolve import AVAILABLE  # noqa: E402
 from endopipe.fem.materials import NeoHookean  # noqa: E402
-from endopipe.fem.newton import SolverOptions, plane_force, solve  # noqa: E402
+from endopipe.fem.newton import solve  # noqa: E402
+from endopipe.fem.steps import SolverOptions  # noqa: E402
 
 GOAL_TIME_RATIO = 0.5
 GOAL_FORCE_DIFFERENCE = 0.01

@@ -38,7 +38,7 @@ from bench_sphere_compression import sphere_compression_problem  # noqa: E402
 
 import endopipe.fem.newton as newton  # noqa: E402
 from endopipe.config import load_config  # noqa: E402
-from endopipe.fem.newton import SolverOptions  # noqa: E402
+from endopipe.fem.steps import SolverOptions  # noqa: E402
 
 GOAL_ITERATION_OVER_SOLVE = 1.5
 

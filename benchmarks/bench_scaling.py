@@ -46,6 +46,7 @@ def worker(size_factor: float, n_solves: int, config: str) -> dict:
     from bench_iteration_floor import _Clock, _instrument, _Stop, iteration_breakdown
     from bench_sphere_compression import sphere_compression_problem
     from endopipe.config import load_config
+    from endopipe.fem.steps import SolverOptions
 
     cfg = load_config(config)
     t0 = time.perf_counter()
@@ -82,7 +83,7 @@ def worker(size_factor: float, n_solves: int, config: str) -> dict:
 
     newton.make_linear_solver = make_stopping
     try:
-        newton.solve(sets, dm, st, steps, newton.SolverOptions())
+        newton.solve(sets, dm, st, steps, SolverOptions())
     except _Stop:
         pass
     finally:

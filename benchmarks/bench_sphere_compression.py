@@ -29,7 +29,9 @@ import numpy as np  # noqa: E402
 from endopipe.config import load_config  # noqa: E402
 from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
 from endopipe.frame.mesh import build_mesh  # noqa: E402
-from endopipe.fem.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve  # noqa: E402
+from endopipe.fem.contact import RigidPlane, plane_force  # noqa: E402
+from endopipe.fem.newton import solve  # noqa: E402
+from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions  # noqa: E402
 from endopipe.fem.state import DofMap, State  # noqa: E402
 
 

@@ -298,12 +298,14 @@ def test_admissible_and_bad_input():
 
 # ---------------------------------------------------------------------------------------------
 # solver-level closed forms
-def _options(newton):
+def _options():
     """Default line search (it also accepts steps that lower the slope du . R: on slender beams
     the residual norm of the first iterate rises although Newton converges quadratically).
     etol = 0: these closed forms are checked to 1e-10 L, so every increment must also pass the
     displacement criterion, not the looser energy one meant for floppy buckled networks."""
-    return newton.SolverOptions(rtol=1e-7, etol=0.0)
+    from endopipe.fem.steps import SolverOptions
+
+    return SolverOptions(rtol=1e-7, etol=0.0)
 
 
 def _cantilever(n_el, L, E, G, sec):
@@ -338,7 +340,9 @@ def test_elastica_reference_values():
 
 
 def test_cantilever_large_tip_load_matches_elastica():
-    from endopipe.fem import newton
+    from endopipe.fem.newton import solve
+    from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce
+
     L, n_el = 10.0, 20
     sec = tube_section(D_OUT, D_IN)
     x0, bs, dm = _cantilever(n_el, L, E_MT, E_MT / 2.6, sec)
@@ -348,15 +352,15 @@ def test_cantilever_large_tip_load_matches_elastica():
     steps, loads = [], (1.0, 2.0, 5.0)
     for k in loads:
         P = k * EI / L**2
-        steps.append(newton.LoadStep(f"P={k}", dirichlet=[newton.Dirichlet(clamp, 0.0)],
-                                     forces=[newton.NodalForce([tip_y], [-P])], n_increments=4))
+        steps.append(LoadStep(f"P={k}", dirichlet=[Dirichlet(clamp, 0.0)],
+                                     forces=[NodalForce([tip_y], [-P])], n_increments=4))
     tips = {}
 
     def record(rec, state, result):
         if rec["load_fraction"] >= 1.0 - 1e-12:
             tips[loads[rec["step_index"]]] = state.u_um[n_el].copy()
 
-    res = newton.solve([bs], dm, State.initial(x0, dm.n_rot), steps, _options(newton),
+    res = solve([bs], dm, State.initial(x0, dm.n_rot), steps, _options(),
                        on_increment=record)
     assert res.complete
     for k in loads:
@@ -373,7 +377,9 @@ def test_tip_moment_rolls_cantilever_into_a_circle():
     """M = 2 pi EI / L: every element subtends 2 pi / n and has its reference length (N = 0),
     so the nodes sit on the regular polygon inscribed in a circle, and the tip comes back to
     the clamp with its rotation the identity (exact up to the solver tolerance)."""
-    from endopipe.fem import newton
+    from endopipe.fem.newton import solve
+    from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce
+
     L, n_el = 10.0, 20
     sec = tube_section(D_OUT, D_IN)
     x0, bs, dm = _cantilever(n_el, L, E_MT, E_MT / 2.6, sec)
@@ -381,9 +387,9 @@ def test_tip_moment_rolls_cantilever_into_a_circle():
     M = 2 * np.pi * EI / L
     clamp = np.concatenate([dm.translation_dofs(0), dm.rotation_dofs(0)])
     tip_mz = int(dm.rotation_dofs(n_el)[2])
-    steps = [newton.LoadStep("roll", dirichlet=[newton.Dirichlet(clamp, 0.0)],
-                             forces=[newton.NodalForce([tip_mz], [M])], n_increments=20)]
-    res = newton.solve([bs], dm, State.initial(x0, dm.n_rot), steps, _options(newton))
+    steps = [LoadStep("roll", dirichlet=[Dirichlet(clamp, 0.0)],
+                             forces=[NodalForce([tip_mz], [M])], n_increments=20)]
+    res = solve([bs], dm, State.initial(x0, dm.n_rot), steps, _options())
     assert res.complete
     x = res.state.x_um
     alpha = 2 * np.pi / n_el
@@ -406,7 +412,9 @@ def test_imperfect_column_approaches_euler_load():
     midspan deflection a0 / (1 - P / P_E) (Timoshenko & Gere, Theory of Elastic Stability, 1.12);
     a Southwell plot (delta / P against delta, delta the added deflection) has slope 1 / P_E,
     P_E = pi^2 EI / L^2.  With 20 elements the Southwell load is 1.0022 P_E (tolerance 0.5%)."""
-    from endopipe.fem import newton
+    from endopipe.fem.newton import solve
+    from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce
+
     L, n_el, a0 = 10.0, 20, 0.01
     sec = tube_section(D_OUT, D_IN)
     s = np.linspace(0.0, L, n_el + 1)
@@ -419,15 +427,15 @@ def test_imperfect_column_approaches_euler_load():
     pins = np.concatenate([dm.translation_dofs(0), [dm.rotation_dofs(0)[0]], dm.translation_dofs(n_el)[1:]])
     end_x = int(dm.translation_dofs(n_el)[0])
     ratios = (0.3, 0.5, 0.7, 0.8, 0.9)
-    steps = [newton.LoadStep(f"P={r}", dirichlet=[newton.Dirichlet(pins, 0.0)],
-                             forces=[newton.NodalForce([end_x], [-r * P_E])], n_increments=2) for r in ratios]
+    steps = [LoadStep(f"P={r}", dirichlet=[Dirichlet(pins, 0.0)],
+                             forces=[NodalForce([end_x], [-r * P_E])], n_increments=2) for r in ratios]
     mid = {}
 
     def record(rec, state, result):
         if rec["load_fraction"] >= 1.0 - 1e-12:
             mid[ratios[rec["step_index"]]] = state.u_um[n_el // 2, 1]
 
-    res = newton.solve([bs], dm, State.initial(x0, dm.n_rot), steps, _options(newton),
+    res = solve([bs], dm, State.initial(x0, dm.n_rot), steps, _options(),
                        on_increment=record)
     assert res.complete
     delta = np.array([mid[r] for r in ratios])

@@ -6,16 +6,19 @@ number is a closed form: with active set A (z prescribed to the plate) the free 
 at u_F = -K_FF^-1 K_FA u_A and the plate's reactions are r = K u.  The continuum problems are
 a ball meshed directly with gmsh (an eighth of it on the three symmetry planes).
 
-Sign convention (newton.py): the reaction r = f_int - f_ext at a contact DOF is the force the
-plate exerts on the body; a plate with `side` s pushes when s r > 0 and pulls when s r < 0.
+Sign convention (endopipe.fem.contact): the reaction r = f_int - f_ext at a contact DOF is the
+force the plate exerts on the body; a plate with `side` s pushes when s r > 0 and pulls when
+s r < 0.
 Units: um, pN, Pa.
 """
 import numpy as np
 import pytest
 
 from endopipe.fem.elements.solid import SolidElementSet
+from endopipe.fem.contact import RigidPlane, plane_force
 from endopipe.fem.materials import NeoHookean
-from endopipe.fem.newton import Dirichlet, LoadStep, RigidPlane, SolverOptions, plane_force, solve
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
 from endopipe.fem.state import DofMap, State
 
 from conftest import COARSE, REPO
@@ -65,7 +68,7 @@ def with_active_set(K, z0, plate_z, active):
 
 
 def release_threshold(result, opt):
-    """The pulling force below which newton.py releases a frictionless node (its `scale`)."""
+    """The pulling force below which contact.py releases a frictionless node (its `scale`)."""
     return opt.atol_pN + 1e-9 * np.abs(result.residual).max()
 
 
@@ -190,7 +193,7 @@ SPRINGS_Z0 = [1.0, 0.95]
 
 
 def test_default_keeps_a_node_activated_in_the_same_increment():
-    """contact_releases_per_increment = 0 (default): newton._update_active_sets promises that a
+    """contact_releases_per_increment = 0 (default): PlaneContacts.settle promises that a
     node activated in an increment is not released in it (it may pull: a small adhesive
     force), and that the next increment starts from a clean slate (then it is released)."""
     sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
@@ -323,8 +326,8 @@ def test_contact_tol_um_sets_the_penetration_that_activates_a_node():
     joins the active set when it penetrates by more than contact_tol_um: with the default 1e-9
     it is pushed down, force k 0.005 = 0.01 pN; with 0.01 um it is left 0.005 um inside the
     plate with no force.  A bonded plate within contact_tol_um of a node where the step starts
-    ties the node from the first solve (newton.solve, `touching`): lifted by 0.1 um, the node
-    follows and the plate pulls k 0.1 = 0.2 pN; beyond the tolerance nothing is tied."""
+    ties the node from the first solve (PlaneContacts.start_step, `touching`): lifted by 0.1 um,
+    the node follows and the plate pulls k 0.1 = 0.2 pN; beyond the tolerance nothing is tied."""
     k, pen = 2.0, 0.005
     K = np.array([[k]])
     for tol, active, z, r in ((1e-9, {0}, 1.0 - pen, -k * pen), (0.01, set(), 1.0, 0.0)):
@@ -363,7 +366,7 @@ def _lever(reactivation_um):
 
 def test_released_node_within_the_reactivation_depth_stays_released():
     """contact_reactivation_um = 0.1 > 0.0375: node 0, released in this increment, is not put back
-    (anti-cycling, newton._activate_penetrating): it is left 0.0375 um inside the plate."""
+    (anti-cycling, PlaneContacts._activate_penetrating): it is left 0.0375 um inside the plate."""
     z_all, r_all = with_active_set(LEVER_K, LEVER_Z0, 0.7, {0, 1, 2})
     assert r_all[0] > 0 and r_all[2] > 0 and r_all[1] < 0  # side -1: nodes 0 and 2 pull
     z1, r1 = with_active_set(LEVER_K, LEVER_Z0, 0.7, {1})

@@ -15,7 +15,8 @@ import pytest
 from endopipe.cli import main
 from endopipe.config import load_config
 from endopipe.fem.newton import SolverError
-from endopipe.job.run import collect_summaries, run_job
+from endopipe.job.run import run_job
+from endopipe.results.collect import collect_summaries
 
 from conftest import COARSE
 

@@ -13,10 +13,13 @@ from endopipe.config import load_config
 from endopipe.fem.elements.membrane import MembraneElementSet
 from endopipe.fem.elements.solid import SolidElementSet
 from endopipe.fem.elements.truss import TrussElementSet
-from endopipe.job.model import VARIANTS, build_cell_model, load_mesh, load_topology
-from endopipe.fem.newton import Dirichlet, LoadStep, SolverOptions, solve
-from endopipe.job.run import collect_summaries, write_status
+from endopipe.job.model import build_cell_model, load_mesh, load_topology
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
+from endopipe.job.run import write_status
+from endopipe.results.collect import collect_summaries
 from endopipe.fem.state import DofMap, State
+from endopipe.names import VARIANTS
 
 from conftest import COARSE, REPO, write_frame
 from test_membrane import rect_tri3
@@ -271,3 +274,29 @@ def test_adherent_model_carries_the_cortex_layer(frames, ci_cfg, cortex):
             area = _triangle_area_um2(x0, es.conn)
             assert es.energy(st) == pytest.approx(area * mu_t / 2 * (2 * l**2 + l**-4 - 3), rel=1e-10), (model, variant)
             np.testing.assert_array_equal(es.layers, np.array(layers, float))
+
+
+@pytest.mark.parametrize("model,actin", [("suspended", "AF"), ("adherent", "AB")])
+def test_filaments_take_their_sections_from_the_config(frames, ci_cfg, model, actin):
+    """The topology JSON holds no materials: the filament sets take E, d, nu and eps0 from the
+    config's materials, so other materials on the same frame give other EA, EI and prestrain.
+    The families of `CellModel.topology` carry the same sections as `CellModel.sections`."""
+    d = frames[model]
+    mesh, topo = load_mesh(d / "m.npz"), load_topology(d / "t.json")
+    assert not any("section" in fam for fam in topo["families"].values())
+    cfg = copy.deepcopy(ci_cfg)
+    section = {"AF": "actin_filament", "AB": "actin_bundle"}[actin]
+    cfg["materials"][section].update(youngs_modulus_Pa=1.5e9, diameter_um=0.006, prestrain=-0.1)
+    cfg["materials"]["intermediate_filament"]["prestrain"] = 0.3
+    cfg["materials"]["microtubule"].update(youngs_modulus_Pa=2.0e9, outer_diameter_um=0.03, inner_diameter_um=0.0)
+    cm = build_cell_model(model, cfg, mesh, topo, "hybrid")
+    truss = cm.families[actin]
+    np.testing.assert_array_equal(truss.EA_pN, 1.5e9 * (np.pi * 0.006 * 0.006 / 4.0))
+    np.testing.assert_array_equal(truss.prestrain, -0.1)
+    np.testing.assert_array_equal(cm.families["IF"].prestrain, 0.3)
+    np.testing.assert_array_equal(cm.families["MT"].EI_pN_um2, 2.0e9 * (np.pi * 0.03**4 / 64.0))
+    assert set(cm.sections) == set(cm.families)
+    assert all("section" not in spec for spec in cm.topology["families"].values())  # geometry only
+    assert cm.sections[actin]["EA_pN"] == 1.5e9 * (np.pi * 0.006 * 0.006 / 4.0)
+    base = build_cell_model(model, ci_cfg, mesh, topo, "hybrid")
+    assert base.families[actin].EA_pN[0] != truss.EA_pN[0]

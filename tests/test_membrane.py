@@ -304,7 +304,8 @@ def test_admissible_and_bad_input():
     assert len(tri_rule(2)[1]) == 3
 
 
-from endopipe.fem.newton import Dirichlet, LoadStep, SolverOptions, solve
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
 
 
 @pytest.mark.parametrize("quadratic", [False, True])

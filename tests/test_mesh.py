@@ -12,8 +12,9 @@ gmsh = pytest.importorskip("gmsh")
 
 from endopipe.frame import mesh as M  # noqa: E402
 from endopipe.frame import mesh_quality as mq  # noqa: E402
-from endopipe.config import load_config  # noqa: E402
+from endopipe.config import ConfigError, load_config, load_schema  # noqa: E402
 from endopipe.frame.geometry import build_geometry, hexagon_corners_um  # noqa: E402
+from endopipe.reference_elements import TET_EDGES, TET_FACES  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 MODELS = ("suspended", "adherent", "flat", "dome")
@@ -36,7 +37,7 @@ def _mesh(model, factor=COARSE, order=2, anchors=None):
 
 
 def _faces(tets):
-    f = tets[:, mq.TET_FACES].reshape(-1, 3)
+    f = tets[:, TET_FACES].reshape(-1, 3)
     return np.sort(f, axis=1), np.repeat(np.arange(len(tets)), 4)
 
 
@@ -60,7 +61,7 @@ def test_gamma_and_volume_on_reference_elements():
     assert np.sum(w * xi[:, 0] ** 2 * xi[:, 1]) == pytest.approx(2.0 / 720.0, rel=1e-12)
     # a straight tet10 (mid nodes at the midpoints) has the volume of its vertices
     verts = p[tet[0]]
-    p10 = np.vstack([verts, 0.5 * (verts[mq.TET10_EDGES[:, 0]] + verts[mq.TET10_EDGES[:, 1]])])
+    p10 = np.vstack([verts, 0.5 * (verts[TET_EDGES[:, 0]] + verts[TET_EDGES[:, 1]])])
     assert mq.tet_volumes_um3(p10, np.arange(10)[None])[0] == pytest.approx(8.0 / 3.0, rel=1e-12)
 
 
@@ -74,12 +75,25 @@ def test_gmsh_library_check(monkeypatch):
 def test_bad_config_is_named():
     cfg = _cfg()
     cfg["mesh"]["order"] = 3
-    with pytest.raises(ValueError, match="mesh.order"):
+    with pytest.raises(ValueError, match=r"mesh\.order: 3 -- must be one of 1, 2"):
         M.build_mesh("suspended", cfg, None)
     cfg = _cfg()
-    del cfg["mesh"]["slab"]
-    with pytest.raises(ValueError, match="mesh.slab"):
+    cfg["mesh"]["slab"]["z_stretch"] = 0
+    with pytest.raises(ConfigError, match=r"mesh\.slab\.z_stretch: 0 -- must be >= 1"):
         M.build_mesh("flat", cfg, None)
+
+
+def test_mesh_defaults_come_from_the_schema():
+    """The schema is the only source of the mesh defaults: a missing key or section is filled
+    with them, a loaded config's section comes back unchanged."""
+    schema = load_schema()["properties"]["mesh"]["properties"]
+    cfg = _cfg()
+    assert M.mesh_params(cfg) == cfg["mesh"]
+    filled = M.mesh_params({})
+    assert filled["order"] == schema["order"]["default"] and filled["size_factor"] == schema["size_factor"]["default"]
+    assert filled["slab"] == {k: p["default"] for k, p in schema["slab"]["properties"].items()}
+    del cfg["mesh"]["slab"], cfg["mesh"]["size_factor"]
+    assert M.mesh_sizes("flat", M.mesh_params(cfg)) == M.mesh_sizes("flat", M.mesh_params({}))
 
 
 # ------------------------------------------------------------------ volumes
@@ -330,7 +344,7 @@ def test_write_mesh_files(tmp_path):
     assert [c.type for c in v.cells] == ["tetra10", "triangle6"]
     assert set(v.cell_data["region"][1].tolist()) == {3}
     assert json.loads((tmp_path / "q.json").read_text())["counts"]["tets"] == q["counts"]["tets"] == len(z["tets"])
-    assert not list(tmp_path.glob("*.part"))
+    assert not list(tmp_path.glob("*.tmp")) and not list(tmp_path.glob("*.part"))
 
 
 def test_cli_mesh_smoke(tmp_path):

@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from endopipe.fem import newton
 from endopipe.config import load_config
 from endopipe.fem.elements.beam import BeamElementSet, tube_section
 from endopipe.fem.elements.truss import TrussElementSet
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
 from endopipe.frame.geometry import MODELS, build_geometry
 from endopipe.fem.state import DofMap, State
 from endopipe.frame.topology import build_topology, segment_nucleus_distance_um
@@ -68,10 +69,9 @@ def _strut_and_cable(n_strut_elements: int, length_um: float = 5.0):
                             slack_smoothing_strain=0.0)
     # node 0 clamped; the far end slides along x only; inner nodes free
     held = np.concatenate([dm.translation_dofs(0), dm.rotation_dofs(0), dm.translation_dofs(n - 1)[1:]])
-    step = newton.LoadStep("prestress", dirichlet=[newton.Dirichlet(held, 0.0)], prestrain_scale=1.0,
-                           n_increments=4)
-    res = newton.solve([strut, cable], dm, State.initial(x0, dm.n_rot), [step],
-                       newton.SolverOptions(linear_solver="superlu"))
+    step = LoadStep("prestress", dirichlet=[Dirichlet(held, 0.0)], parameters={"prestrain_scale": 1.0},
+                    n_increments=4)
+    res = solve([strut, cable], dm, State.initial(x0, dm.n_rot), [step], SolverOptions(linear_solver="superlu"))
     return res, strut, cable, sec.area_um2 * e_mt, ea_cable
 
 

@@ -6,7 +6,10 @@ cubic hardening) so that every expected number is a closed form.
 import numpy as np
 import pytest
 
-from endopipe.fem.newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolverError, SolverOptions, plane_force, solve
+from endopipe.fem.contact import RigidPlane, plane_force
+from endopipe.fem.elements import LoadParameter
+from endopipe.fem.newton import SolverError, solve
+from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce, SolverOptions
 from endopipe.fem.state import DofMap, State
 
 
@@ -189,6 +192,66 @@ def test_bad_load_history_is_rejected_before_work():
         RigidPlane("p", [0], axis=3, side=1, start_um=0, end_um=1)
 
 
+class GainSprings(Springs):
+    """Springs that declare a load parameter "gain" and record every `load` they are given."""
+
+    load_parameters = {"gain": LoadParameter(initial=0.25, step_default=2.0)}
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.loads = []
+
+    def evaluate(self, state, load):
+        self.loads.append(dict(load))
+        return super().evaluate(state, load)
+
+
+def test_load_parameters_ramp_by_name_to_every_element_set():
+    """A step sets a parameter by name; it ramps from the set's initial value (before the first
+    step) or from where the previous step left it, and a step that does not name it ramps it
+    to the set's step default.  Every set gets the same `load`, also one that declares nothing."""
+    x0 = np.array([[0.0, 0, 0], [1.0, 0, 0]])
+    dm = DofMap(2, [])
+    gain, plain = GainSprings([[0, 3]], 1.0, name="gain"), GainSprings([[1, 4], [2, 5]], 1.0, name="plain")
+    plain.load_parameters = {}
+    steps = [LoadStep("a", dirichlet=[Dirichlet([0, 1, 2, 4, 5], 0.0)], parameters={"gain": 1.0}, n_increments=2),
+             LoadStep("b", dirichlet=[Dirichlet([0, 1, 2, 4, 5], 0.0)], n_increments=2)]
+    seen = []
+    res = solve([gain, plain], dm, State.initial(x0, 0), steps, SolverOptions(linear_solver="superlu"),
+                on_increment=lambda rec, st, r: seen.append((rec["step"], rec["load_fraction"], dict(r.load))))
+    expected = {"a": lambda lam: 0.25 + lam * (1.0 - 0.25), "b": lambda lam: 1.0 + lam * (2.0 - 1.0)}
+    assert [name for name, _, _ in seen] == ["a", "a", "b", "b"]
+    for name, lam, load in seen:
+        assert load == {"gain": expected[name](lam)}
+    assert res.load == {"gain": 2.0}
+    assert gain.loads == plain.loads and {"gain": 0.625} in gain.loads
+    # resumed from a history whose sets took no "gain": it starts at the step default
+    first = solve([plain], dm, State.initial(x0, 0), steps[1:], SolverOptions(linear_solver="superlu"))
+    assert first.load == {}
+    gain.loads.clear()
+    last = LoadStep("c", dirichlet=[Dirichlet([0, 1, 2, 4, 5], 0.0)], parameters={"gain": 3.0}, n_increments=2)
+    solve([gain], dm, State.initial(x0, 0), [last], SolverOptions(linear_solver="superlu"), resume=first)
+    assert gain.loads[0] == {"gain": 2.5} and gain.loads[-1] == {"gain": 3.0}  # lam = 0.5, then 1
+
+
+def test_a_load_parameter_no_element_set_takes_is_rejected_before_work():
+    springs, dm, st = grounded_chain(1, k=1.0)
+    seen = []
+    steps = [LoadStep("ok", dirichlet=[Dirichlet([0, 1, 2], 0.0)], n_increments=1),
+             LoadStep("typo", dirichlet=[Dirichlet([0, 1, 2], 0.0)], parameters={"prestrain_scal": 1.0})]
+    with pytest.raises(ValueError, match=r"step 'typo': no element set takes the load parameter 'prestrain_scal'; "
+                                         r"the element sets take: none"):
+        solve([springs], dm, st, steps, on_increment=lambda *a: seen.append(a))
+    assert seen == []
+    gain = GainSprings([[0, 3]], 1.0)
+    with pytest.raises(ValueError, match=r"the element sets take: 'gain'"):
+        solve([springs, gain], dm, st, steps)
+    other = GainSprings([[0, 3]], 1.0, name="other")
+    other.load_parameters = {"gain": LoadParameter(initial=0.0, step_default=2.0)}
+    with pytest.raises(ValueError, match="declares the load parameter 'gain'"):
+        solve([gain, other], dm, st, steps[:1])
+
+
 def test_stabilization_pins_neutral_modes_and_lags_by_c_du():
     """Node 1 hangs on a spring in x only: its y and z are neutral (zero stiffness), so the
     tangent is singular without the stabilisation.  On y, z it costs nothing (no force drives
@@ -213,6 +276,28 @@ def test_stabilization_pins_neutral_modes_and_lags_by_c_du():
         assert f_stab == pytest.approx(c * (u - u_prev), rel=1e-9)
         u_prev = u
     assert u_prev < force / k  # the lag: the stabilised answer trails the static one
+
+
+def test_stabilization_element_set_is_a_spring_to_the_increment_start():
+    """The stabilisation as an element set: fe = c (u - u_start) on each listed DOF with c > 0,
+    ke = c, energy c (u - u_start)^2 / 2 (its gradient is fe); bad DOF lists are refused."""
+    from endopipe.fem.elements.stabilization import PseudoViscousStabilization
+
+    stab = PseudoViscousStabilization([4, 0, 5], [2.0, 0.0, 0.5], n_nodes=2)
+    np.testing.assert_array_equal(stab.dofs, [[4], [5]])
+    st = State.initial(np.zeros((2, 3)), 0)
+    st.u_um[1] = [0.3, 0.1, -0.2]
+    stab.start_increment(st)
+    st.u_um[1] = [0.7, 0.4, 0.6]
+    fe, ke = stab.evaluate(st, {})
+    np.testing.assert_allclose(fe[:, 0], [2.0 * 0.3, 0.5 * 0.8], rtol=1e-12)
+    np.testing.assert_array_equal(ke[:, 0, 0], [2.0, 0.5])
+    assert stab.energy(st) == pytest.approx(0.5 * 2.0 * 0.3**2 + 0.5 * 0.5 * 0.8**2, rel=1e-12)
+    assert stab.in_force_reference is False
+    with pytest.raises(ValueError, match="listed twice"):
+        PseudoViscousStabilization([4, 4], 1.0, n_nodes=2)
+    with pytest.raises(ValueError, match="translational DOFs only"):
+        PseudoViscousStabilization([6], 1.0, n_nodes=2)
 
 
 def test_dirichlet_from_step_start_adds_to_where_the_step_starts():

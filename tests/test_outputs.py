@@ -17,7 +17,8 @@ from endopipe.config import load_config
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
 from endopipe.fem.newton import SolverError
 from endopipe.job.run import CURVE_COLUMNS, run_job
-from endopipe.job.vtu import REGION_IDS, write_state_vtu
+from endopipe.job.vtu import write_state_vtu
+from endopipe.names import REGION_IDS
 
 from conftest import COARSE, REPO
 
@@ -169,9 +170,9 @@ def _fail_after(monkeypatch, n_increments: int):
 
     def solve_increment(*args, **kwargs):
         if len(calls) >= n_increments:
-            return {"ok": False, "reason": "failure injected by the test", "time_linear": 0.0, "residual": np.nan}
+            return newton.IncrementOutcome(ok=False, reason="failure injected by the test")
         outcome = real(*args, **kwargs)
-        if outcome["ok"]:
+        if outcome.ok:
             calls.append(1)
         return outcome
 

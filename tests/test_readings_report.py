@@ -1,5 +1,5 @@
 """The report section "The cytoskeleton readings" (endopipe.results.readings_report) and the picture of the
-prestressed network (endopipe.results.render_network).
+prestressed network (endopipe.results.pictures.network).
 
 Data: tests/data/readings_ci_study_summary.csv, the study_summary.csv of a CI run of the study
 `readings` (tension only; hybrid, no_AF, no_CSK; the quantities the table uses), and synthetic
@@ -15,8 +15,8 @@ import pytest
 
 from endopipe.config import validate_config
 from endopipe.results.readings_report import NOT_RUN, claim_sentences, readings_section, readings_table
-from endopipe.results.render_network import network_lines, render_prestressed_network
-from endopipe.results import render
+from endopipe.results.pictures.network import network_lines, render_prestressed_network
+from endopipe.results.pictures.state_vtu import read_vtu
 
 DATA = Path(__file__).parent / "data" / "readings_ci_study_summary.csv"
 COLS = ["study", "point", "swept_key", "swept_value", "point_overrides", "model", "case", "variant", "quantity",
@@ -248,7 +248,7 @@ def test_network_picture_draws_the_undeformed_left_and_the_displaced_right(tmp_p
 
 
 def test_network_lines_are_the_cytoskeleton_lines_and_need_a_force(tmp_path):
-    cells = render.read_vtu(_network_vtu(tmp_path / "p.vtu"))
+    cells = read_vtu(_network_vtu(tmp_path / "p.vtu"))
     conn, region, force = network_lines(cells)
     assert conn.tolist() == [[0, 1], [0, 2], [3, 4]] and region.tolist() == [4, 7, 6]
     np.testing.assert_allclose(force, [100.0, -20.0, 0.0])
@@ -295,6 +295,6 @@ def test_report_has_the_section_after_the_knockouts(tmp_path):
                                                                                        index=False)
     (tree / "studies" / "readings").mkdir(parents=True)
     pd.read_csv(DATA).to_csv(tree / "studies" / "readings" / "study_summary.csv", index=False)
-    page = build_report(cfg, tree, tree / "report").read_text()
+    page = build_report(cfg, tree, tree / "report", experimental_dir=tree / "experimental").read_text()
     assert re.search(r"id='knockouts'.*id='readings'.*id='strains'", page, re.S)
     assert "lowest any reading reaches: 0.706 (axis_along_diameter)" in page

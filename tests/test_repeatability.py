@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from endopipe.config import load_config
-from endopipe.job.run import collect_summaries, run_job
+from endopipe.job.run import run_job
+from endopipe.results.collect import collect_summaries
 
 from conftest import COARSE, write_frame
 

@@ -13,7 +13,8 @@ from matplotlib.colors import to_rgba
 
 from endopipe.cli import main
 from endopipe.config import dump_config, validate_config
-from endopipe.results.report import PAPER, build_report
+from endopipe.results.report import build_report
+from endopipe.results.report_headline import PAPER
 from endopipe.results.study_results import study_figure
 from endopipe.results.validation import validate
 
@@ -56,6 +57,12 @@ def _tree(tmp_path, cfg):
     return tree
 
 
+def _report(cfg, tree, config_name: str) -> str:
+    """The report page of `tree`, whose experimental-data folder holds no curve."""
+    return build_report(cfg, tree, tree / "report", experimental_dir=tree / "experimental",
+                        config_name=config_name).read_text()
+
+
 def _text(fragment: str) -> str:
     return " ".join(html.unescape(re.sub(r"<[^>]+>", " ", fragment)).split())
 
@@ -73,7 +80,7 @@ def _rows(table_html: str) -> list[list[str]]:
 def test_headline_counts_the_papers_numbers_apart_from_the_checks(tmp_path):
     cfg = _cfg()
     tree = _tree(tmp_path, cfg)
-    page = build_report(cfg, tree, tree / "report", config_name="config/config.yaml").read_text()
+    page = _report(cfg, tree, "config/config.yaml")
     top = _text(_top(page))
     assert PAPER_LINE in top and CHECKS_LINE in top
     assert "every required check agrees" not in top
@@ -100,17 +107,17 @@ def test_headline_counts_the_papers_numbers_apart_from_the_checks(tmp_path):
 def test_headline_names_the_config_and_its_mesh_density(tmp_path):
     coarse = _cfg(size_factor=2.5)
     tree = _tree(tmp_path, coarse)
-    page = build_report(coarse, tree, tree / "report", config_name="config/config.yaml + config/ci.yaml").read_text()
+    page = _report(coarse, tree, "config/config.yaml + config/ci.yaml")
     top = _text(_top(page))
     assert "Config: config/config.yaml + config/ci.yaml" in top
     assert "mesh.size_factor 2.5, order 2" in top and "coarse check mesh" in top
     assert "agreement with the paper's numbers is not expected" in top
     assert top.index("coarse check mesh") < top.index(PAPER_LINE)  # said before the counts, not below
     paper_mesh = _cfg(size_factor=1.0)
-    top = _text(_top(build_report(paper_mesh, tree, tree / "report", config_name="config/config.yaml").read_text()))
+    top = _text(_top(_report(paper_mesh, tree, "config/config.yaml")))
     assert "mesh.size_factor 1, order 2" in top and "the paper's mesh density" in top
     assert "coarse" not in top and "not expected" not in top
-    linear = _text(_top(build_report(_cfg(order=1), tree, tree / "report", config_name="x.yaml").read_text()))
+    linear = _text(_top(_report(_cfg(order=1), tree, "x.yaml")))
     assert "order 1 (linear tetrahedra)" in linear and "not expected" in linear
 
 
@@ -128,10 +135,42 @@ def test_report_command_names_the_config_given_or_its_file(tmp_path):
     assert f"Config: {config} --set mesh.order=2" in top
 
 
+def test_report_command_overlays_the_curves_of_the_experimental_dir_given(tmp_path):
+    from test_experimental import TABLE, header_text
+
+    cfg = _cfg()
+    tree = _tree(tmp_path, cfg)
+    config = tmp_path / "my_config.yaml"
+    config.write_text(dump_config(cfg))
+    args = ["report", "--config", str(config), "--results", str(tree), "--out-dir", str(tree / "report")]
+    empty = tmp_path / "no_curves"
+    assert main(args + ["--experimental-dir", str(empty)]) == 0
+    page = _text((tree / "report" / "index.html").read_text())
+    assert f"and {empty.as_posix()}/ holds none, so no curve is overlaid" in page
+    curves = tmp_path / "curves"
+    curves.mkdir()
+    (curves / "synthetic.csv").write_text(header_text() + TABLE)
+    assert main(args + ["--experimental-dir", str(curves)]) == 0
+    page = _text((tree / "report" / "index.html").read_text())
+    assert "Experimental curves used: synthetic (SYNTHETIC TEST CURVE" in page and "holds none" not in page
+    assert "suspended/compression: experiment synthetic: RMS relative error" in page
+
+
+def test_the_prestressed_state_names_the_configs_prestrain(tmp_path):
+    tree = _tree(tmp_path, _cfg())
+    summary = pd.read_csv(tree / "summary.csv")
+    row = {"model": "suspended", "case": "compression", "variant": "hybrid",
+           "quantity": "prestress_cell_height_change_um", "value": -0.1, "unit": "um"}
+    pd.concat([summary, pd.DataFrame([row])], ignore_index=True).to_csv(tree / "summary.csv", index=False)
+    assert "a stress-free strain of -0.24)" in _text(_report(_cfg(), tree, "c.yaml"))
+    softer = validate_config({"materials": {"actin_filament": {"prestrain": -0.16}}})
+    assert "a stress-free strain of -0.16 (AF) and -0.24 (AB))" in _text(_report(softer, tree, "c.yaml"))
+
+
 def test_the_report_opens_with_the_papers_citation(tmp_path):
     cfg = _cfg()
     tree = _tree(tmp_path, cfg)
-    top = _text(_top(build_report(cfg, tree, tree / "report", config_name="c.yaml").read_text()))
+    top = _text(_top(_report(cfg, tree, "c.yaml")))
     assert PAPER["title"] == "Finite Element Simulations of Mechanical Behaviour of Endothelial Cells"
     assert top.startswith(f"endopipe report Reproduces: {PAPER['title']} (Research Article).")
     # what the paper's text does not give is said, not made up

@@ -8,7 +8,8 @@ import pytest
 from endopipe.config import load_config
 from endopipe.frame.mesh import write_mesh
 from endopipe.fem.newton import SolverError
-from endopipe.job.run import collect_summaries, run_job
+from endopipe.job.run import run_job
+from endopipe.results.collect import collect_summaries
 from endopipe.frame.topology import write_topology
 
 from conftest import COARSE

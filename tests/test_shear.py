@@ -17,7 +17,8 @@ from endopipe.config import load_config
 from endopipe.job.loadcases import _top_face_node_weights_um2, run_case, top_face_traction_forces
 from endopipe.frame.mesh import write_mesh
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
-from endopipe.fem.newton import Dirichlet, LoadStep, NodalForce, solve
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce
 from endopipe.job.run import solver_options
 from endopipe.frame.topology import write_topology
 

@@ -310,7 +310,8 @@ def test_admissible_and_bad_input():
 
 # ---- through the Newton solver --------------------------------------------------------------
 
-from endopipe.fem.newton import Dirichlet, LoadStep, SolverOptions, solve
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
 
 
 def uniaxial_stress_closed_form(l, G=G_PA, K=K_PA):
@@ -363,7 +364,7 @@ def test_krylov_linear_solver_gives_the_direct_solvers_result_under_a_plate():
     """Tet10 cube on symmetry planes pressed 30% by a frictionless plate on Z = 1, then stretched
     in x: "pardiso-krylov" (GMRES on an earlier factorisation) must reach the same state and plate
     force as "pardiso" to the Newton tolerance, and must have solved some systems without factorising."""
-    from endopipe.fem.newton import RigidPlane
+    from endopipe.fem.contact import RigidPlane
 
     x, conn = box_tet4(3)
     x, conn, _ = to_tet10(x, conn)
@@ -430,7 +431,7 @@ def test_block_pressed_by_a_frictionless_rigid_plate():
     on Z = 1 from above (Z = 1.2, not touching) to Z = 0.7.  The contact must switch on when the
     plate reaches the block and then give homogeneous uniaxial compression, F = diag(m, m, l)
     with l = 0.7, m from P11 = 0, and plate force P33 * 1 um^2 (same closed form as above)."""
-    from endopipe.fem.newton import RigidPlane, plane_force
+    from endopipe.fem.contact import RigidPlane, plane_force
 
     x, conn = box_tet4(2)
     x, conn, _ = to_tet10(x, conn)

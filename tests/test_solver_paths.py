@@ -10,7 +10,9 @@ from scipy.special import ellipe, ellipk
 
 from endopipe.fem.elements.beam import BeamElementSet, tube_section
 from endopipe.fem.elements.truss import TrussElementSet
-from endopipe.fem.newton import Dirichlet, LoadStep, NodalForce, RigidPlane, SolverOptions, solve
+from endopipe.fem.contact import RigidPlane
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce, SolverOptions
 from endopipe.fem.state import DofMap, State
 
 E_MT, D_OUT, D_IN = 1.2e9, 25e-3, 17e-3  # microtubule: E (Pa), tube diameters (um)
@@ -59,10 +61,12 @@ def test_resume_continues_exactly_as_one_history():
     moved = int(dm.translation_dofs(5)[0])
     held = [d for d in supports if d != moved]
     a = LoadStep("press", dirichlet=[Dirichlet(supports, 0.0)], forces=[NodalForce([4], 1.0)],
-                 contacts=[RigidPlane("plate", [0, 1], 2, -1, 0.3, -0.35)], prestrain_scale=1.0, n_increments=4)
+                 contacts=[RigidPlane("plate", [0, 1], 2, -1, 0.3, -0.35)], parameters={"prestrain_scale": 1.0},
+                 n_increments=4)
     b = LoadStep("relax", dirichlet=[Dirichlet(held, 0.0), Dirichlet([moved], 0.1)],
                  forces=[NodalForce([1, 3], [2.0, -1.5])],
-                 contacts=[RigidPlane("plate", [0, 1], 2, -1, -0.35, -0.1)], prestrain_scale=0.6, n_increments=4)
+                 contacts=[RigidPlane("plate", [0, 1], 2, -1, -0.35, -0.1)], parameters={"prestrain_scale": 0.6},
+                 n_increments=4)
     opt = SolverOptions(linear_solver="superlu")
 
     def recorder(into):

@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 from endopipe.config import ConfigError, load_config, load_schema
-from endopipe.frame.geometry import MODELS, Ellipsoid, build_geometry
+from endopipe.frame.geometry import Ellipsoid, build_geometry
 from endopipe.frame.topology import (
-    PARAMETERS,
     Topology,
     TopologyError,
     build_topology,
@@ -20,11 +19,15 @@ from endopipe.frame.topology import (
     point_nucleus_distance_um,
     read_topology,
     segment_nucleus_distance_um,
+    topology_params,
     write_topology,
 )
+from endopipe.job.sections import filament_sections
+from endopipe.names import MODELS
 
 ROOT = Path(__file__).resolve().parents[1]
 TRUSS_FAMILIES = ("AF", "AB", "IF")
+SCHEMA_TOPOLOGY = load_schema()["properties"]["topology"]["properties"]
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +74,7 @@ def test_counts_and_json_agree(topos, model):
     data = topo.to_dict()
     c = data["counts"]
     assert c["FA"] == 12 and c["MT"] == 12 and c["IF"] == 24
-    assert c["MT_elements"] == 12 * PARAMETERS["mt_elements_per_filament"][0]
+    assert c["MT_elements"] == 12 * SCHEMA_TOPOLOGY["mt_elements_per_filament"]["default"]
     assert len(data["families"]["MT"]["elements"]) == c["MT_elements"] == len(data["families"]["MT"]["filament"])
     assert len(data["families"]["IF"]["elements"]) == 24
     assert data["paper_counts"] == {"MT": 12, "AF": 36, "IF": 24}
@@ -226,8 +229,8 @@ def test_sagitta_key_raises_curvature(cfg, topos):
 
 
 # ---------------------------------------------------------------------------- sections
-def test_sections(topos):
-    s = topos["flat"].sections
+def test_sections(cfg):
+    s = filament_sections(cfg["materials"])
     mt = s["MT"]
     assert mt["area_um2"] == pytest.approx(2.639e-4, rel=1e-3)
     assert mt["second_moment_um4"] == pytest.approx(1.507e-8, rel=1e-3)
@@ -239,8 +242,19 @@ def test_sections(topos):
     assert s["IF"]["EA_pN"] == pytest.approx(1.57e5, rel=2e-3)
     assert s["AB"]["EA_pN"] == pytest.approx(1.67e4, rel=2e-3)
     assert s["AF"]["prestrain"] == -0.24 and s["IF"]["prestrain"] == 0.20 and s["AB"]["prestrain"] == -0.24
-    data = topos["adherent"].to_dict()["families"]
-    assert data["AB"]["section"]["EA_pN"] == pytest.approx(1.67e4, rel=2e-3)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_the_json_holds_no_materials(cfg, topos, model):
+    """Geometry only: no section in the families, and other materials give the same JSON."""
+    data = topos[model].to_dict()
+    assert all(set(fam) <= {"elements", "filament"} for fam in data["families"].values())
+    assert "materials" not in json.dumps(data) and "EA_pN" not in json.dumps(data)
+    other = copy.deepcopy(cfg)
+    other["materials"]["actin_filament"].update(youngs_modulus_Pa=1.0e9, prestrain=-0.1)
+    other["materials"]["microtubule"]["outer_diameter_um"] = 0.03
+    del other["materials"]["intermediate_filament"]
+    assert json.dumps(build_topology(model, other).to_dict()) == json.dumps(data)
 
 
 # ---------------------------------------------------------------------------- config keys
@@ -279,16 +293,17 @@ def test_unbuildable_topologies_raise_clear_errors(cfg):
         build_topology("cube", cfg)
 
 
-def test_module_defaults_match_the_schema():
-    props = load_schema()["properties"]["topology"]["properties"]
-    assert set(props) == set(PARAMETERS)
-    for name, (default, lo, hi, kind) in PARAMETERS.items():
-        p = props[name]
-        assert p["default"] == default, name
-        if isinstance(kind, tuple):
-            assert p["enum"] == list(kind), name
-        else:
-            assert (p["type"], p["minimum"], p["maximum"]) == (kind, lo, hi), name
+def test_defaults_come_from_the_schema(cfg):
+    """The schema is the only source of the topology defaults: an empty or missing section is
+    filled with them, a loaded config's section comes back unchanged."""
+    defaults = {name: p["default"] for name, p in SCHEMA_TOPOLOGY.items()}
+    assert topology_params({}) == topology_params({"topology": None}) == defaults
+    assert topology_params({"topology": {"if_per_fa": 3}}) == {**defaults, "if_per_fa": 3}
+    assert topology_params(cfg) == cfg["topology"]
+    with pytest.raises(ConfigError, match=r"topology\.if_per_fa: 0 -- must be >= 1"):
+        topology_params({"topology": {"if_per_fa": 0}})
+    with pytest.raises(ConfigError, match=r"topology\.if_per_faa: unknown key.*did you mean if_per_fa"):
+        topology_params({"topology": {"if_per_faa": 3}})
 
 
 # ---------------------------------------------------------------------------- files
@@ -307,7 +322,7 @@ def test_json_round_trip(cfg, tmp_path, capsys):
     for key in ("model", "units", "nodes", "focal_adhesions", "centrosome", "families", "microtubules",
                 "counts", "paper_counts", "rules"):
         assert key in loaded
-    assert loaded["units"] == {"length": "um", "force": "pN", "stress": "Pa"}
+    assert loaded["units"] == {"length": "um"}
     assert len(loaded["nodes"]["coordinates_um"]) == len(loaded["nodes"]["kind"])
     again = read_topology(tmp_path / "t.json")
     assert isinstance(again, Topology)

@@ -201,7 +201,9 @@ def test_prestressed_star_with_hanging_load_matches_statics():
 
     Statics of the sagged centre at depth w: l = sqrt(a^2 + w^2), N = EA (l / a - 1 + 0.24),
     4 N w / l = P.  We pick w, compute P from it, apply P and compare (rel 1e-6)."""
-    from endopipe.fem import newton
+    from endopipe.fem.newton import solve
+    from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce, SolverOptions
+
     a, EA = 2.0, 3.5e4
     x0 = np.array([[0, 0, 0], [a, 0, 0], [-a, 0, 0], [0, a, 0], [0, -a, 0]], float)
     # the wavy cables join neighbouring supports, which are fixed: strain 0 < 0.2, always slack
@@ -217,11 +219,11 @@ def test_prestressed_star_with_hanging_load_matches_statics():
     supports = dm.translation_dofs(np.arange(1, 5)).ravel()
     centre_z = int(dm.translation_dofs(0)[2])
     steps = [
-        newton.LoadStep("prestress", dirichlet=[newton.Dirichlet(supports, 0.0)], prestrain_scale=1.0, n_increments=2),
-        newton.LoadStep("hang", dirichlet=[newton.Dirichlet(supports, 0.0)],
-                        forces=[newton.NodalForce([centre_z], [-P])], prestrain_scale=1.0, n_increments=5),
+        LoadStep("prestress", dirichlet=[Dirichlet(supports, 0.0)], parameters={"prestrain_scale": 1.0}, n_increments=2),
+        LoadStep("hang", dirichlet=[Dirichlet(supports, 0.0)],
+                        forces=[NodalForce([centre_z], [-P])], parameters={"prestrain_scale": 1.0}, n_increments=5),
     ]
-    res = newton.solve([af, if_], dm, State.initial(x0, 0), steps, newton.SolverOptions(rtol=1e-10))
+    res = solve([af, if_], dm, State.initial(x0, 0), steps, SolverOptions(rtol=1e-10))
     assert res.complete
     # after the prestress step the centre has not moved (symmetry); after the load it sits at -w
     u = res.state.u_um

@@ -105,7 +105,7 @@ def test_report_lists_failed_runs_and_verdicts(tmp_path):
     tree = _write_tree(tmp_path, failed=[("suspended", "tension", "no_CSK")])
     cfg = _cfg()
     validate(cfg, tree / "summary.csv", tree / "run_status.csv", tree / "runs").to_csv(tree / "validation.csv", index=False)
-    index = build_report(cfg, tree, tree / "report")
+    index = build_report(cfg, tree, tree / "report", experimental_dir=tree / "experimental")
     page = index.read_text()
     assert "did not pass" in page and "suspended/tension/no_CSK" in page.replace("</b>", "").replace("<b>", "")
     assert "Missing experimental curves" in page
@@ -134,7 +134,7 @@ def test_study_points_and_their_changes():
 
 
 def test_status_json_of_a_run_is_read_by_collect(tmp_path):
-    from endopipe.job.run import collect_summaries
+    from endopipe.results.collect import collect_summaries
 
     run = tmp_path / "runs" / "flat" / "shear" / "hybrid"
     run.mkdir(parents=True)
@@ -203,7 +203,7 @@ def test_report_explains_a_low_flat_compression_strain(tmp_path):
     table = validate(cfg, tree / "summary.csv", tree / "run_status.csv", tree / "runs")
     assert table.set_index("id").loc["nuc_eps1_flat_comp", "verdict"] == DIFFERS
     table.to_csv(tree / "validation.csv", index=False)
-    page = build_report(cfg, tree, tree / "report").read_text()
+    page = build_report(cfg, tree, tree / "report", experimental_dir=tree / "experimental").read_text()
     assert "Flat compression nucleus strain</b> (ours 0.075, paper 0.25)" in page
     assert "= 0.26, within the comparison's tolerance of the paper's 0.25 (+4%)" in page
     # the differing shear force: G gamma A and the side faces' membrane share, each in closed form
@@ -216,5 +216,5 @@ def test_report_explains_a_low_flat_compression_strain(tmp_path):
     summary = pd.read_csv(tree / "summary.csv")
     summary.loc[summary.quantity == "nucleus_min_eps3", "value"] = -0.2
     summary.to_csv(tree / "summary.csv", index=False)
-    page = build_report(cfg, tree, tree / "report").read_text()
+    page = build_report(cfg, tree, tree / "report", experimental_dir=tree / "experimental").read_text()
     assert "= 0.1, not the paper's 0.25 either (-60%)" in page

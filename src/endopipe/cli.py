@@ -16,7 +16,7 @@ from endopipe.config import (ConfigError, describe_layers, dump_config, load_con
                              parse_override)
 from endopipe.frame.frame_summary import SummaryInputError
 
-MODELS = ("suspended", "adherent", "flat", "dome")  # as endopipe.frame.geometry.MODELS, without importing numpy
+from endopipe.names import CASES, MODELS, VARIANTS  # import-light: no numpy
 
 
 class UsageError(Exception):
@@ -86,8 +86,9 @@ def build_parser() -> argparse.ArgumentParser:
                                    "status.json (with the cost profile); prints a line per converged increment.")
     _add_config_args(p)
     _add_model_arg(p)
-    p.add_argument("--case", required=True, choices=("compression", "tension", "shear"), help="load case")
-    p.add_argument("--variant", required=True, choices=("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK"),
+    p.add_argument("--case", required=True, choices=tuple(dict.fromkeys(c for cases in CASES.values() for c in cases)),
+                   help="load case")
+    p.add_argument("--variant", required=True, choices=VARIANTS,
                    help="cytoskeleton knockout variant")
     p.add_argument("--mesh", required=True, metavar="NPZ", help="mesh arrays written by `endopipe mesh`")
     p.add_argument("--topology", required=True, metavar="TOPO_JSON", help="topology JSON written by `endopipe topology`")
@@ -149,6 +150,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the config file(s) the results were made from, named at the report's top (the workflow "
                         "passes its configfiles, e.g. 'config/config.yaml + config/ci.yaml'); default: --config "
                         "with any --set overrides")
+    p.add_argument("--experimental-dir", default="data/experimental", metavar="DIR",
+                   help="folder of digitised experimental curves to overlay on the model curves (format: "
+                        "data/experimental/README.md; default: %(default)s)")
     p.set_defaults(func=cmd_report)
     return parser
 
@@ -264,7 +268,7 @@ def cmd_solve(args) -> int:
 
 
 def cmd_collect_runs(args) -> int:
-    from endopipe.job.run import collect_summaries
+    from endopipe.results.collect import collect_summaries
 
     missing = [p for p in args.runs if not Path(p).exists()]
     if missing:
@@ -330,7 +334,7 @@ def cmd_report(args) -> int:
     from endopipe.results.report import build_report
 
     name = args.config_name or " ".join([str(args.config), *(f"--set {o}" for o in args.overrides)])
-    index = build_report(cfg, args.results, args.out_dir, config_name=name)
+    index = build_report(cfg, args.results, args.out_dir, experimental_dir=args.experimental_dir, config_name=name)
     print(f"report: {index}")
     return 0
 

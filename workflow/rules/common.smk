@@ -15,6 +15,13 @@ from endopipe.config import (ConfigError, config_digest, describe_layers, snakem
                              write_config)
 from endopipe.config.job_estimates import solve_runtime_min
 from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
+# every model, case and knockout variant there is (endopipe.names; `MODELS` below is the config's)
+from endopipe.names import CASES, MODELS as ALL_MODELS, VARIANTS
+
+# The start of the shell command of the rules whose jobs do numerical work (topology, mesh,
+# collect_frame, solve and the report): one BLAS/OpenMP/MKL thread per job; with -j2 on two
+# cores more threads only slow things down.
+ONE_THREAD = "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "
 
 # What Snakemake merged into `config`, in order: the configfile above, --configfile, --config.
 CONFIG_LAYERS = snakemake_layers(workflow.configfiles, workflow.config_settings.configfiles,
@@ -59,9 +66,9 @@ def resolved_config(root):
 wildcard_constraints:
     root=re.escape(MAIN) + r"(/studies/[a-z][a-z0-9_]*/[^/]+)?",
     study=r"[a-z][a-z0-9_]*",
-    model="|".join(["suspended", "adherent", "flat", "dome"]),
-    case="compression|tension|shear",
-    variant="hybrid|no_AF|no_MT|no_IF|no_CSK",
+    model="|".join(ALL_MODELS),
+    case="|".join(dict.fromkeys(case for cases in CASES.values() for case in cases)),
+    variant="|".join(VARIANTS),
 
 
 def digest_of(picked):
@@ -74,13 +81,17 @@ def digest_of(picked):
 def config_of(*sections):
     """Params function: a digest (`digest_of`) of the config a rule reads for one model of one tree.
 
-    Covers that model's geometry (the dome's includes the flat one it is built on) and the
-    named top-level `sections`, so changing another model or section does not rerun the rule.
+    Covers the geometries that model's frame reads (the dome's includes the flat one it is built
+    on; the sphere's includes the flat prism when topology.sphere_fa_arrangement takes the
+    prism's proportions) and the named top-level `sections`, so changing another model or
+    section does not rerun the rule.
     """
 
     def params(wildcards):
         cfg = CONFIGS[wildcards.root]
         shapes = ["flat", "dome"] if wildcards.model == "dome" else [wildcards.model]
+        if wildcards.model == "suspended" and cfg["topology"]["sphere_fa_arrangement"] == "prism_proportions":
+            shapes.append("flat")
         picked = {"geometry": {m: cfg["geometry"][m] for m in shapes}}
         picked.update({k: cfg[k] for k in sections})
         return digest_of(picked)

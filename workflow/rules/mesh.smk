@@ -19,8 +19,7 @@ rule mesh:
         runtime=60,
         mem_mb=4000,
     shell:
-        # One BLAS/OpenMP thread per job: with -j2 on two cores more threads only slow things down.
-        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe mesh --config {params.config} --model {wildcards.model}"
+        ONE_THREAD + "endopipe mesh --config {params.config} --model {wildcards.model}"
         " --topology {input.topology} --out-vtu {output.vtu} --out-npz {output.npz}"
         " --out-quality {output.quality} > {log} 2>&1"
 
@@ -48,6 +47,5 @@ rule collect_frame:
         runtime=5,
         mem_mb=1000,
     shell:
-        # One BLAS/OpenMP thread per job: with -j2 on two cores more threads only slow things down.
-        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe collect-frame --quality {input.quality} --topology {input.topology}"
+        ONE_THREAD + "endopipe collect-frame --quality {input.quality} --topology {input.topology}"
         " --out-quality-csv {output.quality} --out-counts-csv {output.counts} > {log} 2>&1"

@@ -59,6 +59,7 @@ rule report:
         studies=" ".join(STUDIES),
         config_name=config_files_name(),
         results=MAIN,
+        experimental_dir="data/experimental",  # the folder whose curves common.smk checks (EXPERIMENTAL_FILES)
     threads: 1
     conda:
         "../envs/endopipe.yaml"
@@ -66,8 +67,9 @@ rule report:
         runtime=20,
         mem_mb=4000,
     shell:
-        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe report --config {params.config}"
-        " --config-name {params.config_name:q} --results {params.results} --out-dir {params.results}/report > {log} 2>&1"
+        ONE_THREAD + "endopipe report --config {params.config}"
+        " --config-name {params.config_name:q} --results {params.results} --out-dir {params.results}/report"
+        " --experimental-dir {params.experimental_dir} > {log} 2>&1"
 
 
 rule check:

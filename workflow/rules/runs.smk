@@ -37,8 +37,7 @@ rule solve:
                                                     CONFIGS[wildcards.root]["mesh"]["size_factor"]),
         mem_mb=6000,
     shell:
-        # One BLAS/OpenMP/MKL thread per job: with -j2 on two cores more threads only slow things down.
-        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe solve --config {params.config}"
+        ONE_THREAD + "endopipe solve --config {params.config}"
         " --model {wildcards.model} --case {wildcards.case} --variant {wildcards.variant}"
         " --mesh {input.mesh} --topology {input.topology} --out-dir {params.out_dir}"
         " {params.shear} --record-failure > {log} 2>&1"

@@ -13,7 +13,7 @@ rule topology:
     params:
         version=VERSION,
         config=lambda wildcards: resolved_config(wildcards.root),
-        sections=config_of("topology", "materials"),
+        sections=config_of("topology"),  # geometry only: materials reach the solves, not the cytoskeleton
     threads: 1
     conda:
         "../envs/endopipe.yaml"
@@ -21,6 +21,5 @@ rule topology:
         runtime=10,
         mem_mb=1000,
     shell:
-        # One BLAS/OpenMP thread per job: with -j2 on two cores more threads only slow things down.
-        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 endopipe topology --config {params.config} --model {wildcards.model}"
+        ONE_THREAD + "endopipe topology --config {params.config} --model {wildcards.model}"
         " --out-json {output.json} --out-png {output.png} > {log} 2>&1"

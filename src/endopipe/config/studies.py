@@ -22,11 +22,11 @@ import math
 import re
 from dataclasses import dataclass
 
-from endopipe.config import ConfigError, _show, apply_overrides, canonical_json, load_schema, validate_config
+from endopipe.config.canonical import canonical_json
+from endopipe.config.layers import apply_overrides
+from endopipe.config.schema import ConfigError, _show, check_config, load_schema
+from endopipe.names import CASES  # the cases of each model (import-light, for the Snakefile)
 
-# Cases of each model (as endopipe.job.loadcases.CASES, kept import-light for the Snakefile).
-CASES = {"suspended": ("compression", "tension"), "adherent": ("compression",),
-         "flat": ("compression", "shear"), "dome": ("shear",)}
 MAIN_ROOT = "results"  # the default of `results_root`: the main tree of a config
 NOT_OVERRIDABLE = ("studies", "validation", "results_root")
 
@@ -140,7 +140,7 @@ def study_problems(cfg: dict) -> list[str]:
     leaves = config_leaf_paths()
     # A problem of the main config is reported once, not again for every study point that inherits it.
     try:
-        validate_config(_base_config(cfg))
+        check_config(_base_config(cfg))
         inherited: set[str] = set()
     except ConfigError as exc:
         inherited = set(exc.problems)
@@ -190,7 +190,7 @@ def study_problems(cfg: dict) -> list[str]:
                                 f"same folder name {point!r}; give distinct values")
             names.add(point)
             try:
-                validate_config(apply_overrides(_base_config(cfg), overrides))
+                check_config(apply_overrides(_base_config(cfg), overrides))
             except ConfigError as exc:
                 for p in exc.problems:
                     line = f"{_point_label(where, spec, point, value, p)} -- gives an invalid config: {p}"
@@ -267,7 +267,7 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
     """Every point of every enabled study of a validated config, in config order."""
     points = []
     base = _base_config(cfg)
-    main_key = _config_key(validate_config(copy.deepcopy(base)))
+    main_key = _config_key(check_config(copy.deepcopy(base)))
     on_main = set(main_jobs(cfg))
     first_tree: dict[str, str] = {}  # config -> folder of the first point with it
     root = cfg.get("results_root", MAIN_ROOT)
@@ -275,7 +275,7 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
         if not spec.get("enabled", True):
             continue
         for point, value, overrides in _point_overrides(spec):
-            point_cfg = validate_config(apply_overrides(copy.deepcopy(base), overrides))
+            point_cfg = check_config(apply_overrides(copy.deepcopy(base), overrides))
             runs = with_reference_runs(parse_run(r) for r in spec["runs"])
             key, folder = _config_key(point_cfg), f"{root}/studies/{name}/{point}"
             shared = root if key == main_key and set(runs) <= on_main else first_tree.setdefault(key, folder)

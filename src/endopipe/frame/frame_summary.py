@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from endopipe.atomic import write_csv
+
 
 SCALARS = (str, int, float, bool, type(None))
 
@@ -90,7 +92,7 @@ def write_table(rows: list[dict], path) -> None:
     for row in rows:
         columns += [k for k in row if k not in columns]
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(rows, columns=columns).to_csv(path, index=False)
+    write_csv(path, pd.DataFrame(rows, columns=columns))
 
 
 def collect_frame(quality_paths, topology_paths, out_quality_csv, out_counts_csv) -> None:

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-MODELS = ("suspended", "adherent", "flat", "dome")
+from endopipe.names import MODELS
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,8 @@
 Lengths in um.  Every mesh has a conforming nucleus interface (OCC boolean fragment: one set
 of nodes and triangles shared by the cytoplasm and nucleus tetrahedra) and the cytoskeleton's
 surface end points (focal adhesions, nucleus anchors) as nodes, at their exact positions.
+Its settings are the config's `mesh` section, defaults and bounds from the config schema
+(`mesh_params`); region ids are `endopipe.names.REGION_IDS`.
 
 Thin slabs (flat, dome; 0.5 um thick, 25 um wide): the displacement and strain fields vary
 over the thickness t (and over the 0.05 um gaps above and below the nucleus) much faster
@@ -31,10 +33,13 @@ from pathlib import Path
 
 import numpy as np
 
+from endopipe.atomic import write_text, write_with
+from endopipe.config import validate_config
 from endopipe.frame.geometry import CellGeometry, build_geometry, hexagon_corners_um
 from endopipe.frame import mesh_quality as mq
+from endopipe.names import REGION_IDS
+from endopipe.reference_elements import TET_EDGES, TET_FACES
 
-REGION_CYTOPLASM, REGION_NUCLEUS, REGION_MEMBRANE = 1, 2, 3
 FACE_IDS = {
     "suspended": {"outer": 1},
     "adherent": {"cap": 1, "base": 2},
@@ -61,7 +66,7 @@ class MeshData:
     model: str
     points_um: np.ndarray  # (n, 3) float64
     tets: np.ndarray  # (n_tet, 10|4) int64, positively oriented
-    tet_region: np.ndarray  # (n_tet,) int32: 1 cytoplasm, 2 nucleus
+    tet_region: np.ndarray  # (n_tet,) int32: REGION_IDS cytoplasm (1), nucleus (2)
     surface_tris: np.ndarray  # (n_tri, 6|3) int64, outer boundary, normals out of the cell
     surface_tri_face: np.ndarray  # (n_tri,) int32, ids of `face_names`
     face_names: dict  # {id: name}
@@ -146,33 +151,30 @@ def _set_options(seed: int) -> None:
     opt("Mesh.MeshSizeExtendFromBoundary", 0)
 
 
+# ---------------------------------------------------------------------------- config
+def mesh_params(cfg: dict) -> dict:
+    """The `mesh` section of `cfg`, every default filled from the config schema and checked
+    against it (`endopipe.config.validate_config`); raises `ConfigError` (a ValueError) naming
+    each bad key.  A config read with `endopipe.config.load_config` comes back unchanged."""
+    return validate_config({"mesh": (cfg or {}).get("mesh")})["mesh"]
+
+
 # ---------------------------------------------------------------------------- sizes
-def _positive(section: dict, key: str, where: str) -> float:
-    if key not in section:
-        raise ValueError(f"config {where}.{key} is missing; add it (um) to the {where} section")
-    value = float(section[key])
-    if not value > 0:
-        raise ValueError(f"config {where}.{key} = {value} must be > 0")
-    return value
-
-
 def mesh_sizes(model: str, mesh_cfg: dict) -> dict:
-    """Element sizes of `model` (um) with `size_factor` applied; slab sizes are in-plane."""
-    f = float(mesh_cfg.get("size_factor", 1.0))
-    if not f > 0:
-        raise ValueError(f"config mesh.size_factor = {f} must be > 0 (1 = default sizes, 0.5 = halved)")
+    """Element sizes of `model` (um) with `size_factor` applied; slab sizes are in-plane.
+
+    `mesh_cfg`: the mesh section with its defaults filled (`mesh_params`)."""
+    f = float(mesh_cfg["size_factor"])
     key = "slab" if model in ("flat", "dome") else model
-    if key not in mesh_cfg:
-        raise ValueError(f"config mesh.{key} is missing; it holds the element sizes of the {model} model")
     sec = mesh_cfg[key]
     out = {
-        "curvature_elements": _positive(mesh_cfg, "curvature_elements", "mesh"),
-        "cell_size_um": f * _positive(sec, "cell_size_um", f"mesh.{key}"),
-        "nucleus_size_um": f * _positive(sec, "nucleus_size_um", f"mesh.{key}"),
+        "curvature_elements": float(mesh_cfg["curvature_elements"]),
+        "cell_size_um": f * float(sec["cell_size_um"]),
+        "nucleus_size_um": f * float(sec["nucleus_size_um"]),
     }
     if key == "slab":
-        out["z_stretch"] = _positive(sec, "z_stretch", "mesh.slab")
-        n_gap = _positive(sec, "gap_elements", "mesh.slab")
+        out["z_stretch"] = float(sec["z_stretch"])
+        n_gap = float(sec["gap_elements"])
         # halving the sizes doubles the elements across the gaps; never fewer than one
         out["gap_elements_effective"] = max(1.0, n_gap / f)
     return out
@@ -332,7 +334,7 @@ def _orient_triangles(points: np.ndarray, tets: np.ndarray, tris: np.ndarray, te
     Returns the oriented triangles and the index of the adjacent tetrahedron of each.
     """
     n = len(points)
-    faces = tets[:, mq.TET_FACES]  # (c, 4, 3) vertex triples
+    faces = tets[:, TET_FACES]  # (c, 4, 3) vertex triples
     keys = _face_keys(faces.reshape(-1, 3), n)
     owner = np.repeat(np.arange(len(tets)), 4)
     if tet_ok is not None:
@@ -377,11 +379,9 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
 
     t_start = time.perf_counter()
     geom = build_geometry(model, cfg["geometry"])
-    mesh_cfg = cfg.get("mesh", {})
-    order = int(mesh_cfg.get("order", 2))
-    if order not in (1, 2):
-        raise ValueError(f"config mesh.order = {order}: use 1 (linear) or 2 (quadratic tetrahedra)")
-    seed = int(mesh_cfg.get("seed", 0))
+    mesh_cfg = mesh_params(cfg)
+    order = int(mesh_cfg["order"])
+    seed = int(mesh_cfg["seed"])
     sizes = mesh_sizes(model, mesh_cfg)
     slab = model in ("flat", "dome")
     s = sizes["z_stretch"] if slab else 1.0
@@ -421,8 +421,8 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
         nuc_faces = [abs(e[1]) for e in gmsh.model.getBoundary([(3, nuc_vols[0])], combined=False, oriented=False)]
         face_ids = FACE_IDS[model]
         names = _classify_outer(model, geom, s, outer)
-        gmsh.model.addPhysicalGroup(3, cyto_vols, REGION_CYTOPLASM, name="cytoplasm")
-        gmsh.model.addPhysicalGroup(3, nuc_vols, REGION_NUCLEUS, name="nucleus")
+        gmsh.model.addPhysicalGroup(3, cyto_vols, REGION_IDS["cytoplasm"], name="cytoplasm")
+        gmsh.model.addPhysicalGroup(3, nuc_vols, REGION_IDS["nucleus"], name="nucleus")
         for name, fid in face_ids.items():
             tags = [t for t in outer if names[t] == name]
             if not tags:
@@ -465,7 +465,8 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
         gmsh.finalize()
 
     tets_g = np.concatenate([tet_c, tet_n])
-    region = np.concatenate([np.full(len(tet_c), REGION_CYTOPLASM, np.int32), np.full(len(tet_n), REGION_NUCLEUS, np.int32)])
+    region = np.concatenate([np.full(len(tet_c), REGION_IDS["cytoplasm"], np.int32),
+                             np.full(len(tet_n), REGION_IDS["nucleus"], np.int32)])
     if order == 2:
         tets_g = tets_g[:, _GMSH_TO_VTK_TET10]
     # compact numbering over the nodes the tetrahedra use, in gmsh tag order (no orphans)
@@ -502,7 +503,7 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
     tets[neg] = tets[neg][:, _FLIP_TET10[:nn]]
     n_straightened = _untangle(points, tets) if order == 2 else 0
     surface_tris, _ = _orient_triangles(points, tets, tri_outer)
-    nucleus_tris, _ = _orient_triangles(points, tets, tri_nuc, tet_ok=region == REGION_NUCLEUS)
+    nucleus_tris, _ = _orient_triangles(points, tets, tri_nuc, tet_ok=region == REGION_IDS["nucleus"])
 
     info = {
         "gmsh_version": version,
@@ -541,7 +542,7 @@ def _untangle(points: np.ndarray, tets: np.ndarray, max_rounds: int = 10) -> int
         if bad.size == 0:
             return moved
         mids = tets[bad, 4:].reshape(-1)
-        ends = tets[bad][:, mq.TET10_EDGES].reshape(-1, 2)
+        ends = tets[bad][:, TET_EDGES].reshape(-1, 2)
         target = 0.5 * (points[ends[:, 0]] + points[ends[:, 1]])
         moved += int(np.count_nonzero(np.linalg.norm(points[mids] - target, axis=1) > 0))
         points[mids] = target
@@ -594,8 +595,8 @@ def mesh_quality(mesh: MeshData, cfg: dict) -> dict:
     p, tets = mesh.points_um, mesh.tets
     vol = mq.tet_volumes_um3(p, tets)
     det, _ = mq.jacobian_determinants(p, tets)
-    v_cyto = float(vol[mesh.tet_region == REGION_CYTOPLASM].sum())
-    v_nuc = float(vol[mesh.tet_region == REGION_NUCLEUS].sum())
+    v_cyto = float(vol[mesh.tet_region == REGION_IDS["cytoplasm"]].sum())
+    v_nuc = float(vol[mesh.tet_region == REGION_IDS["nucleus"]].sum())
     edges = mq.edge_lengths_um(p, tets)
     q = {
         "model": mesh.model,
@@ -603,8 +604,8 @@ def mesh_quality(mesh: MeshData, cfg: dict) -> dict:
         "quality_measure": "gamma = 3 r_in / R_circ of the straight-sided tetrahedron (gmsh 'gamma'; 1 = regular)",
         "counts": {
             "tets": int(len(tets)),
-            "tets_cytoplasm": int(np.count_nonzero(mesh.tet_region == REGION_CYTOPLASM)),
-            "tets_nucleus": int(np.count_nonzero(mesh.tet_region == REGION_NUCLEUS)),
+            "tets_cytoplasm": int(np.count_nonzero(mesh.tet_region == REGION_IDS["cytoplasm"])),
+            "tets_nucleus": int(np.count_nonzero(mesh.tet_region == REGION_IDS["nucleus"])),
             "surface_tris": int(len(mesh.surface_tris)),
             "nucleus_surface_tris": int(len(mesh.nucleus_surface_tris)),
             "nodes": int(len(p)),
@@ -715,16 +716,17 @@ def write_mesh(model: str, cfg: dict, topology_json, out_vtu, out_npz, out_quali
         mesh.points_um,
         [(tet_type, mesh.tets), (tri_type, mesh.surface_tris)],
         cell_data={
-            "region": [mesh.tet_region, np.full(len(mesh.surface_tris), REGION_MEMBRANE, np.int32)],
+            "region": [mesh.tet_region, np.full(len(mesh.surface_tris), REGION_IDS["membrane"], np.int32)],
             "face": [np.zeros(len(mesh.tets), np.int32), mesh.surface_tri_face],
         },
     )
-    # write to temporary names first so an interrupted run leaves no complete-looking output
-    tmp = [Path(str(p) + ".part") for p in (out_vtu, out_npz, out_quality)]
-    meshio.write(tmp[0], vtu, file_format="vtu")
-    with open(tmp[1], "wb") as fh:
-        np.savez(fh, **mesh.npz_arrays())
-    tmp[2].write_text(json.dumps(quality, indent=2) + "\n", encoding="utf-8")
-    for t, p in zip(tmp, (out_vtu, out_npz, out_quality)):
-        t.replace(p)
+    # each file written to a temporary name first, so an interrupted run leaves no complete-looking output
+    write_with(out_vtu, lambda tmp: meshio.write(tmp, vtu, file_format="vtu"))
+
+    def write_npz(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **mesh.npz_arrays())
+
+    write_with(out_npz, write_npz)
+    write_text(out_quality, json.dumps(quality, indent=2) + "\n")
     return quality

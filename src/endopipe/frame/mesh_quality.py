@@ -1,7 +1,7 @@
 """Element geometry checks of tetrahedral meshes: quality, Jacobians, volumes, edge lengths.
 
-Lengths in um, volumes in um^3.  Node order is VTK's (see `endopipe.frame.mesh`):
-tet10 mid nodes 4:(0,1) 5:(1,2) 6:(0,2) 7:(0,3) 8:(1,3) 9:(2,3).
+Lengths in um, volumes in um^3.  Node order is VTK's, edges and faces those of
+`endopipe.reference_elements`: tet10 mid nodes 4:(0,1) 5:(1,2) 6:(0,2) 7:(0,3) 8:(1,3) 9:(2,3).
 
 Quality is gamma = 3 r_in / R_circ of the straight-sided tetrahedron (its four vertices),
 the inscribed over the circumscribed sphere radius scaled to 1 for the regular tetrahedron;
@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-TET10_EDGES = np.array([[0, 1], [1, 2], [0, 2], [0, 3], [1, 3], [2, 3]])
-TET_FACES = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]])  # opposite vertex 0..3, outward
-_DL_DXI = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+from endopipe.reference_elements import TET_DL_DXI, TET_EDGES, TET_FACES
 
 
 def tet_quadrature(n: int = 3) -> tuple[np.ndarray, np.ndarray]:
@@ -46,12 +44,12 @@ def tet_shape_gradients(xi: np.ndarray, n_nodes: int) -> np.ndarray:
         dndl = np.zeros((len(xi), 10, 4))
         for i in range(4):
             dndl[:, i, i] = 4.0 * lam[:, i] - 1.0
-        for k, (i, j) in enumerate(TET10_EDGES):
+        for k, (i, j) in enumerate(TET_EDGES):
             dndl[:, 4 + k, i] = 4.0 * lam[:, j]
             dndl[:, 4 + k, j] = 4.0 * lam[:, i]
     else:
         raise ValueError(f"tetrahedra have 4 or 10 nodes, not {n_nodes}")
-    return dndl @ _DL_DXI
+    return dndl @ TET_DL_DXI
 
 
 def jacobian_determinants(points_um: np.ndarray, tets: np.ndarray, n_quad: int = 3) -> tuple[np.ndarray, np.ndarray]:
@@ -96,7 +94,7 @@ def tet_gamma(points_um: np.ndarray, tets: np.ndarray) -> np.ndarray:
 
 def edge_lengths_um(points_um: np.ndarray, tets: np.ndarray) -> np.ndarray:
     """Lengths of the unique straight edges (vertex to vertex) of the tetrahedra."""
-    e = np.sort(tets[:, TET10_EDGES].reshape(-1, 2), axis=1)
+    e = np.sort(tets[:, TET_EDGES].reshape(-1, 2), axis=1)
     e = np.unique(e, axis=0)
     return np.linalg.norm(points_um[e[:, 1]] - points_um[e[:, 0]], axis=1)
 

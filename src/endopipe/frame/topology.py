@@ -1,8 +1,13 @@
 """Cytoskeleton generator: focal adhesions, centrosome, MTs, AFs/ABs and IFs (paper, Section 2).
 
-Lengths in um, forces in pN, stresses in Pa.  Every choice the paper leaves open is a key of the
-`topology` section of the config (defaults in `PARAMETERS`, mirrored in the config schema) and
-is written, with the rule it belongs to, under "rules" in the topology JSON.
+Lengths in um.  Every choice the paper leaves open is a key of the `topology` section of the
+config (its defaults and bounds are the config schema's, `endopipe/schemas/config.schema.yaml`)
+and is written, with the rule it belongs to, under "rules" in the topology JSON.
+
+The topology JSON holds geometry only: nodes, element lists per family, focal adhesions,
+centrosome, MTs, counts, rules and diagnostics.  No material enters it: the solver jobs compute
+the filament sections from the config's `materials` (`endopipe.job.sections`), so a material
+change does not rebuild the cytoskeleton or the mesh.
 
 Rules (the paper's text, Section 2, and our reading of it):
 
@@ -51,37 +56,14 @@ from pathlib import Path
 
 import numpy as np
 
-from endopipe.config import ConfigError
-from endopipe.frame.geometry import MODELS, CellGeometry, Ellipsoid, build_geometry
+from endopipe.atomic import write_text
+from endopipe.config import ConfigError, validate_config
+from endopipe.frame.geometry import CellGeometry, Ellipsoid, build_geometry
+from endopipe.names import MODELS
 
 N_FA = 12
 PAPER_COUNTS = {"MT": 12, "AF": 36, "IF": 24}
-UNITS = {"length": "um", "force": "pN", "stress": "Pa"}
-
-# name: (default, minimum, maximum, kind); kept equal to the config schema (tested).
-PARAMETERS = {
-    "af_nucleus_clearance_um": (0.0, 0.0, 100.0, "number"),
-    "af_pairs": ("all_pairs", None, None, ("all_pairs", "layers_and_verticals")),
-    "sphere_fa_latitude_deg": (26.565051177077986, 1.0, 80.0, "number"),
-    "sphere_load_axis": ("normal_to_fa_hexagons", None, None, ("normal_to_fa_hexagons", "along_fa_hexagon_diameter")),
-    "sphere_fa_arrangement": ("latitude", None, None, ("latitude", "prism_proportions")),
-    "adherent_fa_height_fraction": (0.2, 0.01, 0.99, "number"),
-    "adherent_fa_azimuth_offset_deg": (15.0, 0.0, 360.0, "number"),
-    "ab_max_angle_to_x_deg": (10.0, 0.0, 90.0, "number"),
-    "centrosome_offset_um": (0.5, 0.01, 100.0, "number"),
-    "centrosome_azimuth_deg": (30.0, 0.0, 360.0, "number"),
-    "mt_element": ("beam_chain", None, None, ("beam_chain", "single_beam")),
-    "mt_route": ("spiral", None, None, ("spiral", "shortest_clear")),
-    "prestress_order": ("together", None, None, ("together", "actin_first")),
-    "mt_elements_per_filament": (8, 2, 100, "integer"),
-    "mt_turn_fraction": (0.75, 0.1, 1.0, "number"),
-    "mt_min_sagitta_ratio": (0.05, 0.0, 0.3, "number"),
-    "mt_nucleus_clearance_um": (0.05, 0.0, 100.0, "number"),
-    "if_per_fa": (2, 1, 12, "integer"),
-    "if_circle_phase_deg": (45.0, 0.0, 360.0, "number"),
-    "if_min_anchor_spacing_um": (0.2, 0.0, 100.0, "number"),
-}
-
+UNITS = {"length": "um"}  # the JSON holds lengths only (no materials)
 
 # Suspended model, `sphere_load_axis: along_fa_hexagon_diameter`: the whole cytoskeleton turned
 # by -90 deg about y, (x, y, z) -> (z, y, -x).  The FA hexagons then lie in planes x = const and
@@ -99,66 +81,11 @@ class TopologyError(ConfigError):
 
 # ---------------------------------------------------------------------------- config
 def topology_params(cfg: dict) -> dict:
-    """The `topology` section of `cfg` with defaults filled in, checked against `PARAMETERS`."""
-    given = dict((cfg or {}).get("topology") or {})
-    unknown = sorted(set(given) - set(PARAMETERS))
-    problems = [f"topology.{k}: unknown key -- allowed keys: {', '.join(PARAMETERS)}" for k in unknown]
-    out = {}
-    for name, (default, lo, hi, kind) in PARAMETERS.items():
-        value = given.get(name, default)
-        where = f"topology.{name}"
-        if isinstance(kind, tuple):
-            if value not in kind:
-                problems.append(f"{where}: {value!r} -- must be one of {', '.join(kind)}")
-        elif kind == "integer":
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
-                problems.append(f"{where}: {value!r} -- must be an integer in [{lo}, {hi}]; set it under "
-                                f"'topology:' in the config (default {default})")
-        else:
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
-                    or not np.isfinite(value) or not lo <= value <= hi:
-                problems.append(f"{where}: {value!r} -- must be a number in [{lo:g}, {hi:g}]; set it under "
-                                f"'topology:' in the config (default {default:g})")
-        out[name] = value
-    if problems:
-        raise ConfigError(problems)
-    return out
+    """The `topology` section of `cfg`, every default filled from the config schema and checked
+    against it (`endopipe.config.validate_config`); raises `ConfigError` naming each bad key.
 
-
-# ---------------------------------------------------------------------------- sections
-def filament_sections(materials: dict) -> dict:
-    """Cross-section data of the four filament families from `cfg["materials"]`.
-
-    Solid trusses: A = pi d^2 / 4.  MT tube: A = pi (do^2 - di^2) / 4,
-    I = pi (do^4 - di^4) / 64, J = 2 I, G = E / (2 (1 + nu)).  E in Pa = pN/um^2, so E A is in pN.
-    """
-    def key(section, name):
-        try:
-            return float(materials[section][name])
-        except (KeyError, TypeError):
-            raise TopologyError(f"materials.{section}.{name} is missing from the config; add it "
-                                "(see config/config.yaml)") from None
-
-    def truss(section):
-        e, d, eps0 = key(section, "youngs_modulus_Pa"), key(section, "diameter_um"), key(section, "prestrain")
-        area = math.pi * d * d / 4.0
-        return {"youngs_modulus_Pa": e, "diameter_um": d, "area_um2": area, "EA_pN": e * area,
-                "prestrain": eps0, "tension_only": True}
-
-    e = key("microtubule", "youngs_modulus_Pa")
-    nu = key("microtubule", "poisson_ratio")
-    do, di = key("microtubule", "outer_diameter_um"), key("microtubule", "inner_diameter_um")
-    if not 0.0 <= di < do:
-        raise TopologyError(f"materials.microtubule.inner_diameter_um = {di:g} must lie in [0, outer_diameter_um = {do:g})")
-    area = math.pi * (do**2 - di**2) / 4.0
-    inertia = math.pi * (do**4 - di**4) / 64.0
-    shear = e / (2.0 * (1.0 + nu))
-    mt = {"youngs_modulus_Pa": e, "poisson_ratio": nu, "shear_modulus_Pa": shear,
-          "outer_diameter_um": do, "inner_diameter_um": di, "area_um2": area,
-          "second_moment_um4": inertia, "polar_moment_um4": 2.0 * inertia,
-          "EA_pN": e * area, "EI_pN_um2": e * inertia, "GJ_pN_um2": shear * 2.0 * inertia}
-    return {"MT": mt, "AF": truss("actin_filament"), "IF": truss("intermediate_filament"),
-            "AB": truss("actin_bundle")}
+    A config read with `endopipe.config.load_config` comes back unchanged."""
+    return validate_config({"topology": (cfg or {}).get("topology")})["topology"]
 
 
 # ---------------------------------------------------------------------------- distances
@@ -206,7 +133,8 @@ def segment_nucleus_distance_um(nucleus: Ellipsoid, p_um: np.ndarray, q_um: np.n
 # ---------------------------------------------------------------------------- the network
 @dataclass
 class Topology:
-    """The cytoskeleton of one model: nodes (um) and the element families (node index pairs)."""
+    """The cytoskeleton of one model: nodes (um) and the element families (node index pairs);
+    geometry only (the sections come from the config's materials, `endopipe.job.sections`)."""
 
     model: str
     coordinates_um: np.ndarray  # (n_nodes, 3)
@@ -217,7 +145,6 @@ class Topology:
     actin_family: str  # "AF" or "AB"
     actin_elements: np.ndarray  # (n, 2)
     if_elements: np.ndarray  # (n, 2): [fa node, anchor node]
-    sections: dict
     rules: dict
     diagnostics: dict = field(default_factory=dict)
 
@@ -239,10 +166,9 @@ class Topology:
 
     def to_dict(self) -> dict:
         """The JSON document read by the mesher and the solver."""
-        fam = {"MT": {"elements": self.mt_elements.tolist(), "filament": self.mt_filament.tolist(),
-                      "section": self.sections["MT"]},
-               self.actin_family: {"elements": self.actin_elements.tolist(), "section": self.sections[self.actin_family]},
-               "IF": {"elements": self.if_elements.tolist(), "section": self.sections["IF"]}}
+        fam = {"MT": {"elements": self.mt_elements.tolist(), "filament": self.mt_filament.tolist()},
+               self.actin_family: {"elements": self.actin_elements.tolist()},
+               "IF": {"elements": self.if_elements.tolist()}}
         return {"model": self.model, "units": dict(UNITS),
                 "nodes": {"coordinates_um": self.coordinates_um.tolist(), "kind": list(self.kind)},
                 "focal_adhesions": [int(i) for i in self.focal_adhesions], "centrosome": int(self.centrosome),
@@ -254,12 +180,11 @@ class Topology:
     def from_dict(cls, data: dict) -> "Topology":
         fams = data["families"]
         actin = "AB" if "AB" in fams else "AF"
-        sections = {name: fams[name]["section"] for name in fams}
         return cls(model=data["model"], coordinates_um=np.asarray(data["nodes"]["coordinates_um"], float).reshape(-1, 3),
                    kind=list(data["nodes"]["kind"]), focal_adhesions=np.asarray(data["focal_adhesions"], np.int64),
                    centrosome=int(data["centrosome"]), microtubules=[list(m) for m in data["microtubules"]],
                    actin_family=actin, actin_elements=np.asarray(fams[actin]["elements"], np.int64).reshape(-1, 2),
-                   if_elements=np.asarray(fams["IF"]["elements"], np.int64).reshape(-1, 2), sections=sections,
+                   if_elements=np.asarray(fams["IF"]["elements"], np.int64).reshape(-1, 2),
                    rules=data.get("rules", {}), diagnostics=data.get("diagnostics", {}))
 
 
@@ -525,12 +450,11 @@ def if_anchors_um(nucleus: Ellipsoid, fa_um: np.ndarray, per_fa: int, phase_deg)
 
 # ---------------------------------------------------------------------------- build
 def build_topology(model: str, cfg: dict) -> Topology:
-    """The cytoskeleton of `model` from `cfg` (geometry, materials, topology sections)."""
+    """The cytoskeleton of `model` from `cfg` (its geometry and topology sections)."""
     if model not in MODELS:
         raise TopologyError(f"unknown model {model!r}; choose one of {', '.join(MODELS)}")
     par = topology_params(cfg)
     geo = build_geometry(model, cfg["geometry"])
-    sections = filament_sections(cfg["materials"])
     latitude_deg = sphere_fa_latitude_deg(par, cfg["geometry"])
     fa = focal_adhesions_um(geo, {**par, "sphere_fa_latitude_deg": latitude_deg})
     cs = centrosome_um(geo, par)
@@ -593,7 +517,7 @@ def build_topology(model: str, cfg: dict) -> Topology:
         diagnostics["af_count_vs_fa_latitude_deg"] = af_count_vs_latitude(geo, par)
     topo = Topology(model=model, coordinates_um=coords, kind=kind, focal_adhesions=fa_ids, centrosome=cs_id,
                     microtubules=microtubules, actin_family=family, actin_elements=fa_ids[pairs] if len(pairs) else
-                    np.zeros((0, 2), np.int64), if_elements=if_elements, sections=sections,
+                    np.zeros((0, 2), np.int64), if_elements=if_elements,
                     rules=_rules(model, par, family, len(pairs)), diagnostics=diagnostics)
     return topo
 
@@ -669,9 +593,7 @@ def write_topology(model: str, cfg: dict, out_json, out_png=None) -> dict:
     data = topo.to_dict()
     out_json = Path(out_json)
     out_json.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_json.with_name(out_json.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
-    tmp.replace(out_json)
+    write_text(out_json, json.dumps(data, indent=1) + "\n")
     if out_png is not None:
         from endopipe.frame.topology_plot import plot_topology
 

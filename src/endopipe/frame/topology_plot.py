@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from endopipe.atomic import write_figure
+
 COLOURS = {"MT": "tab:green", "AF": "tab:red", "AB": "tab:red", "IF": "tab:blue"}
 # (title, horizontal axis, vertical axis) of the three orthographic views
 VIEWS = (("top view", 0, 1), ("front view", 0, 2), ("side view", 1, 2))
@@ -104,5 +106,5 @@ def plot_topology(topo, geo, out_png) -> None:
     fig.suptitle(f"{topo.model} model: cytoskeleton (um)")
     out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_png, dpi=110)
+    write_figure(fig, out_png, dpi=110)
     plt.close(fig)

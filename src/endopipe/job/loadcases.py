@@ -36,16 +36,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from endopipe.fem.newton import (Dirichlet, LoadStep, NodalForce, RigidPlane, SolveResult, SolverOptions, plane_force,
-                     plane_pulling_force_pN, solve)
+from endopipe.fem.contact import RigidPlane, plane_force, plane_pulling_force_pN
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce, SolveResult, SolverOptions
 from endopipe.job.prestress import run_prestress
-
-CASES = {
-    "suspended": ("compression", "tension"),
-    "adherent": ("compression",),
-    "flat": ("compression", "shear"),
-    "dome": ("shear",),
-}
+from endopipe.names import CASES  # the cases of each model
 
 
 @dataclass

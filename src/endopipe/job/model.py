@@ -11,7 +11,12 @@ Element sets (names are used in outputs): "cytoplasm", "nucleus" (neo-Hookean te
 membrane), "AF" / "AB" / "IF" (tension-only trusses), "MT" (corotational beams).
 
 Variants (paper Section 3.6): hybrid (everything), no_AF (no AFs or ABs), no_MT, no_IF,
-no_CSK (continuum and membrane only).
+no_CSK (continuum and membrane only); their names and the families each removes are
+`endopipe.names.VARIANTS` and `REMOVED_FAMILIES`.
+
+Materials come from the config only: the continuum and membrane sets read `materials`, the
+filament sets take their sections from `endopipe.job.sections.filament_sections` of the same
+section (the topology JSON holds geometry only); `CellModel.sections` holds them.
 """
 from __future__ import annotations
 
@@ -22,15 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from endopipe.fem.state import DofMap, State
-
-VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
-REMOVED_FAMILIES = {
-    "hybrid": (),
-    "no_AF": ("AF", "AB"),
-    "no_MT": ("MT",),
-    "no_IF": ("IF",),
-    "no_CSK": ("AF", "AB", "MT", "IF"),
-}
+from endopipe.job.sections import filament_sections
+from endopipe.names import REGION_IDS, REMOVED_FAMILIES, VARIANTS
 
 
 @dataclass
@@ -44,6 +42,7 @@ class CellModel:
     topology: dict | None
     topology_node: np.ndarray  # global node of every topology node (-1 if not in this variant)
     families: dict = field(default_factory=dict)  # family name -> element set
+    sections: dict = field(default_factory=dict)  # family name -> its section (endopipe.job.sections)
 
     def floating_translation_dofs(self) -> np.ndarray:
         """Translational DOFs of the nodes that are not mesh nodes (centrosome, MT inner nodes)."""
@@ -88,6 +87,7 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
         raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
     removed = set(REMOVED_FAMILIES[variant])
     mat = cfg["materials"]
+    sections = filament_sections(mat)
     points = np.asarray(mesh["points_um"], float)
     n_mesh = points.shape[0]
 
@@ -126,7 +126,8 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
     sets = []
     tets = np.asarray(mesh["tets"], dtype=np.int64)
     region = np.asarray(mesh["tet_region"])
-    for rid, part in ((1, "cytoplasm"), (2, "nucleus")):
+    for part in ("cytoplasm", "nucleus"):
+        rid = REGION_IDS[part]
         conn = tets[region == rid]
         sets.append(SolidElementSet(part, conn, x0, dofmap.solid_element_dofs(conn),
                                     mat[part]["shear_modulus_Pa"], mat[part]["bulk_modulus_Pa"],
@@ -142,10 +143,11 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
     family_sets = {}
     for fam, spec in families.items():
         conn = topo_node[np.asarray(spec["elements"], dtype=np.int64)]
-        es = filament_element_set(fam, conn, x0, dofmap, spec["section"], cfg)
+        es = filament_element_set(fam, conn, x0, dofmap, sections[fam], cfg)
         sets.append(es)
         family_sets[fam] = es
-    return CellModel(model, variant, dofmap, state0, sets, mesh, topology, topo_node, family_sets)
+    return CellModel(model, variant, dofmap, state0, sets, mesh, topology, topo_node, family_sets,
+                     {fam: sections[fam] for fam in families})
 
 
 def filament_element_set(family: str, conn: np.ndarray, x_ref_um: np.ndarray, dofmap: DofMap, section: dict,

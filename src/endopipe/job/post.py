@@ -23,12 +23,13 @@ import numpy as np
 import pandas as pd
 
 from endopipe.fem.strain import axis_index, engineering_shear_strain, principal_log_strains
+from endopipe.names import FAMILIES
 
 MT_ROUND_OFF_PN = 1e-6  # axial force below which an MT counts as stress-free (round-off ~1e-9 pN)
 
 TRUSS_FAMILIES = ("AF", "AB", "IF")
 BEAM_FAMILIES = ("MT",)
-FAMILY_ORDER = TRUSS_FAMILIES + BEAM_FAMILIES
+FAMILY_ORDER = FAMILIES  # the order of the filament table and the VTU blocks
 SOLID_SETS = ("cytoplasm", "nucleus")
 
 FILAMENT_COLUMNS = [

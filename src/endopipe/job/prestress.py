@@ -2,8 +2,9 @@
 
 Paper, Section 2: "the experimentally measured prestrain of 24% was always assigned to AFs in
 the first load step to generate their prestress (initial force without load) essential for the
-cell shape stability."  The AF/AB prestrain is ramped in (load "prestrain_scale" 0 -> 1) while
-only the supports act.  `topology.prestress_order` reads the sentence two ways:
+cell shape stability."  The AF/AB prestrain is ramped in (the trusses' load parameter
+"prestrain_scale" goes 0 -> 1 in a first step) while only the supports act.
+`topology.prestress_order` reads the sentence two ways:
 
 - together (default): every element set is present through the step, as in one ANSYS model
   whose elements all exist from the first load step (the paper names no element birth); the
@@ -20,16 +21,20 @@ from __future__ import annotations
 import numpy as np
 
 from endopipe.job.model import filament_element_set
-from endopipe.fem.newton import Dirichlet, LoadStep, SolveResult, SolverOptions, solve
+from endopipe.fem.newton import solve
+from endopipe.fem.steps import Dirichlet, LoadStep, SolveResult, SolverOptions
 
 PRESTRESS_ORDERS = ("together", "actin_first")
 LATE_FAMILIES = ("MT", "IF")  # attached after the prestress with `actin_first`
 
 
 def prestress_step(cfg_case: dict, supports: list) -> LoadStep:
-    """The step that ramps the prestrain in, `cases.<model>.<case>.prestress_increments` increments."""
-    return LoadStep("prestress", dirichlet=supports, prestrain_scale=1.0,
-                    n_increments=int(cfg_case["prestress_increments"]))
+    """The step that ramps the prestrain in, `cases.<model>.<case>.prestress_increments` increments.
+
+    It names no load parameter: the trusses' prestrain_scale ramps from 0 to its step default 1,
+    and sets without trusses (no_CSK; no_AF's early sets with `actin_first`) have none to set.
+    """
+    return LoadStep("prestress", dirichlet=supports, n_increments=int(cfg_case["prestress_increments"]))
 
 
 def run_prestress(model, cfg: dict, cfg_case: dict, supports: list, options: SolverOptions,
@@ -59,7 +64,7 @@ def run_prestress(model, cfg: dict, cfg_case: dict, supports: list, options: Sol
     x_ref = state.x_um
     for fam in late:
         old = model.families[fam]
-        section = model.topology["families"][fam]["section"]
+        section = model.sections[fam]
         new = filament_element_set(fam, old.conn, x_ref, dm, section, cfg)
         model.element_sets[model.element_sets.index(old)] = new
         model.families[fam] = new

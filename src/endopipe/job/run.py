@@ -24,10 +24,11 @@ import pandas as pd
 
 from endopipe import __version__
 from endopipe.atomic import write_csv, write_text
-from endopipe.results.experimental import MAIN_LOAD_STEPS
-from endopipe.job.loadcases import run_case, top_face_area_um2
+from endopipe.job.loadcases import run_case
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
-from endopipe.fem.newton import SolverError, SolverOptions
+from endopipe.job.quantities import run_quantities
+from endopipe.fem.newton import SolverError
+from endopipe.fem.steps import SolverOptions
 
 
 def solver_options(cfg: dict, log, model=None) -> SolverOptions:
@@ -72,9 +73,68 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     (1, 2, ... over the job), `step`, `load_fraction`, `iterations` and `elapsed_s` (wall time
     since the job started).
     """
-    from endopipe.job import post
-    from endopipe.job.vtu import write_pvd, write_state_vtu
+    out = _fresh_output_dir(out_dir)
+    log_file = open(out / "solver.log", "w", buffering=1)
+    t0 = time.perf_counter()
 
+    def log(msg: str):
+        log_file.write(f"[{time.perf_counter() - t0:8.2f} s] {msg}\n")
+
+    log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
+    recorder = _IncrementRecorder(out, bool(cfg.get("output", {}).get("state_series", True)), progress, t0)
+
+    def fail(message: str, step: str, load_fraction: float, residual: float, result=None):
+        """Record the failure (status.json, the log) and raise it as a SolverError."""
+        log(f"FAILED: {message}")
+        log_file.close()
+        message = f"{model_name}/{case}/{variant}: {message}"
+        write_status(out, model_name, case, variant, "failed", wall_time_s=time.perf_counter() - t0, step=step,
+                     load_fraction=load_fraction, last_residual_pN=residual, message=message,
+                     newton_iterations=sum(int(r["iterations"]) for r in recorder.rows))
+        return SolverError(message, step, load_fraction, residual, result)
+
+    try:
+        model = build_cell_model(model_name, cfg, load_mesh(mesh_npz), load_topology(topology_json), variant)
+    except ValueError as exc:  # e.g. an inverted element in the mesh: the run fails before any step
+        raise fail(f"the model could not be built (step 'setup', load fraction 0): {exc}", "setup", 0.0,
+                   float("nan")) from exc
+    recorder.model = model
+    log(f"{model.dofmap.n_nodes} nodes ({model.dofmap.n_rot} with rotations), {model.dofmap.n_dofs} DOFs; element sets: "
+        + ", ".join(f"{es.name} ({len(es.dofs)})" for es in model.element_sets))
+    shear_force = None
+    if shear_reference_json is not None:
+        shear_force = _reference_shear_force_pN(Path(shear_reference_json))
+        if shear_force is None:
+            raise fail(f"the reference run {Path(shear_reference_json).parent} failed, so the shear force to apply "
+                       "is not known (step 'setup', load fraction 0); fix that run first", "setup", 0.0, float("nan"))
+    try:
+        outcome = run_case(model, case, cfg, solver_options(cfg, log, model), recorder.on_increment,
+                           shear_total_force_pN=shear_force)
+    except SolverError as err:
+        raise fail(_failure_outputs(out, model, err, recorder.rows, log), err.step, err.load_fraction, err.residual,
+                   err.result) from err
+
+    quantities = _write_results(out, model, case, cfg, outcome)
+    n_iter = int(quantities["newton_iterations"]["value"])
+    wall = time.perf_counter() - t0
+    summary = {"model": model_name, "case": case, "variant": variant, "endopipe_version": __version__,
+               "n_dofs": model.dofmap.n_dofs, "quantities": quantities}
+    if recorder.state_series:
+        log(f"state series: {len(recorder.series)} files in {STATES_DIR}/ (states.pvd), written in "
+            f"{recorder.series_write_s:.2f} s")
+    cost = recorder.cost
+    cost["other_s"] = wall - cost["assembly_s"] - cost["linear_solve_s"]
+    log("cost: " + ", ".join(f"{k} {v:.1f}" if isinstance(v, float) else f"{k} {v}" for k, v in cost.items()))
+    log(f"done in {wall:.1f} s, {n_iter} Newton iterations")
+    log_file.close()
+    write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
+    write_status(out, model_name, case, variant, "converged", wall_time_s=wall, newton_iterations=n_iter,
+                 n_dofs=model.dofmap.n_dofs, cost=cost)
+    return summary
+
+
+def _fresh_output_dir(out_dir) -> Path:
+    """The run folder, emptied of an earlier run's declared outputs and half-written files."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     for stale in ("status.json", "summary.json", "curve.csv", "curve.partial.csv", "states.pvd",
@@ -84,157 +144,57 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         half_written.unlink()
     states_dir = out / STATES_DIR
     if states_dir.is_dir():  # an earlier run's series
-        for old in [*states_dir.glob("increment_*.vtu"), *states_dir.glob(".*.part")]:
+        for old in [*states_dir.glob("increment_*.vtu"), *states_dir.glob("*.tmp")]:
             old.unlink()
-    state_series = bool(cfg.get("output", {}).get("state_series", True))
-    log_file = open(out / "solver.log", "w", buffering=1)
-    t0 = time.perf_counter()
+    return out
 
-    def log(msg: str):
-        log_file.write(f"[{time.perf_counter() - t0:8.2f} s] {msg}\n")
 
-    log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
-    rows_seen = []
-    cost = dict.fromkeys(("increments", *COST_KEYS), 0)  # summed over the recorded increments
-    series = []  # (pseudo time, vtu path) of the state series
-    series_time = [0.0]  # wall time spent writing it (s)
+class _IncrementRecorder:
+    """What a run keeps of every converged increment: the curve rows (`curve.partial.csv`),
+    the cost profile, the state series (`states/`, `states.pvd`) and the progress callback."""
 
-    def fail(message: str, step: str, load_fraction: float, residual: float, result=None):
-        """Record the failure (status.json, the log) and raise it as a SolverError."""
-        log(f"FAILED: {message}")
-        log_file.close()
-        message = f"{model_name}/{case}/{variant}: {message}"
-        write_status(out, model_name, case, variant, "failed", wall_time_s=time.perf_counter() - t0, step=step,
-                     load_fraction=load_fraction, last_residual_pN=residual, message=message,
-                     newton_iterations=sum(int(r["iterations"]) for r in rows_seen))
-        return SolverError(message, step, load_fraction, residual, result)
+    def __init__(self, out: Path, state_series: bool, progress, t0: float):
+        self.out, self.state_series, self.progress, self.t0 = out, state_series, progress, t0
+        self.model = None
+        self.rows: list = []
+        self.cost = dict.fromkeys(("increments", *COST_KEYS), 0)  # summed over the recorded increments
+        self.series: list = []  # (pseudo time, vtu path) of the state series
+        self.series_write_s = 0.0  # wall time spent writing it
 
-    try:
-        model = build_cell_model(model_name, cfg, load_mesh(mesh_npz), load_topology(topology_json), variant)
-    except ValueError as exc:  # e.g. an inverted element in the mesh: the run fails before any step
-        raise fail(f"the model could not be built (step 'setup', load fraction 0): {exc}", "setup", 0.0,
-                   float("nan")) from exc
-    log(f"{model.dofmap.n_nodes} nodes ({model.dofmap.n_rot} with rotations), {model.dofmap.n_dofs} DOFs; element sets: "
-        + ", ".join(f"{es.name} ({len(es.dofs)})" for es in model.element_sets))
-    shear_force = None
-    if shear_reference_json is not None:
-        shear_force = _reference_shear_force_pN(Path(shear_reference_json))
-        if shear_force is None:
-            raise fail(f"the reference run {Path(shear_reference_json).parent} failed, so the shear force to apply "
-                       "is not known (step 'setup', load fraction 0); fix that run first", "setup", 0.0, float("nan"))
+    def on_increment(self, row, rec, state, result):
+        from endopipe.job.vtu import write_pvd, write_state_vtu
 
-    def on_increment(row, rec, state, result):
-        rows_seen.append(row)
+        self.rows.append(row)
         for key in COST_KEYS:
-            cost[key] += rec.get(RECORD_KEYS.get(key, key), 0)
-        cost["increments"] += 1
-        write_csv(out / "curve.partial.csv", _curve_frame(rows_seen))
-        if state_series:
+            self.cost[key] += rec.get(RECORD_KEYS.get(key, key), 0)
+        self.cost["increments"] += 1
+        write_csv(self.out / "curve.partial.csv", _curve_frame(self.rows))
+        if self.state_series:
             t_write = time.perf_counter()
-            vtu = write_state_vtu(states_dir / f"increment_{len(rows_seen):04d}.vtu", model, state, result.load,
-                                  result=result)
-            series.append((row["time"], vtu))
-            write_pvd(out / "states.pvd", series)
-            series_time[0] += time.perf_counter() - t_write
-        if progress is not None:
-            progress({"increment": len(rows_seen), "step": row["step"], "load_fraction": row["load_fraction"],
-                      "iterations": int(row["iterations"]), "elapsed_s": time.perf_counter() - t0})
+            vtu = write_state_vtu(self.out / STATES_DIR / f"increment_{len(self.rows):04d}.vtu", self.model, state,
+                                  result.load, result=result)
+            self.series.append((row["time"], vtu))
+            write_pvd(self.out / "states.pvd", self.series)
+            self.series_write_s += time.perf_counter() - t_write
+        if self.progress is not None:
+            self.progress({"increment": len(self.rows), "step": row["step"], "load_fraction": row["load_fraction"],
+                           "iterations": int(row["iterations"]), "elapsed_s": time.perf_counter() - self.t0})
 
-    options = solver_options(cfg, log, model)
-    try:
-        outcome = run_case(model, case, cfg, options, on_increment, shear_total_force_pN=shear_force)
-    except SolverError as err:
-        raise fail(_failure_outputs(out, model, err, rows_seen, log), err.step, err.load_fraction, err.residual,
-                   err.result) from err
+
+def _write_results(out: Path, model, case: str, cfg: dict, outcome) -> dict:
+    """The converged run's states, filament table and curve; returns its quantities."""
+    from endopipe.job import post
+    from endopipe.job.vtu import write_state_vtu
 
     pre, res = outcome.prestressed, outcome.result
     write_state_vtu(out / "prestressed.vtu", model, pre.state, pre.load, result=pre)
     write_state_vtu(out / "final.vtu", model, res.state, res.load, result=res)
     filaments = post.filament_table(model, res.state, res.load)
     write_csv(out / "filaments.csv", filaments)
-
-    quantities = {}
-
-    def put(name, value, unit, note=""):
-        quantities[name] = {"value": (float(value) if value is not None and np.isscalar(value) else value),
-                            "unit": unit, **({"note": note} if note else {})}
-
-    curve = _curve_frame(outcome.curve)
-    raw = pd.DataFrame(outcome.curve)
-    main_rows = raw[raw["step"].isin(MAIN_LOAD_STEPS)]
-    last = main_rows.iloc[-1] if len(main_rows) else raw.iloc[-1]
-    put("max_deformation", last["deformation"], "1", outcome.summary.get("deformation_measure", ""))
-    put("reaction_force_at_max", last["force_pN"], "pN")
-    ns = post.nucleus_strains(model, res.state)
-    for key in ("nucleus_max_eps1", "nucleus_min_eps3", "nucleus_eps1_p99", "nucleus_eps3_p01"):
-        if key in ns:
-            put(key, ns[key], "1", "principal logarithmic strain")
-    if case == "shear":
-        cs = post.cytoplasm_shear_strain(model, res.state, plane=(0, 2))
-        for key, value in cs.items():
-            if np.isscalar(value):
-                put(key, value, "1", "engineering shear strain (angle change) in the x-z plane of the load")
-    for key, value in outcome.summary.items():
-        if isinstance(value, (int, float)):
-            put(key, value, "pN" if key.endswith("_pN") else ("um" if key.endswith("_um") else "1"))
-    if case == "tension":
-        l0 = outcome.summary["reference_length_L0_um"]
-        radius = 0.5 * cfg["geometry"]["suspended"]["cell_diameter_um"]
-        area = np.pi * radius**2
-        strain = float(last["deformation"])
-        put("reference_area_um2", area, "um^2", "largest undeformed cross-section pi R^2")
-        put("meshed_cross_section_area_um2", post.cross_section_area_um2(model, axis=2), "um^2",
-            "the meshed cell's undeformed section normal to the pull axis through the centre (the paper's a)")
-        put("secant_modulus", last["force_pN"] / area / strain, "Pa", "sigma / eps with sigma = f / a at the last step")
-        put("reference_length_L0_um", l0, "um")
-    if case == "shear":
-        area = top_face_area_um2(model)
-        put("top_area_um2", area, "um^2")
-        put("shear_stress", quantities["shear_force_pN"]["value"] / area if "shear_force_pN" in quantities else np.nan, "Pa")
-    # prestressed state (issue: how much the prestrain alone moves the cell)
-    put("prestress_cell_volume_change", post.cell_volume_um3(model, pre.state) / post.cell_volume_um3(model, model.state0) - 1.0, "1")
-    put("prestress_cell_height_change_um", post.cell_height_um(model, pre.state) - post.cell_height_um(model, model.state0), "um")
-    fa_u = post.fa_displacements_um(model, pre.state)
-    if fa_u.size:
-        put("prestress_fa_displacement_max_um", fa_u.max(), "um")
-        put("prestress_fa_displacement_mean_um", fa_u.mean(), "um")
-    pre_fil = post.filament_table(model, pre.state, pre.load)
-    for fam in ("AF", "AB"):
-        sub = pre_fil[pre_fil["family"] == fam]
-        if len(sub):
-            put(f"prestress_{fam}_strain_mean", sub["strain"].mean(), "1", "engineering strain against the meshed length")
-            put(f"prestress_{fam}_force_mean_pN", sub["force_pN"].mean(), "pN")
-    for key, value in post.prestress_network_summary(model, pre_fil).items():
-        put(key, value, "pN" if key.endswith("_pN") else "1")
-    if model.topology is not None:
-        put("fa_bonded_count", post.fa_bonded_count(model, res), "1", "focal adhesions tied to a pipette, plate or face at the end")
-    for fam, sub in filaments.groupby("family"):
-        if fam != "MT":
-            put(f"{fam}_slack_count", int(sub["slack"].sum()), "1")
-            put(f"{fam}_max_force_pN", sub["force_pN"].max(), "pN")
-        else:
-            put("MT_max_axial_force_pN", sub["axial_force_pN"].abs().max(), "pN")
-            put("MT_max_bending_moment_pN_um", np.nanmax(sub[["bending_moment_a_pN_um", "bending_moment_b_pN_um"]].to_numpy()), "pN um")
-    put("stabilization_force_max_pN", max(r["stabilization_force_max_pN"] for r in outcome.curve), "pN",
-        "largest pseudo-viscous force on the MT network nodes and the sphere's top pole over all increments (solver.mt_stabilization_pN_per_um, solver.sphere_tilt_stabilization_pN_per_um)")
-    n_iter = sum(int(r["iterations"]) for r in outcome.curve)
-    wall = time.perf_counter() - t0
-    put("newton_iterations", n_iter, "1")
-    put("increments", len(outcome.curve), "1")
-    summary = {"model": model_name, "case": case, "variant": variant, "endopipe_version": __version__,
-               "n_dofs": model.dofmap.n_dofs, "quantities": quantities}
-    write_csv(out / "curve.csv", curve)
+    quantities = run_quantities(model, case, cfg, outcome, filaments)
+    write_csv(out / "curve.csv", _curve_frame(outcome.curve))
     (out / "curve.partial.csv").unlink(missing_ok=True)
-    if state_series:
-        log(f"state series: {len(series)} files in {STATES_DIR}/ (states.pvd), written in {series_time[0]:.2f} s")
-    cost["other_s"] = wall - cost["assembly_s"] - cost["linear_solve_s"]
-    log("cost: " + ", ".join(f"{k} {v:.1f}" if isinstance(v, float) else f"{k} {v}" for k, v in cost.items()))
-    log(f"done in {wall:.1f} s, {n_iter} Newton iterations")
-    log_file.close()
-    write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default))
-    write_status(out, model_name, case, variant, "converged", wall_time_s=wall, newton_iterations=n_iter,
-                 n_dofs=model.dofmap.n_dofs, cost=cost)
-    return summary
+    return quantities
 
 
 def _failure_outputs(out: Path, model, err: SolverError, rows_seen: list, log) -> str:
@@ -281,51 +241,3 @@ def _reference_shear_force_pN(status_or_summary: Path) -> float | None:
 def _curve_frame(rows) -> pd.DataFrame:
     df = pd.DataFrame(rows)
     return df.rename(columns={"time": "pseudo_time", "deformation": "deformation_1"})
-
-
-def collect_summaries(status_paths, out_csv, out_status_csv=None):
-    """Tidy table of every run (results/summary.csv): model, case, variant, quantity, value, unit.
-
-    `status_paths` are the runs' status.json (or summary.json) files.  Every run gets a row
-    `converged` (1 or 0), so a failed run is listed, not dropped; its other quantities are
-    absent.  `force_ratio_to_hybrid` = reaction_force_at_max / the hybrid run's of the same
-    model and case.  `out_status_csv` (results/run_status.csv) gets one row per run with its
-    status, wall time, Newton iterations and, for a failure, the step, load fraction and message.
-    """
-    rows, statuses = [], []
-    for p in status_paths:
-        run_dir = Path(p).parent
-        status_file = run_dir / "status.json"
-        status = (json.loads(status_file.read_text()) if status_file.exists()
-                  else {**_run_key(json.loads((run_dir / "summary.json").read_text())), "status": "converged"})
-        statuses.append({"run_dir": str(run_dir), **status})
-        key = _run_key(status)
-        converged = status["status"] == "converged"
-        rows.append({**key, "quantity": "converged", "value": 1.0 if converged else 0.0, "unit": "1"})
-        if converged:
-            s = json.loads((run_dir / "summary.json").read_text())
-            for q, v in s["quantities"].items():
-                rows.append({**key, "quantity": q, "value": v["value"], "unit": v["unit"]})
-    df = pd.DataFrame(rows, columns=["model", "case", "variant", "quantity", "value", "unit"])
-    hybrid = df[(df.variant == "hybrid") & (df.quantity == "reaction_force_at_max")].set_index(["model", "case"])["value"]
-    extra = []
-    for (m, c, v), grp in df[df.quantity == "reaction_force_at_max"].groupby(["model", "case", "variant"]):
-        if (m, c) in hybrid.index and hybrid[(m, c)] != 0:
-            extra.append({"model": m, "case": c, "variant": v, "quantity": "force_ratio_to_hybrid",
-                          "value": float(grp["value"].iloc[0] / hybrid[(m, c)]), "unit": "1"})
-    df = pd.concat([df, pd.DataFrame(extra, columns=df.columns)], ignore_index=True)
-    df = df.sort_values(["model", "case", "variant", "quantity"], kind="stable").reset_index(drop=True)
-    write_csv(Path(out_csv), df)
-    if out_status_csv is not None:
-        cost_cols = [k for k in ("increments", *COST_KEYS, "other_s") if k != "newton_iterations"]  # that one is top-level
-        cols = ["model", "case", "variant", "status", "wall_time_s", "newton_iterations", *cost_cols, "n_dofs", "step",
-                "load_fraction", "message", "run_dir"]
-        for record in statuses:  # the cost profile of a converged run, flat
-            record.update({k: record.get("cost", {}).get(k) for k in cost_cols})
-        table = pd.DataFrame(statuses)
-        write_csv(Path(out_status_csv), table.reindex(columns=cols).sort_values(["model", "case", "variant"]))
-    return df
-
-
-def _run_key(record: dict) -> dict:
-    return {"model": record["model"], "case": record["case"], "variant": record["variant"]}

@@ -14,7 +14,8 @@ data (3 components each):
 
 Both are NaN when the state is written without its solver result.
 
-Cell blocks and their ``region`` ids (threshold on ``region`` to pick a set):
+Cell blocks and their ``region`` ids (`endopipe.names.REGION_IDS`; threshold on ``region`` to
+pick a set):
 
 | region | set | cells |
 |---|---|---|
@@ -44,10 +45,10 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from endopipe.atomic import write_text, write_with
 from endopipe.job import post
 from endopipe.fem.strain import engineering_shear_strain, principal_log_strains
-
-REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF": 6, "MT": 7}
+from endopipe.names import REGION_IDS
 CELL_FIELDS = ("eps1_log_max", "eps3_log_min", "J", "shear_strain_xz_abs_max", "force_pN", "strain", "slack",
                "bending_moment_max_pN_um", "cauchy_stress_Pa", "von_mises_stress_Pa")
 _COMPONENTS = {"cauchy_stress_Pa": 9}  # cell fields with more than one component
@@ -144,8 +145,8 @@ def write_state_vtu(path, model, state, load=None, extra_cell_data=None, result=
 
     extra_cell_data: {field name: {set name: (n_cells,) values}} for further per-element
     fields (set names "cytoplasm", "nucleus", "membrane", "AF", "AB", "IF", "MT"); blocks
-    not given get NaN.  The file appears complete or not at all (written to a temporary name
-    in the same folder, then renamed).
+    not given get NaN.  The file appears complete or not at all (`endopipe.atomic`: written to
+    `<name>.tmp` in the same folder, then renamed).
     """
     import meshio
 
@@ -184,8 +185,8 @@ def write_state_vtu(path, model, state, load=None, extra_cell_data=None, result=
     mesh = meshio.Mesh(x0, cells, point_data={"displacement_um": u, "reaction_force_pN": reaction,
                                               "contact_force_pN": contact}, cell_data=cell_data)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
-    try:
+
+    def write(tmp):
         meshio.write(tmp, mesh, file_format="vtu")
         # meshio writes no field data: add the region table after the grid's opening tag
         text = tmp.read_text(encoding="ascii")
@@ -193,10 +194,8 @@ def write_state_vtu(path, model, state, load=None, extra_cell_data=None, result=
         if not sep:
             raise RuntimeError(f"write_state_vtu: unexpected VTU layout from meshio {meshio.__version__}")
         tmp.write_text(head + sep + _field_data_xml() + rest, encoding="ascii")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+
+    write_with(path, write)
     return path
 
 
@@ -212,7 +211,5 @@ def write_pvd(path, entries) -> Path:
         lines.append(f'    <DataSet timestep="{float(t):.9g}" part="0" file={quoteattr(rel)}/>')
     lines += ["  </Collection>", "</VTKFile>", ""]
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
-    tmp.write_text("\n".join(lines), encoding="utf-8")
-    os.replace(tmp, path)
+    write_text(path, "\n".join(lines))
     return path

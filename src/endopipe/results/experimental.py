@@ -53,10 +53,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-MODELS = ("suspended", "adherent", "flat", "dome")
-CASES = ("compression", "tension", "shear")
-MAIN_LOAD_STEPS = ("compression", "stretch", "shear")
-"""Values of the ``step`` column of our curve.csv that belong to the main load step."""
+from endopipe import names
+
+MODELS = names.MODELS
+CASES = tuple(dict.fromkeys(case for cases in names.CASES.values() for case in cases))  # every load case
 
 REQUIRED_HEADER_KEYS = ("source", "figure", "digitised_by", "model", "case", "D_exp_um",
                         "deformation_definition")
@@ -386,11 +386,11 @@ def model_curve_from_csv(curve_csv_path) -> tuple[np.ndarray, np.ndarray]:
     missing = [c for c in ("step", "deformation_1", "force_pN") if c not in table.columns]
     if missing:
         raise ValueError(f"{path}: model curve lacks column(s) {', '.join(missing)}")
-    main = table[table["step"].isin(MAIN_LOAD_STEPS)]
+    main = table[table["step"].isin(names.MAIN_LOAD_STEPS)]
     deformation = pd.to_numeric(main["deformation_1"], errors="coerce").to_numpy(dtype=float)
     force_pN = pd.to_numeric(main["force_pN"], errors="coerce").to_numpy(dtype=float)
     finite = np.isfinite(deformation) & np.isfinite(force_pN)
     if not finite.any():
-        raise ValueError(f"{path}: no rows of the main load step ({', '.join(MAIN_LOAD_STEPS)}) "
+        raise ValueError(f"{path}: no rows of the main load step ({', '.join(names.MAIN_LOAD_STEPS)}) "
                          f"with finite deformation_1 and force_pN")
     return deformation[finite], force_pN[finite]

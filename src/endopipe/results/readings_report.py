@@ -35,7 +35,9 @@ import numpy as np
 import pandas as pd
 
 from endopipe.config.targets import paper_targets
-from endopipe.results.validation import _float, _tolerance
+from endopipe.results.html_parts import escape_html, figure_html, table_html, try_render
+from endopipe.results.pictures.network import render_prestressed_network
+from endopipe.results.validation import float_or_nan, tolerance_for
 
 MODEL = "suspended"
 CASES = ("tension", "compression")
@@ -125,7 +127,7 @@ def readings_table(study_summaries: list[pd.DataFrame]) -> pd.DataFrame:
 
 def _paper_row() -> dict:
     """The paper's numbers in the table's columns (only where paper_targets.csv has one)."""
-    paper = {(t["model"], t["case"], t["variant"], t["quantity"]): _float(t["value"]) for t in paper_targets()}
+    paper = {(t["model"], t["case"], t["variant"], t["quantity"]): float_or_nan(t["value"]) for t in paper_targets()}
     row = {"reading": "paper", "what it changes": "the paper's model (Sections 3.2, 3.6, Discussion)",
            PRESTRESS_CASE: "", "converged runs": "", "failed runs": ""}
     for col, source, case, variant, quantity, scale in COLUMNS:
@@ -251,8 +253,8 @@ def _claim_ratio(table: pd.DataFrame, cfg: dict, case: str, variant: str) -> str
     col = RATIO_COLUMN[(case, variant)]
     if t is None:
         return f"{col}: the paper gives no number."
-    paper = _float(t["value"])
-    tol, rule = _tolerance(cfg["validation"], t["id"], paper, _float(t["plus_minus"]))
+    paper = float_or_nan(t["value"])
+    tol, rule = tolerance_for(cfg["validation"], t["id"], paper, float_or_nan(t["plus_minus"]))
     source = (f"validation.tolerances.{t['id']}" if t["id"] in cfg["validation"].get("tolerances", {})
               else rule)
     ours = _readings(table)
@@ -303,33 +305,30 @@ def readings_section(cfg: dict, results_dir, out_dir) -> tuple[str, list[str]]:
 
     Pictures (out_dir/figures/network_suspended_<case>.png) of the main tree's suspended hybrid
     runs, results/runs/suspended/<case>/hybrid/prestressed.vtu, where they exist."""
-    from endopipe.results.render_network import render_prestressed_network
-    from endopipe.results.report import _e, _img, _render, _table
-
     results, out = Path(results_dir), Path(out_dir)
     frames, missing = load_study_summaries(cfg, results)
     table = readings_table(frames)
     studies = readings_studies(cfg)
     parts = ["<h2 id='readings'>The cytoskeleton readings</h2>"
              "<p>Each reading is a discrete modelling choice the paper leaves open (config/README.md, topology "
-             "section), run as one point of the studies " + (_e(", ".join(studies)) or "(none in this config)")
+             "section), run as one point of the studies " + (escape_html(", ".join(studies)) or "(none in this config)")
              + " on their own mesh; the first row holds the paper's numbers where it gives them. Blank: not run, "
              "or the run failed (see the last column).</p>"]
     if missing:
-        parts.append(f"<p class='note'>Not run yet: {_e(', '.join(missing))}.</p>")
-    parts.append("<div class='scroll'>" + _table(table) + "</div>")
-    parts.append("<ul>" + "".join(f"<li>{_e(s)}</li>" for s in claim_sentences(table, cfg)) + "</ul>")
+        parts.append(f"<p class='note'>Not run yet: {escape_html(', '.join(missing))}.</p>")
+    parts.append("<div class='scroll'>" + table_html(table) + "</div>")
+    parts.append("<ul>" + "".join(f"<li>{escape_html(s)}</li>" for s in claim_sentences(table, cfg)) + "</ul>")
     warnings, figures = [], []
     for case in CASES:
         vtu = results / "runs" / MODEL / case / "hybrid" / "prestressed.vtu"
         if not vtu.exists():
             continue
         png = out / "figures" / f"network_{MODEL}_{case}.png"
-        err = _render(render_prestressed_network, vtu, png)
+        err = try_render(render_prestressed_network, vtu, png)
         if err:
             warnings.append(f"prestressed network of {MODEL}/{case}: {err}")
         else:
-            figures.append(_img(png.relative_to(out).as_posix(), f"{MODEL} {case} hybrid (main config): the "
+            figures.append(figure_html(png.relative_to(out).as_posix(), f"{MODEL} {case} hybrid (main config): the "
                                 "cytoskeleton undeformed, and prestressed coloured by axial force"))
     if figures:
         parts.append("<div class='grid'>" + "".join(figures) + "</div>")

@@ -12,13 +12,12 @@ colour in every panel, named in the figure's one legend.
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from endopipe.atomic import write_csv
+from endopipe.atomic import write_csv, write_figure
 from endopipe.config.studies import expand_studies
 
 STANDARD_QUANTITIES = ("reaction_force_at_max", "nucleus_max_eps1", "nucleus_min_eps3", "secant_modulus",
@@ -87,10 +86,7 @@ def run_styles(runs) -> dict:
 
 
 def plot_study(cfg: dict, study: str, table: pd.DataFrame, out_png) -> None:
-    fig = study_figure(cfg, study, table)
-    tmp = Path(out_png).with_name(Path(out_png).name + ".tmp.png")
-    fig.savefig(tmp)
-    os.replace(tmp, out_png)
+    write_figure(study_figure(cfg, study, table), out_png)
 
 
 def study_figure(cfg: dict, study: str, table: pd.DataFrame):

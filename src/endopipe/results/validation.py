@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from endopipe.atomic import write_csv
-from endopipe.results.experimental import MAIN_LOAD_STEPS
+from endopipe.names import MAIN_LOAD_STEPS
 from endopipe.config.targets import CONSISTENCY_CHECKS, paper_targets
 
 # paper_targets.csv quantity -> our summary.csv quantity
@@ -50,7 +50,8 @@ AGREES, DIFFERS, NOT_COMPUTED = "agrees", "differs", "not computed"
 PAPER_KINDS = ("paper target", "derived from the paper")
 
 
-def _float(text) -> float:
+def float_or_nan(text) -> float:
+    """`text` as a float; NaN where it is not a number (an empty cell, None)."""
     try:
         return float(text)
     except (TypeError, ValueError):
@@ -107,7 +108,7 @@ def _numeric_verdict(ours, paper, tol_abs) -> tuple[str, float, float]:
     return (AGREES if abs(diff) <= tol_abs else DIFFERS), diff, rel
 
 
-def _tolerance(cfg_val: dict, target_id: str, paper: float, plus_minus: float) -> tuple[float, str]:
+def tolerance_for(cfg_val: dict, target_id: str, paper: float, plus_minus: float) -> tuple[float, str]:
     """(absolute tolerance, rule text with its reason)."""
     own = cfg_val["tolerances"].get(target_id)
     if own is not None:
@@ -129,7 +130,7 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
     cfg_val = cfg["validation"]
     rows = []
     for t in paper_targets():
-        paper, pm = _float(t["value"]), _float(t["plus_minus"])
+        paper, pm = float_or_nan(t["value"]), float_or_nan(t["plus_minus"])
         base = dict(id=t["id"], kind="paper target", model=t["model"], case=t["case"], variant=t["variant"],
                     quantity=t["quantity"], unit=t["unit"], paper_value=t["value"], paper_plus_minus=t["plus_minus"],
                     source_class=t["source_class"], where_in_paper=t["where_in_paper"], note=t["note"])
@@ -141,7 +142,7 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
             base["note"] = f"{t['note']}; ours: {note}"
         else:
             ours = lookup(summary, t["model"], t["case"], t["variant"], QUANTITY_NAMES[t["quantity"]])
-        tol, rule = _tolerance(cfg_val, t["id"], paper, pm)
+        tol, rule = tolerance_for(cfg_val, t["id"], paper, pm)
         verdict, diff, rel = _numeric_verdict(ours, paper, tol)
         load = lookup(summary, t["model"], t["case"], "hybrid", "max_deformation")
         # (the dome's shear is force-controlled: it takes the flat model's force)
@@ -165,9 +166,9 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
 def _recomputed_modulus_row(base: dict, ours: float, cfg_val: dict) -> dict:
     """The paper's 3.17 kPa read the other way: its own f/a = 76.5 nN / 42.9866 um^2 at 50% strain."""
     targets = {t["id"]: t for t in paper_targets()}
-    f, a = _float(targets["tens_force_max"]["value"]), _float(targets["tens_area"]["value"])
+    f, a = float_or_nan(targets["tens_force_max"]["value"]), float_or_nan(targets["tens_area"]["value"])
     paper = f / a / 0.5
-    tol, rule = _tolerance(cfg_val, "tens_modulus_model", paper, math.nan)
+    tol, rule = tolerance_for(cfg_val, "tens_modulus_model", paper, math.nan)
     verdict, diff, rel = _numeric_verdict(ours, paper, tol)
     return _row(**{**base, "id": "tens_modulus_model_from_f_over_a", "kind": "derived from the paper",
                    "paper_value": f"{paper:.1f}", "paper_plus_minus": "", "source_class": "derived_from_paper",

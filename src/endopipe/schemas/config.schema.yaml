@@ -2,7 +2,9 @@
 #
 # Every object forbids unknown keys (a typo is an error, not a silently ignored key), every leaf
 # has a description with its unit, a default and bounds.  `endopipe.config.validate_config`
-# fills the defaults and turns every violation into one line naming the full key path.
+# fills the defaults and turns every violation into one line naming the full key path.  This is
+# the only place a default is stated: the code reads configs filled from it (the mesher and the
+# cytoskeleton generator fill a partial `mesh` / `topology` section through validate_config too).
 # `x-bound-reason` (an annotation ignored by JSON Schema) explains a bound in error messages.
 # Units: um, pN, Pa (1 Pa = 1 pN/um^2).  config/README.md documents every key and its source.
 $schema: "https://json-schema.org/draft/2020-12/schema"

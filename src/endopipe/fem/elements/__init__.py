@@ -14,8 +14,8 @@ Protocol of an element set (duck-typed):
         fe (n_elem, n_edof): internal nodal forces (pN; moments in pN um) at `state`;
         ke (n_elem, n_edof, n_edof): consistent tangent d fe / d (DOF increment), with
         rotational increments spatial and multiplicative (see `endopipe.fem.state`).
-        `load` is a dict of load-step scalars; "prestrain_scale" (0..1) multiplies every
-        prestrain eps0 (ramped in the prestress step).
+        `load` is a dict of the load-step parameters (name -> value at the current load
+        fraction); a set reads the ones it declares in `load_parameters` and ignores the rest.
     energy(state, load) -> float
         stored energy (pN um); the residual is its gradient where the family is conservative.
     admissible(state) -> bool
@@ -24,8 +24,20 @@ Protocol of an element set (duck-typed):
     outputs(state, load) -> dict[str, np.ndarray]
         per-element results for post-processing (forces, strains), named with units.
 
+Optional members (the solver uses them where present):
+
+    load_parameters : dict[str, LoadParameter]
+        the load-step parameters the set reads from `load` (trusses: "prestrain_scale"); a load
+        step may set these by name (`LoadStep.parameters`), and a name no set declares is an error.
+    start_increment(state)
+        called at the start of every load increment with the last converged state.
+    in_force_reference : bool (default True)
+        False for numerical forces (a stabilisation), left out of the internal force scale
+        |f_int|_abs of the solver's convergence test.
+
 Internal forces are "residual" contributions: at equilibrium sum(fe) = external forces.
 """
+from dataclasses import dataclass as _dataclass
 
 import numpy as _np
 
@@ -42,3 +54,27 @@ def per_element(value, n: int, name: str, positive: bool = False):
     if positive and _np.any(arr <= 0.0):
         raise ValueError(f"{name} must be positive and finite for every element")
     return arr
+
+
+@_dataclass(frozen=True)
+class LoadParameter:
+    """A load-step parameter an element set reads from `load`.
+
+    `initial`: its value before the first step of a history; `step_default`: the value a step
+    ramps it to when the step does not name it.
+    """
+
+    initial: float
+    step_default: float
+
+
+def declared_load_parameters(element_sets) -> dict:
+    """name -> `LoadParameter` over the `load_parameters` of `element_sets` (in their order);
+    sets that declare the same name must declare it alike."""
+    declared = {}
+    for es in element_sets:
+        for name, parameter in getattr(es, "load_parameters", {}).items():
+            if declared.setdefault(name, parameter) != parameter:
+                raise ValueError(f"element set {es.name!r} declares the load parameter {name!r} as {parameter}, "
+                                 f"another set as {declared[name]}")
+    return declared

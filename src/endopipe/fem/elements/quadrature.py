@@ -4,7 +4,7 @@ Reference tetrahedron: vertices (0,0,0), (1,0,0), (0,1,0), (0,0,1), volume 1/6, 
 coordinates L0 = 1 - xi - eta - zeta, L1 = xi, L2 = eta, L3 = zeta.
 Reference triangle: vertices (0,0), (1,0), (0,1), area 1/2, L0 = 1 - xi - eta, L1 = xi, L2 = eta.
 
-Node orders are VTK's:
+Node orders are VTK's (the edge tables of `endopipe.reference_elements`):
 
 - tet4: the four vertices; tet10: vertices, then mid-edge nodes
   4:(0,1) 5:(1,2) 6:(0,2) 7:(0,3) 8:(1,3) 9:(2,3);
@@ -27,8 +27,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import roots_jacobi
 
-TET_EDGES = np.array([(0, 1), (1, 2), (0, 2), (0, 3), (1, 3), (2, 3)])
-TRI_EDGES = np.array([(0, 1), (1, 2), (2, 0)])
+from endopipe.reference_elements import TET_EDGES, TRI_EDGES
 
 #: (dimension, nodes per element) -> element kind
 KINDS = {(3, 4): "tet4", (3, 10): "tet10", (2, 3): "tri3", (2, 6): "tri6"}

@@ -8,9 +8,13 @@ l the current length and e = (x_b - x_a) / l the current unit vector from node a
     N   = 0  where N < 0 (slack)           if the set is tension only
 
 A negative eps0 is a prestress (N = -s eps0 EA at zero displacement); a positive eps0 is a
-wavy filament, slack until stretched by eps0.  Internal forces and consistent tangent
-(e.g. Crisfield, "Non-linear Finite Element Analysis of Solids and Structures", vol. 1,
-section 3.3; Bonet & Wood, "Nonlinear Continuum Mechanics for FE Analysis", section 7.4):
+wavy filament, slack until stretched by eps0.  The scale s is the set's load-step parameter
+"prestrain_scale" (`load_parameters`): 0 before the first step, ramped to 1 by a step that does
+not name it (so a first step ramps the prestress in), or to the value a step gives it.
+
+Internal forces and consistent tangent (e.g. Crisfield, "Non-linear Finite Element Analysis of
+Solids and Structures", vol. 1, section 3.3; Bonet & Wood, "Nonlinear Continuum Mechanics for
+FE Analysis", section 7.4):
 
     fe_a = -N e,  fe_b = +N e
     k    = EA / L e e^T + N / l (I - e e^T),   ke = [[k, -k], [-k, k]]   (0 where slack)
@@ -20,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from endopipe.fem.elements import per_element
+from endopipe.fem.elements import LoadParameter, per_element
 
 __all__ = ["TrussElementSet", "solid_circle_area_um2", "axial_stiffness_pN"]
 
@@ -63,6 +67,8 @@ class TrussElementSet:
         (x = eps - s eps0).  The force then differs from the exact law by at most EA delta / 2;
         Newton no longer chatters on trusses sitting at their slack point.
     """
+
+    load_parameters = {"prestrain_scale": LoadParameter(initial=0.0, step_default=1.0)}
 
     def __init__(self, name, conn, x0_um, dofs, EA_pN, prestrain, tension_only=True, slack_smoothing_strain=0.0):
         self.name = str(name)

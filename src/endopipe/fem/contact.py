@@ -1,0 +1,219 @@
+"""Rigid-plane contact: the plates, their active sets, and the forces they exert.
+
+A `RigidPlane` is a plate normal to a coordinate axis, moving linearly over a load step; a
+candidate node that penetrates it joins its active set, and then its displacement along the
+axis is prescribed to follow the plate (with "bonded", all three).  `PlaneContacts` runs the
+active sets of the plates of one step; Newton sees it only through the constraint protocol:
+
+Protocol of a constraint set (duck-typed):
+
+    start_step(state)
+        at the start of a load step, with the state the step starts from.
+    start_increment()
+        at the start of every increment: remember what `restore` goes back to.
+    restore()
+        the increment failed and is cut back: undo what it changed.
+    prescribed(lam, state, taken) -> (dofs, values_um)
+        the DOFs it prescribes at load fraction lam and their total displacements (um),
+        leaving out the DOFs in `taken` (a set of ints, which it extends by its own).
+    activate(lam, state) -> bool
+        after a Newton iterate: constrain what the iterate pushed through, at once, so that a
+        pass does not have to converge without it first; True if its prescribed DOFs changed.
+    settle(lam, state, residual) -> bool
+        after a converged pass, with the residual r = f_int - f_ext (the reactions): activate
+        and release; True if the set changed (Newton then runs another pass).
+
+Sign convention: the reaction r = f_int - f_ext at a contact DOF is the force the plate exerts
+on the body; a plate with `side` s pushes where s r > 0 and pulls where s r < 0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from endopipe.fem.steps import SolveResult
+
+PLANE_MODES = ("frictionless", "held", "bonded")
+
+
+@dataclass
+class RigidPlane:
+    """Rigid plate {x : x[axis] = position} acting on `nodes` from one side.
+
+    `side` = +1: the body lies at x[axis] >= position (plate below); -1: x[axis] <= position.
+    The plate moves linearly from `start_um` to `end_um` over the step.  Contact is an active
+    set: a candidate node that penetrates becomes active, and then its `axis` displacement is
+    prescribed to follow the plate.  "frictionless": tangential motion free; the node is
+    released when the plate would have to pull it.  "held": tangential motion free, never
+    released: the node's `axis` displacement stays prescribed once it has reached the plate, so
+    the plate may pull on it (the paper's suspended compression, Section 2.2.1: "vertical
+    displacements were prescribed on both top and bottom sides to flatten the area being in
+    contact with the microplates").  "bonded": once in contact, the node is tied to the plate in
+    all three directions and never released (pipette faces).  The active set persists across
+    steps for planes of the same `name`.
+    """
+
+    name: str
+    nodes: np.ndarray
+    axis: int
+    side: int
+    start_um: float
+    end_um: float
+    mode: str = "frictionless"
+
+    def __post_init__(self):
+        if self.axis not in (0, 1, 2):
+            raise ValueError(f"RigidPlane {self.name!r}: axis must be 0, 1 or 2, not {self.axis!r}")
+        if self.side not in (1, -1):
+            raise ValueError(f"RigidPlane {self.name!r}: side must be +1 or -1, not {self.side!r}")
+        if self.mode not in PLANE_MODES:
+            raise ValueError(f"RigidPlane {self.name!r}: mode must be one of {', '.join(PLANE_MODES)}")
+        self.nodes = np.asarray(self.nodes, dtype=np.int64)
+
+    def position(self, lam: float) -> float:
+        return self.start_um + lam * (self.end_um - self.start_um)
+
+
+class PlaneContacts:
+    """The rigid plates of one load step and their active sets: a constraint set (see above).
+
+    `active_sets` (plane name -> {node: tied displacement (3,) for "bonded", else None}) holds
+    the active sets across steps and is updated in place; `planes_by_name` records every plane
+    of the step under its name.  Anti-cycling within one increment: see `settle`.
+    """
+
+    def __init__(self, planes, active_sets: dict, planes_by_name: dict, options):
+        self.planes = list(planes)
+        self.active_sets = active_sets
+        self.opt = options
+        for plane in self.planes:
+            active_sets.setdefault(plane.name, {})
+            planes_by_name[plane.name] = plane
+        self._history: dict = {}
+        self._backup: dict = {}
+
+    # protocol -------------------------------------------------------------------------------
+    def start_step(self, state) -> None:
+        """Nodes touching a plate where the step starts are in contact from the first solve."""
+        self._activate_penetrating(0.0, state, {}, touching=True)
+
+    def start_increment(self) -> None:
+        self._backup = {plane.name: dict(self.active_sets[plane.name]) for plane in self.planes}
+        self._history = {}
+
+    def restore(self) -> None:
+        for name, saved in self._backup.items():
+            self.active_sets[name] = saved
+
+    def prescribed(self, lam: float, state, taken: set) -> tuple[np.ndarray, np.ndarray]:
+        """The active nodes' DOFs the plates prescribe at lam and their displacements (um): the
+        `axis` displacement follows the plate; a bonded node's others stay where it was tied."""
+        dofs, values = [], []
+        for plane in self.planes:
+            pos = plane.position(lam)
+            for node, tied in self.active_sets[plane.name].items():
+                ndofs = 3 * node + np.arange(3)
+                nvals = np.empty(3)
+                nvals[:] = tied if tied is not None else state.u_um[node]
+                nvals[plane.axis] = pos - state.x0_um[node, plane.axis]
+                sel = [k for k in range(3) if plane.mode == "bonded" or k == plane.axis]
+                sel = [k for k in sel if int(ndofs[k]) not in taken]
+                dofs.append(ndofs[sel])
+                values.append(nvals[sel])
+                taken.update(int(ndofs[k]) for k in sel)
+        if not dofs:
+            return np.zeros(0, dtype=np.int64), np.zeros(0)
+        return np.concatenate(dofs), np.concatenate(values)
+
+    def activate(self, lam: float, state) -> bool:
+        return self._activate_penetrating(lam, state, self._history)
+
+    def settle(self, lam: float, state, residual: np.ndarray) -> bool:
+        """After a converged pass: activate penetrating nodes, release frictionless nodes the
+        plate would pull.  True if the active set changed.
+
+        Anti-cycling within one increment (history: (plane, node) -> "activated"/"released",
+        and ("releases", plane, node) -> count): a node activated in this increment is released
+        at most `contact_releases_per_increment` times in it (default 0: never; an intermediate
+        Newton iterate can push a node through the plate that the converged state would pull
+        on, which leaves a small adhesive force), and a node released in it is re-activated
+        only if it penetrates by more than `contact_reactivation_um`.  The next increment
+        starts from a clean slate.
+        """
+        changed = self._activate_penetrating(lam, state, self._history)
+        for plane in self.planes:
+            if plane.mode != "frictionless":
+                continue
+            changed = self._release_pulled(plane, residual) or changed
+        return changed
+
+    # active-set updates ---------------------------------------------------------------------
+    def _activate_penetrating(self, lam: float, state, history: dict, touching: bool = False) -> bool:
+        """Put nodes that penetrate a plate (with `touching`, also those within `contact_tol_um`
+        of it) into its active set; True if any was added.
+
+        A node released earlier in this increment is re-activated only if it penetrates by more
+        than `contact_reactivation_um` (anti-cycling, see `settle`).
+        """
+        opt = self.opt
+        changed = False
+        x = state.x_um
+        for plane in self.planes:
+            act = self.active_sets[plane.name]
+            gap = plane.side * (x[plane.nodes, plane.axis] - plane.position(lam))
+            hit = gap <= opt.contact_tol_um if touching else gap < -opt.contact_tol_um
+            for node, g in zip(plane.nodes[hit], gap[hit]):
+                node = int(node)
+                if node in act:
+                    continue
+                if history.get((plane.name, node)) == "released" and g > -opt.contact_reactivation_um:
+                    continue
+                act[node] = state.u_um[node].copy() if plane.mode == "bonded" else None
+                history[(plane.name, node)] = "activated"
+                changed = True
+        return changed
+
+    def _release_pulled(self, plane: RigidPlane, residual: np.ndarray) -> bool:
+        """Release the active nodes of a frictionless plate that it would pull; True if any."""
+        opt, history = self.opt, self._history
+        act = self.active_sets[plane.name]
+        # the reaction r = f_int - f_ext is the force the plate exerts on the body; compression
+        # means it points into the body (along +side)
+        scale = opt.atol_pN + 1e-9 * np.abs(residual).max()
+        changed = False
+        for node in list(act):
+            releases = history.get(("releases", plane.name, node), 0)
+            if history.get((plane.name, node)) == "activated" and releases >= opt.contact_releases_per_increment:
+                continue
+            if plane.side * residual[3 * node + plane.axis] < -scale:
+                del act[node]
+                history[(plane.name, node)] = "released"
+                history[("releases", plane.name, node)] = releases + 1
+                changed = True
+        return changed
+
+
+# forces of a solved history ---------------------------------------------------------------------
+def _active_nodes(result: SolveResult, plane: RigidPlane) -> np.ndarray:
+    """The plate's active nodes at the end of `result`, sorted."""
+    return np.array(sorted(result.contact_active.get(plane.name, {})), dtype=np.int64)
+
+
+def plane_pulling_force_pN(result: SolveResult, plane: RigidPlane) -> float:
+    """Sum of the `axis` reactions with which the plate pulls on its active nodes (pN, >= 0):
+    a plate with `side` s pulls where s r < 0 (zero for a frictionless plate at equilibrium,
+    but for nodes kept in the increment that activated them)."""
+    nodes = _active_nodes(result, plane)
+    if nodes.size == 0:
+        return 0.0
+    r = plane.side * result.residual[3 * nodes + plane.axis]
+    return float(np.clip(-r, 0.0, None).sum())
+
+
+def plane_force(result: SolveResult, plane: RigidPlane) -> np.ndarray:
+    """Total force (3,) the plate exerts on the body (pN), from the reactions of its active nodes."""
+    nodes = _active_nodes(result, plane)
+    if nodes.size == 0:
+        return np.zeros(3)
+    return result.residual[(3 * nodes[:, None] + np.arange(3)).ravel()].reshape(-1, 3).sum(axis=0)

@@ -1,0 +1,102 @@
+"""Load-history data of the Newton solver: load steps, their boundary data, options and result.
+
+A load history is a list of `LoadStep`s.  Within a step a load fraction lam runs from 0 to 1 in
+increments; every quantity of the step is ramped linearly in lam from its value at the end of
+the previous step to the step's own value, q(lam) = q_start + lam (q_end - q_start):
+
+- `Dirichlet(dofs, values)`: prescribed total displacements (um) at the end of the step.  A DOF
+  prescribed now but free before ramps from its current displacement.  With
+  `from_step_start=True` the values are displacements over the step, added to where the step
+  starts (0 holds a DOF where an earlier step left it).  For rotational DOFs the
+  values are spatial rotation increments over the step (0 = clamped).  DOFs not listed are free.
+- `NodalForce(dofs, values)`: external nodal forces (pN); the external force vector at the end
+  of a step is exactly the sum of the step's `NodalForce`s (unlisted forces ramp to zero).
+- `parameters`: named load-step scalars of the element sets (`LoadParameter`s of
+  `endopipe.fem.elements`), e.g. the trusses' "prestrain_scale", which multiplies every
+  prestrain eps0.  A parameter the step does not name ramps to the default its element family
+  declares (prestrain_scale: 1); before the first step it has its family's initial value
+  (prestrain_scale: 0), so a first step ramps the prestress in.
+- `contacts`: `endopipe.fem.contact.RigidPlane`s, rigid plates normal to a coordinate axis,
+  moving linearly over the step, in contact with a set of candidate nodes through an active set.
+
+The algorithm that runs a history is `endopipe.fem.newton.solve`; it returns a `SolveResult`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from endopipe.fem.state import DofMap, State
+
+
+@dataclass
+class Dirichlet:
+    dofs: np.ndarray
+    values: np.ndarray | float = 0.0
+    from_step_start: bool = False  # values are displacements over the step, not totals
+
+
+@dataclass
+class NodalForce:
+    dofs: np.ndarray
+    values: np.ndarray | float
+
+
+@dataclass
+class LoadStep:
+    name: str
+    dirichlet: list = field(default_factory=list)
+    forces: list = field(default_factory=list)
+    contacts: list = field(default_factory=list)
+    parameters: dict = field(default_factory=dict)  # parameter name -> value at the end of the step
+    n_increments: int = 10
+    max_increment: float | None = None  # fraction of the step; default 2 / n_increments
+    min_increment: float = 1e-4
+
+
+@dataclass
+class SolverOptions:
+    rtol: float = 1e-6
+    atol_pN: float = 1e-6  # force floor: round-off of a stress-free state is ~1e-9 pN
+    utol: float = 1e-6
+    etol: float = 1e-6  # energy criterion |du . R| <= etol x the increment's largest, for floppy modes
+    max_iterations: int = 25
+    max_line_search: int = 5
+    line_search_slope: float = 0.8  # accept if |du . R(trial)| <= this x |du . R(current)|
+    easy_iterations: int = 4  # converged in at most this many -> grow the increment
+    growth: float = 1.5
+    max_active_set_passes: int = 30
+    contact_tol_um: float = 1e-9
+    contact_reactivation_um: float = 1e-4
+    contact_releases_per_increment: int = 0  # releases of a node activated in the same increment (0: none)
+    contact_pass_rtol: float = 1e-6  # residual rtol of active-set passes before the set settles (<= rtol: off)
+    linear_solver: str = "pardiso"
+    length_scale_um: float = 1.0
+    keep_states: bool = False
+    # (translational DOFs, c pN/um), see endopipe.fem.elements.stabilization
+    stabilization: tuple | None = None
+    log: object = None  # callable(str) for the solver log
+
+
+@dataclass
+class SolveResult:
+    state: State
+    increments: list
+    dofmap: DofMap
+    element_sets: list
+    load: dict  # load-step parameters at the last converged increment, as the element sets get them
+    f_ext: np.ndarray
+    residual: np.ndarray  # f_int - f_ext at the last converged state (reactions on constrained DOFs)
+    contact_active: dict  # plane name -> {node: tied displacement (3,) or None}
+    states: list = field(default_factory=list)
+    wall_time_s: float = 0.0
+    complete: bool = False
+    timing: dict = field(default_factory=dict)
+    # DOFs prescribed (supports and plate contacts) in the last converged increment; None before any
+    constrained_dofs: np.ndarray | None = None
+    contact_planes: dict = field(default_factory=dict)  # plane name -> RigidPlane (its axis and mode)
+
+    def reaction(self, dofs) -> np.ndarray:
+        """Support reactions (f_int - f_ext) at `dofs` in the final state (pN)."""
+        return self.residual[np.asarray(dofs, dtype=np.int64)]

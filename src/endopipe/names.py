@@ -1,0 +1,42 @@
+"""The names every layer shares: models, their load cases, knockout variants, filament
+families and the region ids of the meshes and VTU files.
+
+One source for each: the Snakemake rules (``workflow/rules/common.smk``), the config checks,
+the solver jobs and the report read them from here.  The module imports nothing (plain tuples
+and dicts), so the Snakefile can load it without numpy.
+"""
+from __future__ import annotations
+
+#: The four cell shapes of the paper (SPEC: geometries).
+MODELS = ("suspended", "adherent", "flat", "dome")
+
+#: The load cases each model is run in (SPEC: load cases).
+CASES = {
+    "suspended": ("compression", "tension"),
+    "adherent": ("compression",),
+    "flat": ("compression", "shear"),
+    "dome": ("shear",),
+}
+
+#: The intact cell and the knockouts (paper: "every cytoskeletal part knocked out in turn").
+VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
+
+#: Cytoskeletal filament families: actin filaments, actin bundles (the cortex), intermediate
+#: filaments, microtubules.
+FAMILIES = ("AF", "AB", "IF", "MT")
+
+#: The families each variant removes.
+REMOVED_FAMILIES = {
+    "hybrid": (),
+    "no_AF": ("AF", "AB"),
+    "no_MT": ("MT",),
+    "no_IF": ("IF",),
+    "no_CSK": ("AF", "AB", "MT", "IF"),
+}
+
+#: Region ids of mesh cells (gmsh physical volumes, the ``region`` cell data of VTU files).
+REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF": 6, "MT": 7}
+
+#: Values of the ``step`` column of a run's curve.csv that belong to the main load step (the
+#: prestress, the pipettes' bond and pull-back, and the shear's force-controlled step do not).
+MAIN_LOAD_STEPS = ("compression", "stretch", "shear")

@@ -1,0 +1,107 @@
+"""The report's plots drawn from the tables and curves (PNG, matplotlib): force against
+deformation of every knockout of one (model, case) with any experimental curves, and the
+knockout bars laid out like the paper's Figures 15-16."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from endopipe.atomic import write_figure
+from endopipe.names import VARIANTS
+from endopipe.results.validation import main_curve
+
+VARIANT_COLOURS = {"hybrid": "#1b1b1b", "no_AF": "#d62728", "no_MT": "#1f77b4", "no_IF": "#2ca02c", "no_CSK": "#9467bd"}
+FIGURE_15_16 = (("Fig. 15(a)", "suspended", "compression"), ("Fig. 15(b)", "suspended", "tension"),
+                ("Fig. 16", "adherent", "compression"), ("Fig. 16", "flat", "compression"))
+DEFORMATION_LABELS = {"compression": "compression (plate travel / initial size)", "tension": "elongation / L0",
+                      "shear": "top displacement / height"}
+
+
+def _curve_of(run_dir: Path):
+    """(curve rows of the loading step, is_partial) of a run, or (None, False)."""
+    curve = main_curve(run_dir)
+    if curve is not None:
+        return curve, False
+    partial = main_curve(run_dir, "curve.partial.csv", min_rows=1)
+    return partial, partial is not None
+
+
+def curves_figure(results: Path, model: str, case: str, variants, experimental, out: Path, model_diameter_um) -> list[str]:
+    """Force against deformation for every variant of one (model, case); returns notes."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.0), dpi=100, layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    notes = []
+    hybrid = None
+    for v in variants:
+        curve, partial = _curve_of(results / "runs" / model / case / v)
+        if curve is None:
+            notes.append(f"{v}: no curve")
+            continue
+        ax.plot(curve["deformation_1"], curve["force_pN"] / 1e3, "-" if not partial else ":", marker=".", ms=3,
+                color=VARIANT_COLOURS[v], label=v + (" (failed: partial)" if partial else ""))
+        if v == "hybrid" and not partial:
+            hybrid = curve
+    notes += _experimental_curves(ax, model, case, experimental, hybrid, model_diameter_um)
+    ax.set_xlabel(DEFORMATION_LABELS[case])
+    ax.set_ylabel("reaction force (nN)")
+    ax.set_title(f"{model} {case}: every knockout")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    write_figure(fig, out)
+    return notes
+
+
+def _experimental_curves(ax, model: str, case: str, experimental, hybrid, model_diameter_um) -> list[str]:
+    """Draw the experimental curves of (model, case), normalised to the model's size; returns the
+    score of the hybrid curve against each."""
+    from endopipe.results.experimental import normalised_force_pN, score_curve
+
+    notes = []
+    for exp in experimental:
+        if (exp.model, exp.case) != (model, case):
+            continue
+        ax.plot(exp.deformation, normalised_force_pN(exp, model_diameter_um) / 1e3, "s", ms=4, mfc="none",
+                color="#ff7f0e", label=f"experiment {exp.name} (normalised)")
+        if hybrid is not None:
+            s = score_curve(hybrid["deformation_1"].to_numpy(), hybrid["force_pN"].to_numpy(), exp, model_diameter_um)
+            notes.append(f"experiment {exp.name}: RMS relative error {s['rms_relative_error']:.3g}, "
+                         f"R^2 {s['r_squared']:.3g} over {s['n_points_compared']} points")
+    return notes
+
+
+def knockout_figure(summary: pd.DataFrame, out: Path) -> None:
+    """Reaction force at the maximum deformation per variant, panels as the paper's Figures 15-16."""
+    from matplotlib.figure import Figure
+
+    from endopipe.config.targets import paper_targets
+
+    paper = {(t["model"], t["case"], t["variant"]): float(t["value"]) for t in paper_targets()
+             if t["quantity"] == "force_ratio_to_hybrid"}
+    fig = Figure(figsize=(11, 3.4), dpi=100, layout="constrained")
+    for i, (label, model, case) in enumerate(FIGURE_15_16):
+        ax = fig.add_subplot(1, 4, i + 1)
+        sub = summary[(summary.model == model) & (summary.case == case) & (summary.quantity == "reaction_force_at_max")]
+        _knockout_bars(ax, {r.variant: r.value for r in sub.itertuples()}, paper, model, case)
+        ax.set_title(f"{label}: {model} {case}", fontsize=9)
+    fig.suptitle("Knockouts: numbers = ratio to hybrid; black dash = the paper's ratio x our hybrid force", fontsize=9)
+    write_figure(fig, out)
+
+
+def _knockout_bars(ax, forces_pN: dict, paper_ratios: dict, model: str, case: str) -> None:
+    """One panel: a bar per variant run (nN), its ratio to hybrid above it, the paper's ratio as a dash."""
+    names = [v for v in VARIANTS if v in forces_pN]
+    ax.bar(range(len(names)), [forces_pN[v] / 1e3 for v in names], color=[VARIANT_COLOURS[v] for v in names])
+    ax.set_xticks(range(len(names)), names, rotation=45, fontsize=8)
+    h = forces_pN.get("hybrid")
+    for k, v in enumerate(names):
+        if h:
+            ax.text(k, forces_pN[v] / 1e3, f"{forces_pN[v] / h:.2f}", ha="center", va="bottom", fontsize=7)
+        if (model, case, v) in paper_ratios and h:
+            ax.plot(k, paper_ratios[(model, case, v)] * h / 1e3, "k_", ms=18, mew=2)
+    ax.set_ylabel("force at max deformation (nN)", fontsize=8)
+    if not names:
+        ax.text(0.5, 0.5, "not run", transform=ax.transAxes, ha="center")
+
