@@ -305,6 +305,7 @@ def cmd_check(args) -> int:
     _existing("--validation/--run-status", [args.validation, args.run_status])
     import pandas as pd
 
+    from endopipe.atomic import write_text
     from endopipe.results.validation import check, mesh_density, split_sentences, verdict_split
 
     problems = check(cfg, args.validation, args.run_status)
@@ -323,7 +324,7 @@ def cmd_check(args) -> int:
     required = cfg["validation"]["required"]
     text = (f"endopipe {__version__} check passed. {counts}\n{mesh}\n"
             + (f"Required checks: {', '.join(required)}.\n" if required else ""))
-    Path(args.out).write_text(text)
+    write_text(args.out, text)
     print(text, end="")
     return 0
 

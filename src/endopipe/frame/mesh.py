@@ -375,8 +375,6 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
     (exact within 1e-6 um); each becomes a mesh node at exactly its position and
     `anchor_nodes[i]` is the node of point i.
     """
-    import gmsh
-
     t_start = time.perf_counter()
     geom = build_geometry(model, cfg["geometry"])
     mesh_cfg = mesh_params(cfg)
@@ -397,96 +395,8 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
     first = np.array([np.flatnonzero(inverse == k)[0] for k in range(len(uniq))], dtype=np.int64)
     embed_pts = anchors_flat[first] * np.array([1.0, 1.0, s])
 
-    version = check_gmsh_library()
-    gmsh.initialize(interruptible=False)
-    try:
-        _set_options(seed)
-        gmsh.model.add(f"endopipe_{model}")
-        occ = gmsh.model.occ
-        cell, nucleus = _build_occ(model, geom, s)
-        ptags = [occ.addPoint(*p) for p in embed_pts]
-        _, frag_map = occ.fragment([(3, cell)], [(3, nucleus)] + [(0, t) for t in ptags])
-        occ.synchronize()
-        nuc_vols = [e[1] for e in frag_map[1] if e[0] == 3]
-        cyto_vols = [e[1] for e in frag_map[0] if e[0] == 3 and e[1] not in nuc_vols]
-        if len(nuc_vols) != 1 or len(cyto_vols) != 1:
-            raise MeshError(f"{model}: boolean fragment gave {len(cyto_vols)} cytoplasm and {len(nuc_vols)} nucleus volumes, expected 1 and 1")
-        anchor_vertex = []
-        for k in range(len(ptags)):
-            ents = [e[1] for e in frag_map[2 + k] if e[0] == 0]
-            if len(ents) != 1:
-                raise MeshError(f"{model}: anchor point {embed_pts[k].tolist()} did not survive the boolean fragment")
-            anchor_vertex.append(ents[0])
-        outer = [abs(e[1]) for e in gmsh.model.getBoundary([(3, cyto_vols[0]), (3, nuc_vols[0])], combined=True, oriented=False)]
-        nuc_faces = [abs(e[1]) for e in gmsh.model.getBoundary([(3, nuc_vols[0])], combined=False, oriented=False)]
-        face_ids = FACE_IDS[model]
-        names = _classify_outer(model, geom, s, outer)
-        gmsh.model.addPhysicalGroup(3, cyto_vols, REGION_IDS["cytoplasm"], name="cytoplasm")
-        gmsh.model.addPhysicalGroup(3, nuc_vols, REGION_IDS["nucleus"], name="nucleus")
-        for name, fid in face_ids.items():
-            tags = [t for t in outer if names[t] == name]
-            if not tags:
-                raise MeshError(f"{model}: no outer surface classified as {name!r}")
-            gmsh.model.addPhysicalGroup(2, tags, fid, name=name)
-        gmsh.model.addPhysicalGroup(2, nuc_faces, NUCLEUS_SURFACE_ID, name="nucleus_surface")
-
-        callback = _slab_size_callback(geom, sizes) if slab else _blob_size_callback(geom, sizes)
-        gmsh.model.mesh.setSizeCallback(callback)
-        hs = [sizes["cell_size_um"], sizes["nucleus_size_um"]]
-        gmsh.option.setNumber("Mesh.MeshSizeMax", max(hs))
-        gmsh.option.setNumber("Mesh.MeshSizeMin", 0.0)
-        t0 = time.perf_counter()
-        gmsh.model.mesh.generate(3)
-        if order == 2:
-            gmsh.model.mesh.setOrder(2)
-        t_gmsh = time.perf_counter() - t0
-
-        nn = 10 if order == 2 else 4
-        nt = 6 if order == 2 else 3
-        node_tags, coords, _ = gmsh.model.mesh.getNodes()
-        coords = np.asarray(coords).reshape(-1, 3)
-        tag_to_row = np.full(int(node_tags.max()) + 1, -1, np.int64)
-        tag_to_row[np.asarray(node_tags, np.int64)] = np.arange(len(node_tags))
-        tet_c = _elements(3, cyto_vols[0], nn)
-        tet_n = _elements(3, nuc_vols[0], nn)
-        tri_outer, tri_face = [], []
-        for tag in outer:
-            e = _elements(2, tag, nt)
-            tri_outer.append(e)
-            tri_face.append(np.full(len(e), face_ids[names[tag]], np.int32))
-        tri_nuc = np.concatenate([_elements(2, t, nt) for t in nuc_faces])
-        anchor_tags = []
-        for v in anchor_vertex:
-            ntag, _, _ = gmsh.model.mesh.getNodes(0, v)
-            if len(ntag) != 1:
-                raise MeshError(f"{model}: anchor vertex {v} has {len(ntag)} mesh nodes, expected 1")
-            anchor_tags.append(int(ntag[0]))
-    finally:
-        gmsh.finalize()
-
-    tets_g = np.concatenate([tet_c, tet_n])
-    region = np.concatenate([np.full(len(tet_c), REGION_IDS["cytoplasm"], np.int32),
-                             np.full(len(tet_n), REGION_IDS["nucleus"], np.int32)])
-    if order == 2:
-        tets_g = tets_g[:, _GMSH_TO_VTK_TET10]
-    # compact numbering over the nodes the tetrahedra use, in gmsh tag order (no orphans)
-    used_rows = np.unique(tag_to_row[tets_g])
-    new_of_row = np.full(len(coords), -1, np.int64)
-    new_of_row[used_rows] = np.arange(len(used_rows))
-
-    def renum(conn):
-        out = new_of_row[tag_to_row[conn]]
-        if np.any(out < 0):
-            raise MeshError(f"{model}: a surface or anchor node is no tetrahedron's node")
-        return out
-
-    points = coords[used_rows].copy()
-    tets = renum(tets_g)
-    tri_outer = renum(np.concatenate(tri_outer))
-    tri_face = np.concatenate(tri_face)
-    tri_nuc = renum(tri_nuc)
-    anchor_unique = renum(np.array(anchor_tags, np.int64)) if anchor_tags else np.zeros(0, np.int64)
-
+    raw = _gmsh_mesh(model, geom, sizes, s, order, seed, embed_pts)
+    points, tets, region, tri_outer, tri_face, tri_nuc, anchor_unique = _compact(model, raw, order)
     if slab:
         points[:, 2] /= s
     if model == "dome":
@@ -499,6 +409,7 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
         points[anchor_nodes] = anchors  # remove the round-off of the z stretch and the dome map
 
     # positive orientation of the straight-sided shape
+    nn = 10 if order == 2 else 4
     neg = mq.straight_volumes_um3(points, tets) < 0
     tets[neg] = tets[neg][:, _FLIP_TET10[:nn]]
     n_straightened = _untangle(points, tets) if order == 2 else 0
@@ -506,10 +417,10 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
     nucleus_tris, _ = _orient_triangles(points, tets, tri_nuc, tet_ok=region == REGION_IDS["nucleus"])
 
     info = {
-        "gmsh_version": version,
+        "gmsh_version": raw.gmsh_version,
         "seed": seed,
         "sizes": sizes,
-        "gmsh_seconds": t_gmsh,
+        "gmsh_seconds": raw.gmsh_seconds,
         "straightened_mid_nodes": n_straightened,
         "wall_seconds": time.perf_counter() - t_start,
     }
@@ -520,12 +431,155 @@ def build_mesh(model: str, cfg: dict, anchor_points_um: np.ndarray | None = None
         tet_region=region,
         surface_tris=surface_tris,
         surface_tri_face=tri_face,
-        face_names={v: k for k, v in face_ids.items()},
+        face_names={v: k for k, v in FACE_IDS[model].items()},
         nucleus_surface_tris=nucleus_tris,
         anchor_nodes=anchor_nodes.astype(np.int64),
         order=order,
         info=info,
     )
+
+
+@dataclass
+class _GmshMesh:
+    """What gmsh gave, in gmsh's numbering: node coordinates (z stretched by s for the slabs),
+    tetrahedra of the cytoplasm and the nucleus, the outer triangles (one array per surface,
+    with its face id), the nucleus triangles and the node tag of each anchor point."""
+
+    coords: np.ndarray
+    tag_to_row: np.ndarray
+    tet_cytoplasm: np.ndarray
+    tet_nucleus: np.ndarray
+    tri_outer: list
+    tri_face: list
+    tri_nucleus: np.ndarray
+    anchor_tags: list
+    gmsh_version: str
+    gmsh_seconds: float
+
+
+def _gmsh_mesh(model: str, geom, sizes: dict, s: float, order: int, seed: int, embed_pts: np.ndarray) -> _GmshMesh:
+    """Build the OCC model (cell, nucleus, embedded anchor points), tag its physical groups,
+    mesh it and read the mesh back."""
+    import gmsh
+
+    version = check_gmsh_library()
+    gmsh.initialize(interruptible=False)
+    try:
+        _set_options(seed)
+        gmsh.model.add(f"endopipe_{model}")
+        cyto_vols, nuc_vols, anchor_vertex = _fragment(model, geom, s, embed_pts)
+        outer = [abs(e[1]) for e in gmsh.model.getBoundary([(3, cyto_vols[0]), (3, nuc_vols[0])], combined=True, oriented=False)]
+        nuc_faces = [abs(e[1]) for e in gmsh.model.getBoundary([(3, nuc_vols[0])], combined=False, oriented=False)]
+        names = _classify_outer(model, geom, s, outer)
+        _add_physical_groups(model, cyto_vols, nuc_vols, outer, names, nuc_faces)
+
+        callback = _slab_size_callback(geom, sizes) if model in ("flat", "dome") else _blob_size_callback(geom, sizes)
+        gmsh.model.mesh.setSizeCallback(callback)
+        hs = [sizes["cell_size_um"], sizes["nucleus_size_um"]]
+        gmsh.option.setNumber("Mesh.MeshSizeMax", max(hs))
+        gmsh.option.setNumber("Mesh.MeshSizeMin", 0.0)
+        t0 = time.perf_counter()
+        gmsh.model.mesh.generate(3)
+        if order == 2:
+            gmsh.model.mesh.setOrder(2)
+        t_gmsh = time.perf_counter() - t0
+        return _read_gmsh_mesh(model, order, cyto_vols, nuc_vols, outer, names, nuc_faces, anchor_vertex,
+                               version, t_gmsh)
+    finally:
+        gmsh.finalize()
+
+
+def _fragment(model: str, geom, s: float, embed_pts: np.ndarray) -> tuple[list, list, list]:
+    """The cell and nucleus volumes fragmented with the anchor points: (cytoplasm volumes,
+    nucleus volumes, the OCC vertex of each anchor point)."""
+    import gmsh
+
+    occ = gmsh.model.occ
+    cell, nucleus = _build_occ(model, geom, s)
+    ptags = [occ.addPoint(*p) for p in embed_pts]
+    _, frag_map = occ.fragment([(3, cell)], [(3, nucleus)] + [(0, t) for t in ptags])
+    occ.synchronize()
+    nuc_vols = [e[1] for e in frag_map[1] if e[0] == 3]
+    cyto_vols = [e[1] for e in frag_map[0] if e[0] == 3 and e[1] not in nuc_vols]
+    if len(nuc_vols) != 1 or len(cyto_vols) != 1:
+        raise MeshError(f"{model}: boolean fragment gave {len(cyto_vols)} cytoplasm and {len(nuc_vols)} nucleus volumes, expected 1 and 1")
+    anchor_vertex = []
+    for k in range(len(ptags)):
+        ents = [e[1] for e in frag_map[2 + k] if e[0] == 0]
+        if len(ents) != 1:
+            raise MeshError(f"{model}: anchor point {embed_pts[k].tolist()} did not survive the boolean fragment")
+        anchor_vertex.append(ents[0])
+    return cyto_vols, nuc_vols, anchor_vertex
+
+
+def _add_physical_groups(model: str, cyto_vols: list, nuc_vols: list, outer: list, names: dict, nuc_faces: list):
+    """The regions (`names.REGION_IDS`) and the named outer faces (`FACE_IDS`)."""
+    import gmsh
+
+    gmsh.model.addPhysicalGroup(3, cyto_vols, REGION_IDS["cytoplasm"], name="cytoplasm")
+    gmsh.model.addPhysicalGroup(3, nuc_vols, REGION_IDS["nucleus"], name="nucleus")
+    for name, fid in FACE_IDS[model].items():
+        tags = [t for t in outer if names[t] == name]
+        if not tags:
+            raise MeshError(f"{model}: no outer surface classified as {name!r}")
+        gmsh.model.addPhysicalGroup(2, tags, fid, name=name)
+    gmsh.model.addPhysicalGroup(2, nuc_faces, NUCLEUS_SURFACE_ID, name="nucleus_surface")
+
+
+def _read_gmsh_mesh(model: str, order: int, cyto_vols: list, nuc_vols: list, outer: list, names: dict,
+                    nuc_faces: list, anchor_vertex: list, version: str, t_gmsh: float) -> _GmshMesh:
+    import gmsh
+
+    nn = 10 if order == 2 else 4
+    nt = 6 if order == 2 else 3
+    face_ids = FACE_IDS[model]
+    node_tags, coords, _ = gmsh.model.mesh.getNodes()
+    coords = np.asarray(coords).reshape(-1, 3)
+    tag_to_row = np.full(int(node_tags.max()) + 1, -1, np.int64)
+    tag_to_row[np.asarray(node_tags, np.int64)] = np.arange(len(node_tags))
+    tet_c = _elements(3, cyto_vols[0], nn)
+    tet_n = _elements(3, nuc_vols[0], nn)
+    tri_outer, tri_face = [], []
+    for tag in outer:
+        e = _elements(2, tag, nt)
+        tri_outer.append(e)
+        tri_face.append(np.full(len(e), face_ids[names[tag]], np.int32))
+    tri_nuc = np.concatenate([_elements(2, t, nt) for t in nuc_faces])
+    anchor_tags = []
+    for v in anchor_vertex:
+        ntag, _, _ = gmsh.model.mesh.getNodes(0, v)
+        if len(ntag) != 1:
+            raise MeshError(f"{model}: anchor vertex {v} has {len(ntag)} mesh nodes, expected 1")
+        anchor_tags.append(int(ntag[0]))
+    return _GmshMesh(coords, tag_to_row, tet_c, tet_n, tri_outer, tri_face, tri_nuc, anchor_tags, version, t_gmsh)
+
+
+def _compact(model: str, raw: _GmshMesh, order: int) -> tuple:
+    """gmsh's mesh in VTK node order and a compact numbering over the nodes the tetrahedra use,
+    in gmsh tag order (no orphans): (points, tets, region, outer triangles, their face ids,
+    nucleus triangles, the node of each unique anchor)."""
+    tets_g = np.concatenate([raw.tet_cytoplasm, raw.tet_nucleus])
+    region = np.concatenate([np.full(len(raw.tet_cytoplasm), REGION_IDS["cytoplasm"], np.int32),
+                             np.full(len(raw.tet_nucleus), REGION_IDS["nucleus"], np.int32)])
+    if order == 2:
+        tets_g = tets_g[:, _GMSH_TO_VTK_TET10]
+    used_rows = np.unique(raw.tag_to_row[tets_g])
+    new_of_row = np.full(len(raw.coords), -1, np.int64)
+    new_of_row[used_rows] = np.arange(len(used_rows))
+
+    def renum(conn):
+        out = new_of_row[raw.tag_to_row[conn]]
+        if np.any(out < 0):
+            raise MeshError(f"{model}: a surface or anchor node is no tetrahedron's node")
+        return out
+
+    points = raw.coords[used_rows].copy()
+    tets = renum(tets_g)
+    tri_outer = renum(np.concatenate(raw.tri_outer))
+    tri_face = np.concatenate(raw.tri_face)
+    tri_nuc = renum(raw.tri_nucleus)
+    anchor_unique = renum(np.array(raw.anchor_tags, np.int64)) if raw.anchor_tags else np.zeros(0, np.int64)
+    return points, tets, region, tri_outer, tri_face, tri_nuc, anchor_unique
 
 
 def _untangle(points: np.ndarray, tets: np.ndarray, max_rounds: int = 10) -> int:

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from endopipe.atomic import write_figure
+
 FAMILY_COLOURS = {"AF": "tab:red", "AB": "tab:orange", "IF": "tab:green", "MT": "tab:blue"}
 CMAP = "viridis"
 NAN_COLOUR = (0.75, 0.75, 0.75, 1.0)
@@ -30,7 +32,7 @@ def save_png(fig, out_png) -> Path:
     """Write `fig` to `out_png` (its folder made if needed; no software stamp) and clear it."""
     out = Path(out_png)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=DPI, metadata={"Software": None})
+    write_figure(fig, out, dpi=DPI, metadata={"Software": None})
     fig.clear()
     return out
 
