@@ -30,6 +30,7 @@ BENCHMARKS = {
     "iteration_floor": ("bench_iteration_floor.py", [], ["--size-factor", "2.5"]),
     "felupe": ("bench_felupe.py", [], ["--size-factor", "2.5"]),
     "scaling": ("bench_scaling.py", [], ["--size-factors", "3", "2", "1.5"]),
+    "solver_readings": ("bench_solver_readings.py", [], ["--jobs", "flat/compression/hybrid"]),
     "pipeline": ("bench_pipeline.py", ["--config", "ci"], ["--config", "ci", "--target", "collect_frame"]),
 }
 # the whole default workflow takes hours on two cores: only with --default-pipeline

@@ -59,6 +59,24 @@ def test_dry_run_of_the_load_cases(repo):
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
     assert counts["solve"] == 22 and counts["collect_runs"] == 1 and counts["runs"] == 1
+    # the longest solves first: priority = the runtime estimate (minutes) of the model and case
+    priority = solve_priorities(res.stdout)
+    assert len(priority) == 22
+    longest = priority["results/runs/suspended/compression/no_MT/status.json"]
+    assert longest == max(priority.values()) > priority["results/runs/suspended/tension/no_MT/status.json"] \
+        > priority["results/runs/adherent/compression/hybrid/status.json"] \
+        > priority["results/runs/flat/compression/hybrid/status.json"]
+
+
+def solve_priorities(stdout) -> dict:
+    """{status.json of a solve job: its priority} from a dry run's job listing."""
+    blocks = re.findall(r"^rule solve:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M)
+    out = {}
+    for block in blocks:
+        output = re.search(r"output: (\S+)", block).group(1)
+        found = re.search(r"priority: (\d+)", block)
+        out[output] = int(found.group(1)) if found else 0
+    return out
 
 
 def test_dry_run_of_a_subset(repo):

@@ -6,6 +6,12 @@
 # the outcome, increments, Newton iterations and wall time.
 
 
+def solve_minutes(wildcards) -> int:
+    """The solve's wall-time estimate (minutes, endopipe.config.job_estimates), for its runtime
+    resource and its priority."""
+    return solve_runtime_min(wildcards.model, wildcards.case, CONFIGS[wildcards.root]["mesh"]["size_factor"])
+
+
 rule runs:
     """Every enabled load case and knockout of the main config, and the tidy results table."""
     input:
@@ -29,12 +35,13 @@ rule solve:
         shear=lambda wildcards, input: f"--shear-reference {input.shear_reference}" if "shear_reference" in input.keys() else "",
         out_dir=lambda wildcards: f"{wildcards.root}/runs/{wildcards.model}/{wildcards.case}/{wildcards.variant}",
     threads: 1
+    # the longest solves start first, so that two cores stay busy to the end of the workflow
+    priority: solve_minutes
     conda:
         "../envs/endopipe.yaml"
     resources:
         # minutes: measured at the paper's density, scaled to the tree's mesh (endopipe.config.job_estimates)
-        runtime=lambda wildcards: solve_runtime_min(wildcards.model, wildcards.case,
-                                                    CONFIGS[wildcards.root]["mesh"]["size_factor"]),
+        runtime=solve_minutes,
         mem_mb=6000,
     shell:
         ONE_THREAD + "endopipe solve --config {params.config}"

@@ -1,0 +1,124 @@
+"""Solver settings on the cell models: iterations, wall time and results, side by side.
+
+Runs the chosen (model, case, variant) jobs of a config (default: the CI config's meshes) once
+per value of one `solver` key (default: `contact_releases_per_increment`, 0 and 1), one after the other
+in this process, and prints per job the increments, Newton iterations (and per increment),
+active-set passes, cut-backs, wall time and, against the first value, the largest relative
+difference of the main step's force curve and of the summary quantities.  The frames (topology
+and mesh) are built once per model.
+
+    python benchmarks/bench_solver_readings.py                      # CI config, 6 jobs
+    python benchmarks/bench_solver_readings.py --key contact_pass_rtol --values 1e-6 1e-3
+    python benchmarks/bench_solver_readings.py --config config/config.yaml --jobs suspended/compression/hybrid
+
+RESULT lines: iterations per increment of each value (goal: at most 3 on average).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(var, "1")
+
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import yaml  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+
+from endopipe.config import load_config  # noqa: E402
+from endopipe.frame.mesh import write_mesh  # noqa: E402
+from endopipe.frame.topology import write_topology  # noqa: E402
+from endopipe.job.run import run_job  # noqa: E402
+from endopipe.names import MAIN_LOAD_STEPS  # noqa: E402
+
+JOBS = ("suspended/compression/hybrid", "suspended/compression/no_CSK", "suspended/tension/hybrid",
+        "adherent/compression/hybrid", "flat/compression/hybrid", "flat/shear/hybrid")
+
+
+def frame(model: str, cfg: dict, work: Path) -> tuple[Path, Path]:
+    topo = work / "topology" / f"{model}.json"
+    mesh = work / "meshes" / f"{model}.npz"
+    if not topo.exists():
+        topo.parent.mkdir(parents=True, exist_ok=True)
+        write_topology(model, cfg, topo)
+        write_mesh(model, cfg, topo, work / "meshes" / f"{model}.vtu", mesh, work / "meshes" / f"{model}_quality.json")
+    return topo, mesh
+
+
+def run(job: str, cfg: dict, work: Path, key: str, value) -> dict:
+    model, case, variant = job.split("/")
+    topo, mesh = frame(model, cfg, work)
+    cfg = json.loads(json.dumps(cfg))
+    cfg["solver"][key] = value
+    cfg["output"]["state_series"] = False
+    out = work / "runs" / f"{key}={value}" / job
+    t0 = time.perf_counter()
+    summary = run_job(model, case, variant, cfg, mesh, topo, out)
+    wall = time.perf_counter() - t0
+    status = json.loads((out / "status.json").read_text())
+    curve = pd.read_csv(out / "curve.csv")
+    return {"wall_s": wall, "cost": status["cost"], "iterations": status["newton_iterations"],
+            "quantities": {k: v["value"] for k, v in summary["quantities"].items()
+                           if isinstance(v["value"], float)},
+            "curve": curve}
+
+
+def curve_difference(a: pd.DataFrame, b: pd.DataFrame) -> float:
+    """Largest |f_b - f_a| / max |f_a| of the main step's force at a's load fractions (b interpolated)."""
+    a = a[np.isfinite(a["force_pN"])]
+    b = b[np.isfinite(b["force_pN"])]
+    steps = [s for s in MAIN_LOAD_STEPS if s in set(a["step"]) and s in set(b["step"])]
+    worst = 0.0
+    for s in steps:
+        sa, sb = a[a["step"] == s], b[b["step"] == s]
+        fb = np.interp(sa["load_fraction"], sb["load_fraction"], sb["force_pN"])
+        scale = max(np.abs(sa["force_pN"]).max(), 1e-9)
+        worst = max(worst, float(np.abs(fb - sa["force_pN"]).max() / scale))
+    return worst
+
+
+SKIP = ("newton_iterations", "increments", "stabilization_force_max_pN")  # cost, or ~ the increment size
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--config", default=str(ROOT / "config" / "ci.yaml"))
+    ap.add_argument("--jobs", nargs="+", default=list(JOBS), help="model/case/variant")
+    ap.add_argument("--key", default="contact_releases_per_increment", help="a key of the solver section")
+    ap.add_argument("--values", nargs="+", default=["0", "1"], help="read as YAML")
+    args = ap.parse_args(argv)
+    cfg = load_config(args.config)
+    values = [yaml.safe_load(v) for v in args.values]
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        totals = {v: [0, 0] for v in values}  # iterations, increments
+        for job in args.jobs:
+            results = {v: run(job, cfg, work, args.key, v) for v in values}
+            ref = results[values[0]]
+            for p, r in results.items():
+                c = r["cost"]
+                totals[p][0] += r["iterations"]
+                totals[p][1] += c["increments"]
+                q_diff = max((abs(v - ref["quantities"][k]) / max(abs(ref["quantities"][k]), 1e-9)
+                              for k, v in r["quantities"].items() if k in ref["quantities"] and k not in SKIP
+                              and np.isfinite(v) and np.isfinite(ref["quantities"][k])), default=0.0)
+                print(f"{job:32s} {args.key}={p!s:12s} increments {c['increments']:3d}  iterations {r['iterations']:4d} "
+                      f"({r['iterations'] / c['increments']:5.2f} per increment)  passes {c['active_set_passes']:3d}  "
+                      f"cut-backs {c['cutbacks']}  wall {r['wall_s']:6.1f} s  force curve vs {values[0]} "
+                      f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e}",
+                      flush=True)
+        for p, (it, inc) in totals.items():
+            print(f"RESULT {args.key}={p}: {it} Newton iterations in {inc} increments, {it / inc:.2f} per increment "
+                  "(goal <= 3)")
+
+
+if __name__ == "__main__":
+    main()
