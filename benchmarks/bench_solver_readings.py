@@ -71,6 +71,15 @@ def run(job: str, cfg: dict, work: Path, key: str, value) -> dict:
             "curve": curve}
 
 
+def _value(text: str):
+    """A command-line value read as YAML, with YAML 1.2 numbers ("1e-6" is a float)."""
+    value = yaml.safe_load(text)
+    try:
+        return float(value) if isinstance(value, str) else value
+    except ValueError:
+        return value
+
+
 def curve_difference(a: pd.DataFrame, b: pd.DataFrame) -> float:
     """Largest |f_b - f_a| / max |f_a| of the main step's force at a's load fractions (b interpolated)."""
     a = a[np.isfinite(a["force_pN"])]
@@ -96,7 +105,7 @@ def main(argv=None):
     ap.add_argument("--values", nargs="+", default=["0", "1"], help="read as YAML")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
-    values = [yaml.safe_load(v) for v in args.values]
+    values = [_value(v) for v in args.values]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         totals = {v: [0, 0] for v in values}  # iterations, increments

@@ -43,9 +43,13 @@ def test_dry_run_of_the_default_config(repo):
     assert counts["solve"] == 22 + 8 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2
     assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 and counts["collect_study"] == 9
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
-    # every tree meshes what its runs need: main 4 models, the shared tree 3, then
-    # 3 + 3 + 2 + 1 + 2 x 2 + 8 + 2 + 2
-    assert counts["mesh"] == counts["topology"] == 4 + 3 + 3 + 3 + 2 + 1 + 4 + 8 + 2 + 2
+    # frames (topology + mesh) are shared by every tree with the same geometry, topology and
+    # mesh sections: the main 4; the size-2 trees (mesh_convergence's, and the studies at size 2
+    # that change only materials, cases or the solver) 3 models; the readings at size 3, suspended
+    # only: 7 of their 8 points (actin_first shares the default point's frame: prestress_order
+    # is read by the solves only)
+    assert counts["mesh"] == counts["topology"] == 4 + 3 + 7
+    assert counts["collect_runs"] - 1 > counts["mesh"] - 4  # more study trees than frames of their own
     assert "results/studies/mesh_convergence/size_factor_1.0/" not in res.stdout
     assert "results/studies/af_prestrain/prestrain_-0.24/" not in res.stdout
     assert "results/runs/flat/shear/hybrid/status.json" in res.stdout
@@ -68,11 +72,15 @@ def test_dry_run_of_the_load_cases(repo):
         > priority["results/runs/flat/compression/hybrid/status.json"]
 
 
+def solve_blocks(stdout) -> list[str]:
+    """The text of each solve job in a dry run's job listing (its input, output, ... lines)."""
+    return re.findall(r"^rule solve:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M)
+
+
 def solve_priorities(stdout) -> dict:
     """{status.json of a solve job: its priority} from a dry run's job listing."""
-    blocks = re.findall(r"^rule solve:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M)
     out = {}
-    for block in blocks:
+    for block in solve_blocks(stdout):
         output = re.search(r"output: (\S+)", block).group(1)
         found = re.search(r"priority: (\d+)", block)
         out[output] = int(found.group(1)) if found else 0
@@ -83,12 +91,17 @@ def test_dry_run_of_a_subset(repo):
     res = snakemake(repo, "--configfile", "config/ci.yaml", "--config", "models=[flat]")
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
-    # the main tree meshes the flat model only; the CI studies mesh their own points: 3 flat
-    # (mesh_convergence's two sizes, flat_compression_faces sliding), 2 suspended, the dome in
-    # the size-3 tree that flat_shear_top_face's x_increment shares, and flat and dome for each
-    # of its two other readings, and the suspended cell of the four readings other than the
-    # default (whose point shares the size-3 tree)
-    assert counts["topology"] == 1 + 5 + 1 + 2 * 2 + 4 and counts["mesh"] == 1 + 5 + 1 + 2 * 2 + 4
+    # the main tree meshes the flat model only; the CI studies mesh only the frames no earlier
+    # tree has: mesh_convergence's size 1.5 (flat) and size 3 (flat, dome and suspended: the tree
+    # that flat_shear_top_face's readings and the readings' default point share), and the
+    # suspended cell of the three readings that change the cytoskeleton (mt_single_beam,
+    # fa_prism_proportions, axis_along_diameter); flat_compression_faces' sliding plates (size 3)
+    # read the size-3 tree's flat frame
+    assert counts["topology"] == counts["mesh"] == 1 + 1 + 3 + 3
+    shared = [b for b in solve_blocks(res.stdout) if "studies/flat_compression_faces/plates_sliding/runs" in b]
+    size_3 = "results/ci/studies/mesh_convergence/size_factor_3.0"
+    assert shared and all(f"input: {size_3}/meshes/flat.npz, {size_3}/topology/flat.json" in b for b in shared)
+    assert "flat_compression_faces/plates_sliding/meshes" not in res.stdout
     # config/ci.yaml's results_root: the coarse run never writes into the default config's tree
     assert "results/ci/meshes/flat.npz" in res.stdout and "results/ci/meshes/suspended.npz" not in res.stdout
     assert not re.search(r"results/(meshes|runs|topology)/", res.stdout)

@@ -11,8 +11,8 @@ import re
 import endopipe
 from snakemake.exceptions import WorkflowError
 
-from endopipe.config import (ConfigError, config_digest, describe_layers, snakemake_layers, validate_config,
-                             write_config)
+from endopipe.config import (ConfigError, canonical_json, config_digest, describe_layers, snakemake_layers,
+                             validate_config, write_config)
 from endopipe.config.job_estimates import solve_runtime_min
 from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
 # every model, case and knockout variant there is (endopipe.names; `MODELS` below is the config's)
@@ -78,25 +78,64 @@ def digest_of(picked):
     return " ".join(f"{k}:{config_digest(v)}" for k, v in sorted(picked.items()))
 
 
-def config_of(*sections):
+# topology keys the load cases read and the cytoskeleton generator does not (see the schema's
+# descriptions): they do not shape a frame
+SOLVE_ONLY_TOPOLOGY_KEYS = ("prestress_order",)
+
+
+def frame_section(cfg, section):
+    """A config section as a frame (topology and mesh) reads it."""
+    if section == "topology":
+        return {k: v for k, v in cfg["topology"].items() if k not in SOLVE_ONLY_TOPOLOGY_KEYS}
+    return cfg[section]
+
+
+def config_of(*sections, frame=False):
     """Params function: a digest (`digest_of`) of the config a rule reads for one model of one tree.
 
-    Covers the geometries that model's frame reads (the dome's includes the flat one it is built
-    on; the sphere's includes the flat prism when topology.sphere_fa_arrangement takes the
-    prism's proportions) and the named top-level `sections`, so changing another model or
-    section does not rerun the rule.
+    Covers the geometries that model's frame reads (`frame_shapes`) and the named top-level
+    `sections` (with `frame`, as the frame rules read them: `frame_section`), so changing another
+    model or section does not rerun the rule.
     """
 
     def params(wildcards):
         cfg = CONFIGS[wildcards.root]
-        shapes = ["flat", "dome"] if wildcards.model == "dome" else [wildcards.model]
-        if wildcards.model == "suspended" and cfg["topology"]["sphere_fa_arrangement"] == "prism_proportions":
-            shapes.append("flat")
-        picked = {"geometry": {m: cfg["geometry"][m] for m in shapes}}
-        picked.update({k: cfg[k] for k in sections})
+        picked = {"geometry": {m: cfg["geometry"][m] for m in frame_shapes(cfg, wildcards.model)}}
+        picked.update({k: frame_section(cfg, k) if frame else cfg[k] for k in sections})
         return digest_of(picked)
 
     return params
+
+
+def frame_shapes(cfg, model):
+    """The geometries a model's frame reads: its own; the dome's also the flat one it is built on;
+    the sphere's also the flat prism when topology.sphere_fa_arrangement takes its proportions."""
+    shapes = ["flat", "dome"] if model == "dome" else [model]
+    if model == "suspended" and cfg["topology"]["sphere_fa_arrangement"] == "prism_proportions":
+        shapes.append("flat")
+    return shapes
+
+
+def _frame_config(cfg, model):
+    """What a model's frame (topology and mesh) is built from, as canonical text."""
+    return canonical_json({"geometry": {m: cfg["geometry"][m] for m in frame_shapes(cfg, model)},
+                           "topology": frame_section(cfg, "topology"), "mesh": cfg["mesh"]})
+
+
+# (tree, model) -> the tree whose frame the tree's solves read: the first tree (the main one
+# first) with the same geometry, topology and mesh sections, so study points that change only
+# materials, load cases or solver settings share the main tree's frame.
+FRAME_TREE = {}
+_first_frame = {}
+for _root, _cfg in CONFIGS.items():
+    for _model in ALL_MODELS:
+        FRAME_TREE[(_root, _model)] = _first_frame.setdefault((_model, _frame_config(_cfg, _model)), _root)
+
+
+def frame_of(wildcards):
+    """The mesh and topology a solve reads (`FRAME_TREE`)."""
+    root = FRAME_TREE[(wildcards.root, wildcards.model)]
+    return {"mesh": f"{root}/meshes/{wildcards.model}.npz", "topology": f"{root}/topology/{wildcards.model}.json"}
 
 
 def run_jobs(root):

@@ -11,7 +11,7 @@ rule mesh:
     params:
         version=VERSION,
         config=lambda wildcards: resolved_config(wildcards.root),
-        sections=config_of("mesh"),
+        sections=config_of("mesh", frame=True),
     threads: 1
     conda:
         "../envs/endopipe.yaml"

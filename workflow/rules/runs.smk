@@ -22,8 +22,7 @@ rule solve:
     """One load case of one model in one knockout variant: prestress, then the load (endopipe solve)."""
     input:
         unpack(shear_reference),
-        mesh="{root}/meshes/{model}.npz",
-        topology="{root}/topology/{model}.json",
+        unpack(frame_of),  # the tree's own frame, or an earlier tree's with the same frame keys
     output:
         status="{root}/runs/{model}/{case}/{variant}/status.json",
     log:

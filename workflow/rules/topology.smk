@@ -13,7 +13,7 @@ rule topology:
     params:
         version=VERSION,
         config=lambda wildcards: resolved_config(wildcards.root),
-        sections=config_of("topology"),  # geometry only: materials reach the solves, not the cytoskeleton
+        sections=config_of("topology", frame=True),  # geometry only: materials reach the solves, not the cytoskeleton
     threads: 1
     conda:
         "../envs/endopipe.yaml"

@@ -4,8 +4,10 @@ A study reruns chosen (model, case, variant) jobs with its `overrides` applied t
 config and, with a `sweep`, once per value of one config key, or, with `points`, once per named
 set of overrides (several keys at once; a point's keys win over the study's `overrides`). Each
 value or named set is a *point* with its own resolved config and its own results tree
-`results/studies/{study}/{point}/` (config, meshes, topology, runs, summary.csv), built by the
-same workflow rules as `results/`.  No job runs twice: a point whose config is the main config
+`results/studies/{study}/{point}/` (config, runs, summary.csv), built by the same workflow
+rules as `results/`; its meshes and topology too, unless an earlier tree (the main one first)
+has the same geometry, topology and mesh sections, whose frame its runs then read
+(`FRAME_TREE` in workflow/rules/common.smk).  No job runs twice: a point whose config is the main config
 and whose runs are all main runs (e.g. the default-size point of a mesh-convergence study)
 reads the main tree `results/`, and points of different studies with the same config share the
 tree of the first of them, which runs the union of their jobs; each point takes only its own
