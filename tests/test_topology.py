@@ -360,3 +360,30 @@ def test_sphere_load_axis_along_a_hexagon_diameter(cfg, topos):
     np.testing.assert_allclose(on_axis, radius * np.cos(theta), rtol=1e-9)
     # the default keeps the hexagons normal to the load axis: FA heights +-R sin theta
     np.testing.assert_allclose(np.abs(x[base.focal_adhesions, 2]), radius * np.sin(theta), rtol=1e-12)
+
+
+def test_a_frame_reads_only_its_frame_keys(cfg, tmp_path):
+    """Study points share frames (workflow: FRAME_TREE) when their geometry, topology and mesh
+    sections agree: nothing else may change the topology JSON or the mesh.  Changed here: the
+    materials, the load cases, the solver and topology.prestress_order (read by the solves)."""
+    from endopipe.frame.mesh import write_mesh
+    from endopipe.frame.topology import write_topology
+
+    other = copy.deepcopy(cfg)
+    other["materials"]["actin_filament"]["prestrain"] = -0.1
+    other["materials"]["cytoplasm"]["shear_modulus_Pa"] *= 2.0
+    other["cases"]["suspended"]["compression"]["plate_contact"] = "held"
+    other["solver"]["residual_rtol"] = 1e-5
+    other["topology"]["prestress_order"] = "actin_first"
+    files = {}
+    for name, c in (("base", cfg), ("other", other)):
+        d = tmp_path / name
+        d.mkdir()
+        write_topology("suspended", c, d / "suspended.json")
+        write_mesh("suspended", c, d / "suspended.json", d / "suspended.vtu", d / "suspended.npz", d / "quality.json")
+        files[name] = d
+    assert (files["base"] / "suspended.json").read_bytes() == (files["other"] / "suspended.json").read_bytes()
+    a, b = np.load(files["base"] / "suspended.npz"), np.load(files["other"] / "suspended.npz")
+    assert sorted(a.files) == sorted(b.files)
+    for key in a.files:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)

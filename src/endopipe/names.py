@@ -40,3 +40,8 @@ REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF
 #: Values of the ``step`` column of a run's curve.csv that belong to the main load step (the
 #: prestress, the pipettes' bond and pull-back, and the shear's force-controlled step do not).
 MAIN_LOAD_STEPS = ("compression", "stretch", "shear")
+
+#: Keys of the config's `topology` section that the load cases read and the cytoskeleton
+#: generator does not: they do not shape a frame (topology and mesh), so study points that
+#: differ only in them share one.
+SOLVE_ONLY_TOPOLOGY_KEYS = ("prestress_order",)

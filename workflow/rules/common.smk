@@ -16,7 +16,7 @@ from endopipe.config import (ConfigError, canonical_json, config_digest, describ
 from endopipe.config.job_estimates import solve_runtime_min
 from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
 # every model, case and knockout variant there is (endopipe.names; `MODELS` below is the config's)
-from endopipe.names import CASES, MODELS as ALL_MODELS, VARIANTS
+from endopipe.names import CASES, MODELS as ALL_MODELS, SOLVE_ONLY_TOPOLOGY_KEYS, VARIANTS
 
 # The start of the shell command of the rules whose jobs do numerical work (topology, mesh,
 # collect_frame, solve and the report): one BLAS/OpenMP/MKL thread per job; with -j2 on two
@@ -76,11 +76,6 @@ def digest_of(picked):
     start of the sha256 of its canonical JSON (numbers by value), so a rerun reason names the
     section that changed in a few characters instead of printing the config."""
     return " ".join(f"{k}:{config_digest(v)}" for k, v in sorted(picked.items()))
-
-
-# topology keys the load cases read and the cytoskeleton generator does not (see the schema's
-# descriptions): they do not shape a frame
-SOLVE_ONLY_TOPOLOGY_KEYS = ("prestress_order",)
 
 
 def frame_section(cfg, section):

@@ -59,7 +59,7 @@ import numpy as np
 from endopipe.atomic import write_text
 from endopipe.config import ConfigError, validate_config
 from endopipe.frame.geometry import CellGeometry, Ellipsoid, build_geometry
-from endopipe.names import MODELS
+from endopipe.names import MODELS, SOLVE_ONLY_TOPOLOGY_KEYS
 
 N_FA = 12
 PAPER_COUNTS = {"MT": 12, "AF": 36, "IF": 24}
@@ -583,7 +583,7 @@ def _rules(model: str, par: dict, family: str, n_actin: int) -> dict:
                              "verticals (af_pairs: layers_and_verticals), a reading the text does not state"
                              if family == "AF" else
                              f"AB count {n_actin}: the paper gives no number for the adherent model"),
-        "parameters": dict(par),
+        "parameters": {k: v for k, v in par.items() if k not in SOLVE_ONLY_TOPOLOGY_KEYS},
     }
 
 
