@@ -9,6 +9,7 @@ and mesh) are built once per model.
 
     python benchmarks/bench_solver_readings.py                      # CI config, 6 jobs
     python benchmarks/bench_solver_readings.py --key contact_pass_rtol --values 1e-6 1e-3
+    python benchmarks/bench_solver_readings.py --set contact_pass_rtol=1e-3   # releases 0, 1 with loose passes
     python benchmarks/bench_solver_readings.py --config config/config.yaml --jobs suspended/compression/hybrid
 
 RESULT lines: iterations per increment of each value (goal: at most 3 on average).
@@ -103,8 +104,13 @@ def main(argv=None):
     ap.add_argument("--jobs", nargs="+", default=list(JOBS), help="model/case/variant")
     ap.add_argument("--key", default="contact_releases_per_increment", help="a key of the solver section")
     ap.add_argument("--values", nargs="+", default=["0", "1"], help="read as YAML")
+    ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="solver keys fixed for every run, e.g. contact_pass_rtol=1e-3")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
+    for text in args.set:
+        key, _, value = text.partition("=")
+        cfg["solver"][key] = _value(value)
     values = [_value(v) for v in args.values]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
