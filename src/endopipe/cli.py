@@ -236,7 +236,7 @@ def cmd_solve(args) -> int:
     if args.case not in CASES[args.model]:
         raise UsageError(f"--case {args.case}: model {args.model!r} has no case {args.case!r}; "
                          f"its cases: {', '.join(CASES[args.model])}")
-    if (args.model == "dome") != (args.shear_reference is not None):
+    if ((args.model, args.case) == ("dome", "shear")) != (args.shear_reference is not None):
         raise UsageError("--shear-reference is required for dome/shear and allowed only there")
     import time
 

@@ -14,8 +14,8 @@ MODELS = ("suspended", "adherent", "flat", "dome")
 CASES = {
     "suspended": ("compression", "tension"),
     "adherent": ("compression",),
-    "flat": ("compression", "shear"),
-    "dome": ("shear",),
+    "flat": ("compression", "shear", "biaxial"),
+    "dome": ("shear", "biaxial"),
 }
 
 #: The intact cell and the knockouts (paper: "every cytoskeletal part knocked out in turn").
@@ -39,7 +39,7 @@ REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF
 
 #: Values of the ``step`` column of a run's curve.csv that belong to the main load step (the
 #: prestress, the pipettes' bond and pull-back, and the shear's force-controlled step do not).
-MAIN_LOAD_STEPS = ("compression", "stretch", "shear")
+MAIN_LOAD_STEPS = ("compression", "stretch", "shear", "biaxial")
 
 #: Keys of the config's `topology` section that the load cases read and the cytoskeleton
 #: generator does not: they do not shape a frame (topology and mesh), so study points that

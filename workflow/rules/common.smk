@@ -147,8 +147,9 @@ def run_status_files_of(wildcards):
 
 
 def shear_reference(wildcards):
-    """dome/shear applies the flat model's (hybrid) shear force of the same tree."""
-    if wildcards.model == "dome":
+    """dome/shear applies the flat model's (hybrid) shear force of the same tree (dome/biaxial
+    needs no reference)."""
+    if wildcards.model == "dome" and wildcards.case == "shear":
         return {"shear_reference": f"{wildcards.root}/runs/flat/shear/hybrid/status.json"}
     return {}
 

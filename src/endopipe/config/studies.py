@@ -101,9 +101,10 @@ def parse_run(text: str) -> tuple[str, str, str]:
 
 
 def with_reference_runs(jobs) -> tuple:
-    """The (model, case, variant) jobs plus flat/shear/hybrid when a dome job needs its force."""
+    """The (model, case, variant) jobs plus flat/shear/hybrid when a dome/shear job needs its
+    force (dome/biaxial needs none)."""
     jobs = list(jobs)
-    if any(m == "dome" for m, c, v in jobs) and ("flat", "shear", "hybrid") not in jobs:
+    if any((m, c) == ("dome", "shear") for m, c, v in jobs) and ("flat", "shear", "hybrid") not in jobs:
         jobs.append(("flat", "shear", "hybrid"))
     return tuple(jobs)
 

@@ -33,7 +33,7 @@ CONSISTENCY_CHECKS = (
     "consistency_no_csk_no_filament_force",
 )
 QUALITATIVE_CHECKS = ("dome_vs_flat_nucleus_eps1",)
-STIFFENING_RE = re.compile(r"^stiffening_(suspended|adherent|flat|dome)_(compression|tension|shear)_"
+STIFFENING_RE = re.compile(r"^stiffening_(suspended|adherent|flat|dome)_(compression|tension|shear|biaxial)_"
                            r"(hybrid|no_AF|no_MT|no_IF|no_CSK)$")
 
 

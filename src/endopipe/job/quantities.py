@@ -3,7 +3,8 @@
 Each quantity is {"value", "unit"[, "note"]}; units are "pN", "um", "um^2", "Pa", "1".  The
 groups, in the order they are written: the load curve's last main-step point, the nucleus
 strains, the case's own measures (shear strain and stress, the tension's secant modulus
-sigma / eps with sigma = f / (pi R^2)), the case summary of `endopipe.job.loadcases`, the
+sigma / eps with sigma = f / (pi R^2); for biaxial the shear strains in x-z and y-z, the cell's
+volume change from the prestressed state and the substrate tractions), the case summary of `endopipe.job.loadcases`, the
 prestressed state (the cytoskeleton readings of the suspended cell), the filament forces and
 the solver's figures.
 """
@@ -26,7 +27,10 @@ class Quantities(dict):
 
 
 def _unit_of(key: str) -> str:
-    return "pN" if key.endswith("_pN") else ("um" if key.endswith("_um") else "1")
+    for suffix, unit in (("_pN_per_um", "pN/um"), ("_pN", "pN"), ("_um", "um")):
+        if key.endswith(suffix):
+            return unit
+    return "1"
 
 
 def run_quantities(model, case: str, cfg: dict, outcome, filaments: pd.DataFrame) -> Quantities:
@@ -37,8 +41,13 @@ def run_quantities(model, case: str, cfg: dict, outcome, filaments: pd.DataFrame
     q.put("max_deformation", last["deformation"], "1", outcome.summary.get("deformation_measure", ""))
     q.put("reaction_force_at_max", last["force_pN"], "pN")
     _nucleus_strains(q, model, outcome.result.state)
-    if case == "shear":
+    if case in ("shear", "biaxial"):
         _cytoplasm_shear(q, model, outcome.result.state)
+    if case == "biaxial":
+        _cytoplasm_shear(q, model, outcome.result.state, plane=(1, 2), suffix="_yz")
+        q.put("cell_volume_change", post.cell_volume_um3(model, outcome.result.state)
+              / post.cell_volume_um3(model, outcome.prestressed.state) - 1.0, "1",
+              "final volume of cytoplasm and nucleus over the prestressed one, minus 1")
     for key, value in outcome.summary.items():
         if isinstance(value, (int, float)):
             q.put(key, value, _unit_of(key))
@@ -75,10 +84,13 @@ def _nucleus_strains(q: Quantities, model, state):
             q.put(key, ns[key], "1", "principal logarithmic strain")
 
 
-def _cytoplasm_shear(q: Quantities, model, state):
-    for key, value in post.cytoplasm_shear_strain(model, state, plane=(0, 2)).items():
+def _cytoplasm_shear(q: Quantities, model, state, plane=(0, 2), suffix: str = ""):
+    """The cytoplasm's engineering shear strain in `plane` (x-z: the shear's load plane; the
+    biaxial case also y-z, its keys ending in `suffix`)."""
+    name = "x-z plane of the load" if tuple(plane) == (0, 2) else "xy"[plane[0]] + "-z plane"
+    for key, value in post.cytoplasm_shear_strain(model, state, plane=plane).items():
         if np.isscalar(value):
-            q.put(key, value, "1", "engineering shear strain (angle change) in the x-z plane of the load")
+            q.put(key + suffix, value, "1", f"engineering shear strain (angle change) in the {name}")
 
 
 def _tension_measures(q: Quantities, model, cfg: dict, outcome, last):

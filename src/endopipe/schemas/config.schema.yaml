@@ -856,6 +856,46 @@ properties:
                 type: string
                 enum: [x_increment, rigid_increment, x_total]
                 default: x_increment
+          biaxial: &biaxial_case
+            description: 'Bottom face bonded to a substrate stretched in plane, top free (paper, Discussion: "compression (in radial direction) represents an approximate equivalent of biaxial tension ... biaxial tension (in circumferential and axial directions) should be preferred in the future, corresponding to the real load of the endothelial cells in the arterial wall"). Bottom bonded (fixed) through the prestress, then every bottom node goes to u = (stretch_x (X - Xc), stretch_y (Y - Yc), 0), (Xc, Yc) the centre of the bottom face.'
+            type: object
+            additionalProperties: false
+            properties:
+              enabled:
+                description: Run this load case (bool).
+                type: boolean
+                default: true
+              variants:
+                description: 'Cytoskeleton knockout variants to run (paper Section 3.6): hybrid = everything, no_AF = no AFs or ABs, no_MT, no_IF, no_CSK = continuum and membrane only.'
+                type: array
+                items:
+                  type: string
+                  enum: *id001
+                uniqueItems: true
+                minItems: 1
+                default: *id001
+              prestress_increments:
+                description: Increments of the prestress step (AF/AB prestrain ramped in with zero load) (1).
+                type: integer
+                default: 4
+                minimum: 1
+                maximum: 1000
+              n_increments:
+                description: Initial number of increments of the stretch step; the step size then adapts (cut back on failure, grown after easy increments) (1).
+                type: integer
+                default: 5
+                minimum: 1
+                maximum: 10000
+              stretch_x: &biaxial_stretch
+                description: 'Engineering strain of the substrate in x (1): u_x = stretch_x (X - Xc) at the bottom face. Default 0.07: Meza et al., Cell. Mol. Bioeng. 12 (2019) 311-325, used 7% cyclic tensile strain with 1 Pa shear stress as the conditions of a healthy coronary artery, and 3-5% as those near a stenosis.'
+                type: number
+                default: 0.07
+                exclusiveMinimum: -1
+                maximum: 0.5
+                x-bound-reason: 'a stretch of -100% or less folds the substrate onto its centre; above 50% is beyond the arterial wall''s physiological range (Meza et al. 2019: 3-7%) and the coarse slab meshes'
+              stretch_y:
+                <<: *biaxial_stretch
+                description: 'Engineering strain of the substrate in y (1): u_y = stretch_y (Y - Yc); any ratio to stretch_x (0 = uniaxial in x). Default 0.07 (equibiaxial, Meza et al., Cell. Mol. Bioeng. 12 (2019) 311-325: 7% cyclic strain in a healthy coronary artery, 3-5% near a stenosis).'
       dome:
         description: Dome cell.
         type: object
@@ -892,6 +932,7 @@ properties:
                 default: 20
                 minimum: 1
                 maximum: 10000
+          biaxial: *biaxial_case
   solver:
     description: Newton-Raphson solver settings (docs/solver.md).
     type: object
@@ -995,8 +1036,8 @@ properties:
             uniqueItems: true
             items:
               type: string
-              pattern: "^(suspended|adherent|flat|dome)/(compression|tension|shear)/(hybrid|no_AF|no_MT|no_IF|no_CSK)$"
-              x-pattern-reason: model/case/variant with model in suspended, adherent, flat, dome; case in compression, tension, shear; variant in hybrid, no_AF, no_MT, no_IF, no_CSK
+              pattern: "^(suspended|adherent|flat|dome)/(compression|tension|shear|biaxial)/(hybrid|no_AF|no_MT|no_IF|no_CSK)$"
+              x-pattern-reason: model/case/variant with model in suspended, adherent, flat, dome; case in compression, tension, shear, biaxial; variant in hybrid, no_AF, no_MT, no_IF, no_CSK
           overrides:
             description: 'Config values every point changes, as dotted key paths, e.g. {mesh.size_factor: 2.0}; each key must be a setting of this schema (not of studies or validation).'
             type: object
