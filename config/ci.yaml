@@ -39,6 +39,14 @@ studies:
     overrides: {mesh.size_factor: 3.0}
     sweep: {key: cases.flat.shear.top_face, values: [x_increment, rigid_increment, x_total]}
     quantities: [shear_force_pN, nucleus_max_eps1, cytoplasm_max_shear_strain]
+  biaxial_strain: {enabled: false}
+  biaxial_strain_coarse:         # a new name: the default's points are at size factor 2 and go to 10%
+    description: Flat cell on an equibiaxially stretched substrate, 3 and 7% (CI meshes; 7% is the main tree's run).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_CSK]
+    points:
+      strain_3pct: {cases.flat.biaxial.stretch_x: 0.03, cases.flat.biaxial.stretch_y: 0.03}
+      strain_7pct: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.07}
+    quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, nucleus_max_eps1, cell_volume_change]
   readings_compression: {enabled: false}
   readings_tension: {enabled: false}
   readings:                      # a new name: a study's points merge key by key with the default's

@@ -145,12 +145,26 @@ cases:
       n_increments: 20
       top_displacement_fraction: 0.15
       top_face: x_increment        # x from the prestressed state, y and z free; or rigid_increment, x_total (config/README.md)
+    biaxial:                       # bottom bonded to a substrate stretched in plane (the paper's discussion), top free
+      enabled: true
+      variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
+      prestress_increments: 4
+      n_increments: 5
+      stretch_x: 0.07              # 7% (Meza et al. 2019, healthy coronary artery)
+      stretch_y: 0.07
   dome:
     shear:
       enabled: true
       variants: [hybrid]
       prestress_increments: 4
       n_increments: 20
+    biaxial:
+      enabled: true
+      variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
+      prestress_increments: 4
+      n_increments: 5
+      stretch_x: 0.07
+      stretch_y: 0.07
 
 solver:
   linear_solver: pardiso           # measured fastest here (docs/solver.md)
@@ -231,6 +245,16 @@ studies:
     overrides: {mesh.size_factor: 2.0, cases.flat.compression.plates: sliding}
     sweep: {key: materials.membrane.shear_modulus_Pa, values: [3.3e+1, 3.3e+3, 3.3e+5]}
     quantities: [reaction_force_at_max, nucleus_max_eps1, nucleus_min_eps3]
+  biaxial_strain:                  # the paper's discussion: biaxial tension is the real load in the arterial wall
+    description: Flat cell on an equibiaxially stretched substrate, 3 to 10% (Meza et al. 2019 - 7% healthy coronary artery, 3-5% near a stenosis).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_CSK]
+    overrides: {mesh.size_factor: 2.0}
+    points:
+      strain_3pct: {cases.flat.biaxial.stretch_x: 0.03, cases.flat.biaxial.stretch_y: 0.03}
+      strain_5pct: {cases.flat.biaxial.stretch_x: 0.05, cases.flat.biaxial.stretch_y: 0.05}
+      strain_7pct: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.07}
+      strain_10pct: {cases.flat.biaxial.stretch_x: 0.10, cases.flat.biaxial.stretch_y: 0.10}
+    quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, substrate_traction_y_pN_per_um, nucleus_max_eps1, cytoplasm_max_shear_strain, cell_volume_change]
 
 # ---- the reproduction check (results/validation.csv); every tolerance with its reason ----
 validation:

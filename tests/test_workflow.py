@@ -30,18 +30,19 @@ def test_dry_run_of_the_default_config(repo):
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
     assert set(counts) <= RULES, f"unknown rules: {set(counts) - RULES}"
-    # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves.  Studies: no job runs twice.  mesh_convergence's
-    # size-1 point is the main config (it reads results/); its size-2 point has the config of
-    # flat_shear_cytoplasm_modulus at 170 Pa, af_prestrain at -0.24, load_steps at 20
-    # increments, flat_compression_faces bonded_bottom and flat_shear_top_face x_increment, so
-    # one tree runs their 8 distinct jobs; then 3 x 1 + 3 x 1 (the other moduli and prestrains),
+    # main tree: 5 + 5 + 5 + 5 + 1 + 1 solves and 5 + 5 biaxial (flat, dome).  Studies: no job
+    # runs twice.  mesh_convergence's size-1 point is the main config (it reads results/); its
+    # size-2 point has the config of flat_shear_cytoplasm_modulus at 170 Pa, af_prestrain at
+    # -0.24, load_steps at 20 increments, flat_compression_faces bonded_bottom,
+    # flat_shear_top_face x_increment and biaxial_strain at 7%, so one tree runs their 8 + 2
+    # distinct jobs; then 3 x 1 + 3 x 1 (the other moduli and prestrains),
     # 2 x 2 (load_steps 10, 40), 1 x 2 (flat_compression_faces sliding, whose tree
     # flat_compression_membrane's paper modulus shares), 2 x 3 (flat_shear_top_face's other
     # readings), 8 x 8 (each reading's tree holds 5 tension and 3 compression jobs of
     # readings_tension and readings_compression), 2 x 3 (readings_compression's two support
-    # readings) and 2 x 1 (the other membrane moduli)
-    assert counts["solve"] == 22 + 8 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2
-    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 and counts["collect_study"] == 9
+    # readings), 2 x 1 (the other membrane moduli) and 3 x 2 (biaxial_strain at 3, 5 and 10%)
+    assert counts["solve"] == 32 + 10 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2 + 6
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 + 3 and counts["collect_study"] == 10
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
     # frames (topology + mesh) are shared by every tree with the same geometry, topology and
     # mesh sections: the main 4; the size-2 trees (mesh_convergence's, and the studies at size 2
@@ -62,10 +63,10 @@ def test_dry_run_of_the_load_cases(repo):
     res = snakemake(repo, "runs")
     assert res.returncode == 0, res.stderr
     counts = job_counts(res.stdout)
-    assert counts["solve"] == 22 and counts["collect_runs"] == 1 and counts["runs"] == 1
+    assert counts["solve"] == 32 and counts["collect_runs"] == 1 and counts["runs"] == 1  # 22 + 10 biaxial
     # the longest solves first: priority = the runtime estimate (minutes) of the model and case
     priority = solve_priorities(res.stdout)
-    assert len(priority) == 22
+    assert len(priority) == 32
     longest = priority["results/runs/suspended/compression/no_MT/status.json"]
     assert longest == max(priority.values()) > priority["results/runs/suspended/tension/no_MT/status.json"] \
         > priority["results/runs/adherent/compression/hybrid/status.json"] \

@@ -20,6 +20,10 @@ SLOWEST_RUN_AT_PAPER_DENSITY_MIN = {
     ("flat", "compression"): 2.0,
     ("flat", "shear"): 5.5,
     ("dome", "shear"): 4.5,
+    # not measured at the paper's density: the CI mesh (size factor 2.5) took 20 s for the
+    # slowest (hybrid) of flat and dome, against 25-43 s for flat shear there
+    ("flat", "biaxial"): 5.5,
+    ("dome", "biaxial"): 5.5,
 }
 MESH_EXPONENT = 3.5
 MARGIN = 2.0

@@ -15,7 +15,7 @@ VARIANT_COLOURS = {"hybrid": "#1b1b1b", "no_AF": "#d62728", "no_MT": "#1f77b4", 
 FIGURE_15_16 = (("Fig. 15(a)", "suspended", "compression"), ("Fig. 15(b)", "suspended", "tension"),
                 ("Fig. 16", "adherent", "compression"), ("Fig. 16", "flat", "compression"))
 DEFORMATION_LABELS = {"compression": "compression (plate travel / initial size)", "tension": "elongation / L0",
-                      "shear": "top displacement / height"}
+                      "shear": "top displacement / height", "biaxial": "substrate strain in x (stretch_x)"}
 
 
 def _curve_of(run_dir: Path):
