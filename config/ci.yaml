@@ -47,6 +47,15 @@ studies:
       strain_3pct: {cases.flat.biaxial.stretch_x: 0.03, cases.flat.biaxial.stretch_y: 0.03}
       strain_7pct: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.07}
     quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, nucleus_max_eps1, cell_volume_change]
+  biaxial_ratio: {enabled: false}
+  biaxial_ratio_coarse:          # a new name: the default's points are at size factor 2
+    description: Flat cell stretched 7% in x, stretch_y / stretch_x = 1, 0.5 and 0 (CI meshes; 1 is the main tree's run).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_CSK]
+    points:
+      equibiaxial: {}
+      half: {cases.flat.biaxial.stretch_y: 0.035}
+      uniaxial: {cases.flat.biaxial.stretch_y: 0.0}
+    quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, substrate_traction_y_pN_per_um, nucleus_max_eps1, cell_volume_change]
   readings_compression: {enabled: false}
   readings_tension: {enabled: false}
   readings:                      # a new name: a study's points merge key by key with the default's

@@ -255,6 +255,15 @@ studies:
       strain_7pct: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.07}
       strain_10pct: {cases.flat.biaxial.stretch_x: 0.10, cases.flat.biaxial.stretch_y: 0.10}
     quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, substrate_traction_y_pN_per_um, nucleus_max_eps1, cytoplasm_max_shear_strain, cell_volume_change]
+  biaxial_ratio:                   # an artery's circumferential and axial strains differ
+    description: Flat cell stretched 7% in x, with stretch_y / stretch_x = 1, 0.5 and 0 (equibiaxial to uniaxial).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_CSK]
+    overrides: {mesh.size_factor: 2.0}
+    points:
+      equibiaxial: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.07}
+      half: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.035}
+      uniaxial: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.0}
+    quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, substrate_traction_y_pN_per_um, nucleus_max_eps1, nucleus_min_eps3, cytoplasm_max_shear_strain, cell_volume_change]
 
 # ---- the reproduction check (results/validation.csv); every tolerance with its reason ----
 validation:

@@ -34,15 +34,17 @@ def test_dry_run_of_the_default_config(repo):
     # runs twice.  mesh_convergence's size-1 point is the main config (it reads results/); its
     # size-2 point has the config of flat_shear_cytoplasm_modulus at 170 Pa, af_prestrain at
     # -0.24, load_steps at 20 increments, flat_compression_faces bonded_bottom,
-    # flat_shear_top_face x_increment and biaxial_strain at 7%, so one tree runs their 8 + 2
+    # flat_shear_top_face x_increment, biaxial_strain at 7% and biaxial_ratio's equibiaxial
+    # point, so one tree runs their 8 + 2
     # distinct jobs; then 3 x 1 + 3 x 1 (the other moduli and prestrains),
     # 2 x 2 (load_steps 10, 40), 1 x 2 (flat_compression_faces sliding, whose tree
     # flat_compression_membrane's paper modulus shares), 2 x 3 (flat_shear_top_face's other
     # readings), 8 x 8 (each reading's tree holds 5 tension and 3 compression jobs of
     # readings_tension and readings_compression), 2 x 3 (readings_compression's two support
-    # readings), 2 x 1 (the other membrane moduli) and 3 x 2 (biaxial_strain at 3, 5 and 10%)
-    assert counts["solve"] == 32 + 10 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2 + 6
-    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 + 3 and counts["collect_study"] == 10
+    # readings), 2 x 1 (the other membrane moduli), 3 x 2 (biaxial_strain at 3, 5 and 10%) and
+    # 2 x 2 (biaxial_ratio's half and uniaxial points)
+    assert counts["solve"] == 32 + 10 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2 + 6 + 4
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 + 3 + 2 and counts["collect_study"] == 11
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
     # frames (topology + mesh) are shared by every tree with the same geometry, topology and
     # mesh sections: the main 4; the size-2 trees (mesh_convergence's, and the studies at size 2
