@@ -16,7 +16,7 @@ from endopipe.config import (ConfigError, describe_layers, dump_config, load_con
                              parse_override)
 from endopipe.frame.frame_summary import SummaryInputError
 
-from endopipe.names import CASES, MODELS, VARIANTS  # import-light: no numpy
+from endopipe.names import CASES, MODELS, SHEAR_REFERENCE, VARIANTS  # import-light: no numpy
 
 
 class UsageError(Exception):
@@ -236,7 +236,7 @@ def cmd_solve(args) -> int:
     if args.case not in CASES[args.model]:
         raise UsageError(f"--case {args.case}: model {args.model!r} has no case {args.case!r}; "
                          f"its cases: {', '.join(CASES[args.model])}")
-    if ((args.model, args.case) == ("dome", "shear")) != (args.shear_reference is not None):
+    if ((args.model, args.case) in SHEAR_REFERENCE) != (args.shear_reference is not None):
         raise UsageError("--shear-reference is required for dome/shear and allowed only there")
     import time
 

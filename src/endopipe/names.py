@@ -34,6 +34,10 @@ REMOVED_FAMILIES = {
     "no_CSK": ("AF", "AB", "MT", "IF"),
 }
 
+#: (model, case) -> the run whose result it needs: the dome's shear applies the force of the flat
+#: cell's hybrid shear (paper 2.4.1).
+SHEAR_REFERENCE = {("dome", "shear"): ("flat", "shear", "hybrid")}
+
 #: Region ids of mesh cells (gmsh physical volumes, the ``region`` cell data of VTU files).
 REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF": 6, "MT": 7}
 

@@ -16,7 +16,7 @@ from endopipe.config import (ConfigError, canonical_json, config_digest, describ
 from endopipe.config.job_estimates import solve_runtime_min
 from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
 # every model, case and knockout variant there is (endopipe.names; `MODELS` below is the config's)
-from endopipe.names import CASES, MODELS as ALL_MODELS, SOLVE_ONLY_TOPOLOGY_KEYS, VARIANTS
+from endopipe.names import CASES, MODELS as ALL_MODELS, SHEAR_REFERENCE, SOLVE_ONLY_TOPOLOGY_KEYS, VARIANTS
 
 # The start of the shell command of the rules whose jobs do numerical work (topology, mesh,
 # collect_frame, solve and the report): one BLAS/OpenMP/MKL thread per job; with -j2 on two
@@ -33,13 +33,15 @@ except ConfigError as exc:
     # the message ends with the file (or --config) each bad key is set in
     raise WorkflowError(str(exc)) from None
 
-# Experimental curves (data/experimental/README.md) are checked here too, before any job.
+# Experimental curves (data/experimental/README.md) are checked here too, before any job; the
+# report overlays the same folder's curves.
+EXPERIMENTAL_DIR = "data/experimental"
 from endopipe.results.experimental import ExperimentalCurveError, validate_experimental_dir
 
 try:
-    EXPERIMENTAL_CURVES = validate_experimental_dir("data/experimental")
+    EXPERIMENTAL_CURVES = validate_experimental_dir(EXPERIMENTAL_DIR)
 except ExperimentalCurveError as exc:
-    raise WorkflowError(f"{exc}\nFix or remove the file(s) above in data/experimental/.") from None
+    raise WorkflowError(f"{exc}\nFix or remove the file(s) above in {EXPERIMENTAL_DIR}/.") from None
 
 EXPERIMENTAL_FILES = sorted(str(c.path) for c in EXPERIMENTAL_CURVES)
 
@@ -94,12 +96,17 @@ def config_of(*sections, frame=False):
     """
 
     def params(wildcards):
-        cfg = CONFIGS[wildcards.root]
-        picked = {"geometry": {m: cfg["geometry"][m] for m in frame_shapes(cfg, wildcards.model)}}
-        picked.update({k: frame_section(cfg, k) if frame else cfg[k] for k in sections})
-        return digest_of(picked)
+        return digest_of(_config_read(CONFIGS[wildcards.root], wildcards.model, sections, frame))
 
     return params
+
+
+def _config_read(cfg, model, sections, frame=False):
+    """The part of `cfg` a rule reads for `model`: its frame's geometries and `sections` (with
+    `frame`, as the frame rules read them)."""
+    picked = {"geometry": {m: cfg["geometry"][m] for m in frame_shapes(cfg, model)}}
+    picked.update({k: frame_section(cfg, k) if frame else cfg[k] for k in sections})
+    return picked
 
 
 def frame_shapes(cfg, model):
@@ -113,8 +120,7 @@ def frame_shapes(cfg, model):
 
 def _frame_config(cfg, model):
     """What a model's frame (topology and mesh) is built from, as canonical text."""
-    return canonical_json({"geometry": {m: cfg["geometry"][m] for m in frame_shapes(cfg, model)},
-                           "topology": frame_section(cfg, "topology"), "mesh": cfg["mesh"]})
+    return canonical_json(_config_read(cfg, model, ("topology", "mesh"), frame=True))
 
 
 # (tree, model) -> the tree whose frame the tree's solves read: the first tree (the main one
@@ -149,9 +155,10 @@ def run_status_files_of(wildcards):
 def shear_reference(wildcards):
     """dome/shear applies the flat model's (hybrid) shear force of the same tree (dome/biaxial
     needs no reference)."""
-    if wildcards.model == "dome" and wildcards.case == "shear":
-        return {"shear_reference": f"{wildcards.root}/runs/flat/shear/hybrid/status.json"}
-    return {}
+    reference = SHEAR_REFERENCE.get((wildcards.model, wildcards.case))
+    if reference is None:
+        return {}
+    return {"shear_reference": f"{wildcards.root}/runs/{'/'.join(reference)}/status.json"}
 
 
 def study_point_summaries(wildcards):

@@ -59,7 +59,7 @@ rule report:
         studies=" ".join(STUDIES),
         config_name=config_files_name(),
         results=MAIN,
-        experimental_dir="data/experimental",  # the folder whose curves common.smk checks (EXPERIMENTAL_FILES)
+        experimental_dir=EXPERIMENTAL_DIR,  # the folder whose curves common.smk checks (EXPERIMENTAL_FILES)
     threads: 1
     conda:
         "../envs/endopipe.yaml"

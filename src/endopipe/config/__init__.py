@@ -20,7 +20,8 @@ from endopipe.config.studies import study_problems
 
 __all__ = ["ConfigError", "apply_overrides", "canonical_json", "check_config", "config_digest", "describe_layers",
            "dump_config", "format_path", "load_config", "load_layered_config", "load_schema", "merge_configs",
-           "origin_hint", "parse_override", "read_config_file", "snakemake_layers", "validate_config", "write_config"]
+           "origin_hint", "parse_override", "read_config_file", "snakemake_layers", "validate_config",
+           "validated_section", "write_config"]
 
 
 def validate_config(cfg, source: str | None = None, layers=None) -> dict:
@@ -34,6 +35,13 @@ def validate_config(cfg, source: str | None = None, layers=None) -> dict:
         if not layers:
             raise
         raise ConfigError(exc.problems, exc.source, origin_hint(exc, layers), exc.single_key) from None
+
+
+def validated_section(cfg, section: str) -> dict:
+    """One top-level section of `cfg` with every default filled from the schema and checked
+    (the rest of the config left at its defaults); raises `ConfigError` naming each bad key.
+    A section of a config read with `load_config` comes back unchanged."""
+    return validate_config({section: (cfg or {}).get(section)})[section]
 
 
 def load_config(path, overrides: dict | None = None) -> dict:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from endopipe.config.canonical import canonical_json
 from endopipe.config.layers import apply_overrides
 from endopipe.config.schema import ConfigError, _show, check_config, load_schema
-from endopipe.names import CASES  # the cases of each model (import-light, for the Snakefile)
+from endopipe.names import CASES, SHEAR_REFERENCE  # import-light, for the Snakefile
 
 MAIN_ROOT = "results"  # the default of `results_root`: the main tree of a config
 NOT_OVERRIDABLE = ("studies", "validation", "results_root")
@@ -101,11 +101,13 @@ def parse_run(text: str) -> tuple[str, str, str]:
 
 
 def with_reference_runs(jobs) -> tuple:
-    """The (model, case, variant) jobs plus flat/shear/hybrid when a dome/shear job needs its
-    force (dome/biaxial needs none)."""
+    """The (model, case, variant) jobs plus the runs they need (`names.SHEAR_REFERENCE`: the
+    flat/shear/hybrid run whose force a dome/shear job applies; dome/biaxial needs none)."""
     jobs = list(jobs)
-    if any((m, c) == ("dome", "shear") for m, c, v in jobs) and ("flat", "shear", "hybrid") not in jobs:
-        jobs.append(("flat", "shear", "hybrid"))
+    for model, case, _variant in list(jobs):
+        reference = SHEAR_REFERENCE.get((model, case))
+        if reference is not None and reference not in jobs:
+            jobs.append(reference)
     return tuple(jobs)
 
 

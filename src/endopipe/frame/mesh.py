@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from endopipe.atomic import write_text, write_with
-from endopipe.config import validate_config
+from endopipe.config import validated_section
 from endopipe.frame.geometry import CellGeometry, build_geometry, hexagon_corners_um
 from endopipe.frame import mesh_quality as mq
 from endopipe.names import REGION_IDS
@@ -154,9 +154,9 @@ def _set_options(seed: int) -> None:
 # ---------------------------------------------------------------------------- config
 def mesh_params(cfg: dict) -> dict:
     """The `mesh` section of `cfg`, every default filled from the config schema and checked
-    against it (`endopipe.config.validate_config`); raises `ConfigError` (a ValueError) naming
+    against it (`endopipe.config.validated_section`); raises `ConfigError` (a ValueError) naming
     each bad key.  A config read with `endopipe.config.load_config` comes back unchanged."""
-    return validate_config({"mesh": (cfg or {}).get("mesh")})["mesh"]
+    return validated_section(cfg, "mesh")
 
 
 # ---------------------------------------------------------------------------- sizes

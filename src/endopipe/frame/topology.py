@@ -57,7 +57,7 @@ from pathlib import Path
 import numpy as np
 
 from endopipe.atomic import write_text
-from endopipe.config import ConfigError, validate_config
+from endopipe.config import ConfigError, validated_section
 from endopipe.frame.geometry import CellGeometry, Ellipsoid, build_geometry
 from endopipe.names import MODELS, SOLVE_ONLY_TOPOLOGY_KEYS
 
@@ -82,10 +82,10 @@ class TopologyError(ConfigError):
 # ---------------------------------------------------------------------------- config
 def topology_params(cfg: dict) -> dict:
     """The `topology` section of `cfg`, every default filled from the config schema and checked
-    against it (`endopipe.config.validate_config`); raises `ConfigError` naming each bad key.
+    against it (`endopipe.config.validated_section`); raises `ConfigError` naming each bad key.
 
     A config read with `endopipe.config.load_config` comes back unchanged."""
-    return validate_config({"topology": (cfg or {}).get("topology")})["topology"]
+    return validated_section(cfg, "topology")
 
 
 # ---------------------------------------------------------------------------- distances

@@ -257,7 +257,7 @@ def _adherent_compression(model, cfg, options, on_increment, _):
     cc = _case_cfg(cfg, "adherent", "compression")
     height = cfg["geometry"]["adherent"]["height_um"]
     base = model.face_nodes("base")
-    supports = [Dirichlet((3 * base[:, None] + np.arange(3)).ravel())]
+    supports = [Dirichlet(model.dofmap.translation_dofs(base).ravel())]
     outer = model.outer_nodes()
     rec = _Recorder(_at_rest, on_increment)
     pre = run_prestress(model, cfg, cc, supports, options, rec)
@@ -359,7 +359,7 @@ def _slab_compression_prescribed(model, cfg, cc, thickness_um, options, on_incre
     return CaseOutcome(rec.rows, res, pre, summary)
 
 
-def _top_face_node_weights_um2(model, face: str = "top") -> np.ndarray:
+def _face_node_weights_um2(model, face: str = "top") -> np.ndarray:
     """Integral of every node's surface shape function over the reference face `face` (um^2)."""
     from endopipe.fem.elements.quadrature import shape_functions, tri_rule
 
@@ -376,7 +376,7 @@ def _top_face_node_weights_um2(model, face: str = "top") -> np.ndarray:
 
 
 def top_face_area_um2(model) -> float:
-    return float(_top_face_node_weights_um2(model).sum())
+    return float(_face_node_weights_um2(model).sum())
 
 
 def top_face_traction_forces(model, total_force_pN: float, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -385,7 +385,7 @@ def top_face_traction_forces(model, total_force_pN: float, axis: int = 0) -> tup
     Consistent lumping: node weights are the integrals of the surface shape functions over the
     reference top face (for 6-node triangles the corners get 0 and the mid-edge nodes 1/3).
     """
-    w = _top_face_node_weights_um2(model)
+    w = _face_node_weights_um2(model)
     nodes = np.unique(model.face_tris("top"))
     return 3 * nodes + axis, total_force_pN * w[nodes] / w.sum()
 
@@ -419,7 +419,7 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
     t = cfg["geometry"]["flat"]["thickness_um"]
     bottom = model.face_nodes("bottom")
     top = model.face_nodes("top")
-    supports = [Dirichlet((3 * bottom[:, None] + np.arange(3)).ravel())]
+    supports = [Dirichlet(model.dofmap.translation_dofs(bottom).ravel())]
     rec = _Recorder(_at_rest, on_increment)
     pre = run_prestress(model, cfg, cc, supports, options, rec)
 
@@ -461,7 +461,7 @@ def _slab_shear(model, cfg, options, on_increment, shear_total_force_pN):
 # --------------------------------------------------------------------------------------------
 def bottom_face_centre_um(model) -> np.ndarray:
     """(Xc, Yc) of the reference bottom face: its area centroid (int x dA / A)."""
-    w = _top_face_node_weights_um2(model, "bottom")
+    w = _face_node_weights_um2(model, "bottom")
     x0 = model.state0.x0_um
     return (w[:, None] * x0[:, :2]).sum(axis=0) / w.sum()
 
@@ -533,7 +533,7 @@ def _slab_biaxial(model, cfg, options, on_increment, _):
     bottom = model.face_nodes("bottom")
     x0_bottom = model.state0.x0_um[bottom]
     centre = bottom_face_centre_um(model)
-    dofs = (3 * bottom[:, None] + np.arange(3)).ravel()
+    dofs = model.dofmap.translation_dofs(bottom).ravel()
     supports = [Dirichlet(dofs)]
     rec = _Recorder(_at_rest, on_increment)
     pre = run_prestress(model, cfg, cc, supports, options, rec)

@@ -47,7 +47,7 @@ class CellModel:
     def floating_translation_dofs(self) -> np.ndarray:
         """Translational DOFs of the nodes that are not mesh nodes (centrosome, MT inner nodes)."""
         nodes = np.arange(self.n_mesh_nodes, self.dofmap.n_nodes)
-        return (3 * nodes[:, None] + np.arange(3)).ravel()
+        return self.dofmap.translation_dofs(nodes).ravel()
 
     @property
     def n_mesh_nodes(self) -> int:

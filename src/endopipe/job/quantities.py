@@ -124,7 +124,7 @@ def _prestressed_state(q: Quantities, model, pre):
                   "engineering strain against the meshed length")
             q.put(f"prestress_{fam}_force_mean_pN", sub["force_pN"].mean(), "pN")
     for key, value in post.prestress_network_summary(model, pre_fil).items():
-        q.put(key, value, "pN" if key.endswith("_pN") else "1")
+        q.put(key, value, _unit_of(key))
 
 
 def _filament_forces(q: Quantities, filaments: pd.DataFrame):
