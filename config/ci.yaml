@@ -56,6 +56,28 @@ studies:
       half: {cases.flat.biaxial.stretch_y: 0.035}
       uniaxial: {cases.flat.biaxial.stretch_y: 0.0}
     quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, substrate_traction_y_pN_per_um, nucleus_max_eps1, cell_volume_change]
+  compression_as_stretch: {enabled: false}
+  compression_as_stretch_coarse:  # a new name: the default's runs every knockout at size factor 2
+    description: Flat cell stretched 7% equibiaxially beside flat compression to 12.66%, bottom bonded or both faces sliding (CI meshes).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_CSK, flat/compression/hybrid, flat/compression/no_CSK]
+    overrides: {cases.flat.compression.compression_from_biaxial: true, cases.flat.compression.n_increments: 5}
+    points:
+      bonded_bottom: {}
+      sliding: {cases.flat.compression.plates: sliding}
+    quantities: [nucleus_max_eps1, nucleus_min_eps3, cell_volume_change, AF_max_force_pN]
+  biaxial_moduli: {enabled: false}
+  biaxial_moduli_coarse:          # a new name: the default's points are at size factor 2
+    description: Flat cell stretched 7% with the continuum moduli scaled together or the nucleus's alone (CI meshes; default is the main tree's run).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_CSK]
+    points:
+      default: {}
+      moduli_x0.5: {materials.cytoplasm.shear_modulus_Pa: {times: 0.5}, materials.cytoplasm.bulk_modulus_Pa: {times: 0.5},
+                    materials.nucleus.shear_modulus_Pa: {times: 0.5}, materials.nucleus.bulk_modulus_Pa: {times: 0.5}}
+      moduli_x2: {materials.cytoplasm.shear_modulus_Pa: {times: 2.0}, materials.cytoplasm.bulk_modulus_Pa: {times: 2.0},
+                  materials.nucleus.shear_modulus_Pa: {times: 2.0}, materials.nucleus.bulk_modulus_Pa: {times: 2.0}}
+      nucleus_ratio_x0.5: {materials.nucleus.shear_modulus_Pa: {times: 0.5}, materials.nucleus.bulk_modulus_Pa: {times: 0.5}}
+      nucleus_ratio_x2: {materials.nucleus.shear_modulus_Pa: {times: 2.0}, materials.nucleus.bulk_modulus_Pa: {times: 2.0}}
+    quantities: [nucleus_max_eps1, nucleus_min_eps3, cell_volume_change, reaction_force_at_max]
   readings_compression: {enabled: false}
   readings_tension: {enabled: false}
   readings:                      # a new name: a study's points merge key by key with the default's
@@ -69,3 +91,7 @@ studies:
       axis_along_diameter: {topology.sphere_load_axis: along_fa_hexagon_diameter}
       actin_first: {topology.prestress_order: actin_first}
     quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN]
+
+validation:
+  compression_as_stretch_study: compression_as_stretch_coarse
+  modulus_insensitivity_study: biaxial_moduli_coarse

@@ -138,6 +138,7 @@ cases:
       n_increments: 20
       compression: 0.5
       plates: bonded_bottom        # prescribed faces, bottom bonded; or sliding, contact (config/README.md)
+      compression_from_biaxial: false  # true: compress to 1 - 1/((1+stretch_x)(1+stretch_y)) of cases.flat.biaxial (study compression_as_stretch)
     shear:
       enabled: true
       variants: [hybrid]
@@ -264,12 +265,38 @@ studies:
       half: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.035}
       uniaxial: {cases.flat.biaxial.stretch_x: 0.07, cases.flat.biaxial.stretch_y: 0.0}
     quantities: [reaction_force_at_max, substrate_traction_x_pN_per_um, substrate_traction_y_pN_per_um, nucleus_max_eps1, nucleus_min_eps3, cytoplasm_max_shear_strain, cell_volume_change]
+  compression_as_stretch:          # the paper's discussion: "compression (in radial direction) represents an approximate equivalent of biaxial tension"
+    description: Flat cell stretched 7% equibiaxially on its substrate beside flat compression to the thickness strain that stretch gives an incompressible solid (1 - 1/1.07^2 = 12.66%), with the bottom bonded (the paper's compression, our default reading) or both faces sliding (the homogeneous equivalent).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_AF, flat/biaxial/no_MT, flat/biaxial/no_IF, flat/biaxial/no_CSK,
+           flat/compression/hybrid, flat/compression/no_AF, flat/compression/no_MT, flat/compression/no_IF, flat/compression/no_CSK]
+    overrides: {mesh.size_factor: 2.0, cases.flat.compression.compression_from_biaxial: true, cases.flat.compression.n_increments: 5}
+    points:
+      bonded_bottom: {}
+      sliding: {cases.flat.compression.plates: sliding}
+    quantities: [nucleus_max_eps1, nucleus_min_eps3, nucleus_eps1_p99, cell_volume_change, AF_max_force_pN, MT_max_axial_force_pN]
+  biaxial_moduli:                  # EURASIP J. Adv. Signal Process. 2010, 616091: under a prescribed substrate stretch the shape hardly depends on the absolute modulus, but on the nucleus/cytoplasm ratio
+    description: Flat cell stretched 7% equibiaxially (the main case; the hybrid fails at 13% of the EURASIP study's 15%) with the cytoplasm's and nucleus's moduli scaled together by 0.5 and 2 (the shape should not change) or the nucleus's alone (the nucleus/cytoplasm ratio; it should).
+    runs: [flat/biaxial/hybrid, flat/biaxial/no_CSK]
+    overrides: {mesh.size_factor: 2.0}
+    points:
+      default: {}
+      moduli_x0.5: {materials.cytoplasm.shear_modulus_Pa: {times: 0.5}, materials.cytoplasm.bulk_modulus_Pa: {times: 0.5},
+                    materials.nucleus.shear_modulus_Pa: {times: 0.5}, materials.nucleus.bulk_modulus_Pa: {times: 0.5}}
+      moduli_x2: {materials.cytoplasm.shear_modulus_Pa: {times: 2.0}, materials.cytoplasm.bulk_modulus_Pa: {times: 2.0},
+                  materials.nucleus.shear_modulus_Pa: {times: 2.0}, materials.nucleus.bulk_modulus_Pa: {times: 2.0}}
+      nucleus_ratio_x0.5: {materials.nucleus.shear_modulus_Pa: {times: 0.5}, materials.nucleus.bulk_modulus_Pa: {times: 0.5}}
+      nucleus_ratio_x2: {materials.nucleus.shear_modulus_Pa: {times: 2.0}, materials.nucleus.bulk_modulus_Pa: {times: 2.0}}
+    quantities: [nucleus_max_eps1, nucleus_min_eps3, nucleus_eps1_p99, cell_volume_change, reaction_force_at_max]
 
 # ---- the reproduction check (results/validation.csv); every tolerance with its reason ----
 validation:
   default_relative_tolerance: 0.1
   several_times_factor: 2.0        # "several times stiffer" read as at least 2x
   mesh_convergence_study: mesh_convergence
+  compression_as_stretch_study: compression_as_stretch   # the paper's compression-as-stretch claim
+  modulus_insensitivity_study: biaxial_moduli            # the EURASIP 2010 modulus claim
+  equivalence_relative_tolerance: 0.15   # as the nucleus-strain targets: a difference we accept between two models is "approximately"
+  modulus_relative_tolerance: 0.1        # the default relative tolerance: "hardly depends" <= it < "does depend"
   tolerances:
     nuc_eps1_susp_comp: {relative: 0.15, reason: "peak nucleus strain: mesh-sensitive (paper 3-4% on halving h) and sensitive to the AF set, which the paper does not give in full"}
     nuc_eps1_susp_tens: {relative: 0.15, reason: "as nuc_eps1_susp_comp"}

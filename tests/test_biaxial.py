@@ -181,3 +181,36 @@ def test_the_run_quantities_of_a_biaxial_run(no_csk):
         assert np.isfinite(q[key]["value"]), key
     # no_CSK: the prestress leaves the bonded cell unloaded
     assert abs(out.summary["prestress_substrate_force_x_pN"]) < 1e-6 * out.summary["substrate_force_x_pN"]
+
+
+# ---- 3. the bonded no_CSK case under mesh refinement ------------------------------------------
+
+
+def _no_csk_at_size(tmp_path, size_factor):
+    cfg = load_config("config/ci.yaml")
+    cfg["mesh"]["size_factor"] = size_factor
+    cfg["cases"]["flat"]["biaxial"].update(n_increments=2, prestress_increments=1)  # 7%, the default
+    d = tmp_path / f"size_{size_factor:g}"
+    d.mkdir()
+    write_topology("flat", cfg, d / "flat.json", d / "flat.png")
+    write_mesh("flat", cfg, d / "flat.json", d / "flat.vtu", d / "flat.npz", d / "flat_q.json")
+    model = build_cell_model("flat", cfg, load_mesh(d / "flat.npz"), load_topology(d / "flat.json"), "no_CSK")
+    out = run_case(model, "biaxial", cfg, solver_options(cfg, lambda msg: None, model))
+    q = run_quantities(model, "biaxial", cfg, out, filament_table(model, out.result.state, out.result.load))
+    return {k: v["value"] for k, v in q.items() if isinstance(v["value"], float)}, len(model.state0.x0_um)
+
+
+def test_the_bonded_no_csk_case_converges_under_mesh_refinement(tmp_path):
+    """Element size halved (size factor 2 -> 1, the paper's density; about 4x the equations): the
+    substrate forces move by 0.4% and the nucleus strains by 1.2% at most (measured), inside the
+    paper's own 3-4% for halving h (Section 2.5).  The peak cytoplasm shear strain sits
+    at the bonded bottom edge, a corner singularity, and is left out."""
+    coarse, n_coarse = _no_csk_at_size(tmp_path, 2.0)
+    fine, n_fine = _no_csk_at_size(tmp_path, 1.0)
+    assert n_fine > 3 * n_coarse  # a real refinement
+    change = {k: abs(fine[k] / coarse[k] - 1.0) for k in ("substrate_force_x_pN", "substrate_force_y_pN",
+                                                         "nucleus_max_eps1", "nucleus_min_eps3",
+                                                         "nucleus_eps1_p99", "nucleus_eps3_p01")}
+    print({k: f"{v:.2%}" for k, v in change.items()})
+    assert change["substrate_force_x_pN"] < 0.01 and change["substrate_force_y_pN"] < 0.01
+    assert max(change[k] for k in change if k.startswith("nucleus")) < 0.035

@@ -129,6 +129,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--run-status", required=True, metavar="STATUS_CSV", help="results/run_status.csv")
     p.add_argument("--runs-dir", required=True, metavar="DIR", help="results/runs (for the curves)")
     p.add_argument("--convergence", metavar="CHANGES_CSV", help="changes.csv of the mesh convergence study")
+    p.add_argument("--compression-as-stretch", metavar="STUDY_SUMMARY_CSV",
+                   help="study_summary.csv of validation.compression_as_stretch_study")
+    p.add_argument("--modulus-insensitivity", metavar="STUDY_SUMMARY_CSV",
+                   help="study_summary.csv of validation.modulus_insensitivity_study")
     p.add_argument("--out-csv", required=True, metavar="FILE")
     p.set_defaults(func=cmd_validate)
 
@@ -291,10 +295,14 @@ def cmd_collect_study(args) -> int:
 
 def cmd_validate(args) -> int:
     cfg = _config(args)
-    _existing("--summary/--run-status/--convergence", [args.summary, args.run_status, args.convergence])
+    _existing("--summary/--run-status/--convergence/--compression-as-stretch/--modulus-insensitivity",
+              [args.summary, args.run_status, args.convergence, args.compression_as_stretch,
+               args.modulus_insensitivity])
     from endopipe.results.validation import write_validation
 
-    table = write_validation(cfg, args.summary, args.run_status, args.runs_dir, args.out_csv, args.convergence)
+    claims = {"compression_as_stretch": args.compression_as_stretch, "modulus_insensitivity": args.modulus_insensitivity}
+    table = write_validation(cfg, args.summary, args.run_status, args.runs_dir, args.out_csv, args.convergence,
+                             claims)
     counts = table["verdict"].value_counts().to_dict()
     print("verdicts: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     return 0

@@ -167,9 +167,18 @@ def study_point_summaries(wildcards):
 
 
 def convergence_changes(wildcards):
-    """changes.csv of the mesh convergence study, when the config has it."""
-    name = CFG["validation"]["mesh_convergence_study"]
-    return {"convergence": f"{MAIN}/studies/{name}/changes.csv"} if name in STUDIES else {}
+    """changes.csv of the mesh convergence study, and study_summary.csv of the claim studies
+    (validation.compression_as_stretch_study, validation.modulus_insensitivity_study), those the
+    config has."""
+    studies = {"convergence": ("mesh_convergence_study", "changes.csv"),
+               "compression_as_stretch": ("compression_as_stretch_study", "study_summary.csv"),
+               "modulus_insensitivity": ("modulus_insensitivity_study", "study_summary.csv")}
+    out = {}
+    for option, (key, file_name) in studies.items():
+        name = CFG["validation"][key]
+        if name in STUDIES:
+            out[option] = f"{MAIN}/studies/{name}/{file_name}"
+    return out
 
 
 def frame_targets():

@@ -28,7 +28,9 @@ rule validate:
         config=resolved_config(MAIN),
         results=MAIN,
         sections=digest_of({k: CFG[k] for k in ("validation", "geometry")}),
-        convergence=lambda wildcards, input: f"--convergence {input.convergence}" if "convergence" in input.keys() else "",
+        studies=lambda wildcards, input: " ".join(
+            f"--{option.replace('_', '-')} {input[option]}" for option in
+            ("convergence", "compression_as_stretch", "modulus_insensitivity") if option in input.keys()),
     threads: 1
     conda:
         "../envs/endopipe.yaml"
@@ -37,7 +39,7 @@ rule validate:
         mem_mb=1000,
     shell:
         "endopipe validate --config {params.config} --summary {input.summary} --run-status {input.status}"
-        " --runs-dir {params.results}/runs {params.convergence} --out-csv {output} > {log} 2>&1"
+        " --runs-dir {params.results}/runs {params.studies} --out-csv {output} > {log} 2>&1"
 
 
 rule report:

@@ -117,8 +117,9 @@ def _problem_origins(problem: str, single_key: bool, layers) -> list[str]:
         return []
     exact = [lead]
     sections = []
-    if lead.startswith("studies.") and "validation.mesh_convergence_study" in problem:
-        exact.append("validation.mesh_convergence_study")
+    claim_key = re.search(r"validation\.(mesh_convergence|compression_as_stretch|modulus_insensitivity)_study", problem)
+    if lead.startswith("studies.") and claim_key:
+        exact.append(claim_key.group(0))
     elif not single_key and not lead.startswith(("studies.", "validation.")):
         # a check across keys (the nucleus fits inside the cell): the keys it names and its section
         exact += [p for p in _DOTTED_RE.findall(problem.split(" -- ", 1)[-1]) if p != lead]

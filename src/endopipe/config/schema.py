@@ -204,12 +204,50 @@ def _semantic_problems(cfg: dict, bad_paths: set[str], study_problems=None) -> l
         if study is not None and (study.get("sweep") or {}).get("key") != "mesh.size_factor":
             problems.append(f"studies.{name}.sweep.key: {_show((study.get('sweep') or {}).get('key'))} -- the mesh "
                             "convergence study (validation.mesh_convergence_study) must sweep mesh.size_factor")
+        problems += _claim_study_problems(cfg)
     if ok("materials.microtubule"):
         m = cfg["materials"]["microtubule"]
         if m["inner_diameter_um"] >= m["outer_diameter_um"]:
             problems.append(
                 f"materials.microtubule.inner_diameter_um: {_num(m['inner_diameter_um'])} -- must be < "
                 f"materials.microtubule.outer_diameter_um = {_num(m['outer_diameter_um'])}")
+    return problems
+
+
+MODULUS_POINTS = ("default", "moduli_x0.5", "moduli_x2", "nucleus_ratio_x0.5", "nucleus_ratio_x2")
+
+
+def _claim_study_problems(cfg: dict) -> list[str]:
+    """The studies the `claim_*` validation rows read have the runs and points those rows compare."""
+    problems = []
+    studies = cfg.get("studies") or {}
+    name = cfg["validation"]["compression_as_stretch_study"]
+    study = studies.get(name)
+    if study is not None and study.get("enabled", True):
+        runs = [str(r).split("/") for r in study.get("runs") or []]
+        paired = {v for m, c, v in runs if m == "flat" and c == "biaxial"} & {
+            v for m, c, v in runs if m == "flat" and c == "compression"}
+        if not paired:
+            problems.append(f"studies.{name}.runs: {_show(study.get('runs'))} -- the compression-as-stretch study "
+                            "(validation.compression_as_stretch_study) needs flat/biaxial/<variant> and "
+                            "flat/compression/<variant> of one variant, e.g. [flat/biaxial/hybrid, flat/compression/hybrid]")
+        key = "cases.flat.compression.compression_from_biaxial"
+        points = study.get("points") or {"": {}}
+        if not all({**(study.get("overrides") or {}), **(own or {})}.get(key) is True for own in points.values()):
+            problems.append(f"studies.{name}.overrides: {_show(study.get('overrides') or {})} -- the compression-as-stretch "
+                            f"study (validation.compression_as_stretch_study) compresses to the stretch's thickness "
+                            f"strain: give {key}: true")
+    name = cfg["validation"]["modulus_insensitivity_study"]
+    study = studies.get(name)
+    if study is not None and study.get("enabled", True):
+        missing = [p for p in MODULUS_POINTS if p not in (study.get("points") or {})]
+        if missing:
+            problems.append(f"studies.{name}.points: {_show(sorted(study.get('points') or {}))} -- the modulus study "
+                            f"(validation.modulus_insensitivity_study) needs the points {', '.join(MODULUS_POINTS)}; "
+                            f"missing: {', '.join(missing)}")
+        if not any(str(r).startswith("flat/biaxial/") for r in study.get("runs") or []):
+            problems.append(f"studies.{name}.runs: {_show(study.get('runs'))} -- the modulus study "
+                            "(validation.modulus_insensitivity_study) needs a flat/biaxial run, e.g. flat/biaxial/no_CSK")
     return problems
 
 

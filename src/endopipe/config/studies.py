@@ -139,6 +139,43 @@ def _point_overrides(spec: dict) -> list[tuple[str, object, dict]]:
     return [(point_name(sweep["key"], v), v, {**overrides, sweep["key"]: v}) for v in sweep["values"]]
 
 
+SCALE_KEY = "times"  # a study value {times: f} = f times the main config's value of that setting
+
+
+def _setting(cfg: dict, dotted: str):
+    node = cfg
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def resolve_scaled(base: dict, overrides: dict, where: str) -> tuple[dict, list[str]]:
+    """(`overrides` with every {times: f} replaced by f times the value `base` has for that key,
+    problems): a study states "the cytoplasm's modulus halved" as {times: 0.5}, so its points
+    follow the main config's value instead of repeating it (config/README.md, "Studies")."""
+    out, problems = {}, []
+    for key, value in (overrides or {}).items():
+        if not (isinstance(value, dict) and SCALE_KEY in value):
+            out[key] = value
+            continue
+        factor, current = value[SCALE_KEY], _setting(base, key)
+        if set(value) != {SCALE_KEY}:
+            problems.append(f"{where}.{key}: {_show(value)} -- a scaled value has the one key {SCALE_KEY}, "
+                            f"e.g. {{{SCALE_KEY}: 0.5}}")
+        elif isinstance(factor, bool) or not isinstance(factor, (int, float)) or not math.isfinite(factor) \
+                or factor <= 0:
+            problems.append(f"{where}.{key}: {_show(value)} -- {SCALE_KEY} must be a positive finite number, "
+                            f"e.g. {{{SCALE_KEY}: 0.5}}")
+        elif isinstance(current, bool) or not isinstance(current, (int, float)):
+            problems.append(f"{where}.{key}: {_show(value)} -- only a number setting can be scaled; "
+                            f"{key} is {_show(current)}: give its value instead")
+        else:
+            out[key] = float(current) * float(factor)
+    return out, problems
+
+
 def study_problems(cfg: dict) -> list[str]:
     """Problems of the `studies` section beyond the schema (keys exist, points valid, cases exist)."""
     problems: list[str] = []
@@ -194,6 +231,11 @@ def study_problems(cfg: dict) -> list[str]:
                 problems.append(f"{where}.sweep.values: {_show(spec['sweep']['values'])} -- two values give the "
                                 f"same folder name {point!r}; give distinct values")
             names.add(point)
+            label = f"{where}.points.{point}" if spec.get("points") else f"{where}.overrides"
+            overrides, scale_problems = resolve_scaled(cfg, overrides, label)
+            if scale_problems:
+                problems += [p for p in scale_problems if p not in problems]
+                continue
             try:
                 check_config(apply_overrides(_base_config(cfg), overrides))
             except ConfigError as exc:
@@ -280,6 +322,7 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
         if not spec.get("enabled", True):
             continue
         for point, value, overrides in _point_overrides(spec):
+            overrides, _ = resolve_scaled(base, overrides, f"studies.{name}")  # checked by study_problems
             point_cfg = check_config(apply_overrides(copy.deepcopy(base), overrides))
             runs = with_reference_runs(parse_run(r) for r in spec["runs"])
             key, folder = _config_key(point_cfg), f"{root}/studies/{name}/{point}"

@@ -13,6 +13,9 @@ Check ids (rows of results/validation.csv that are not paper numbers):
 - `dome_vs_flat_nucleus_eps1`: lower nucleus strain in the dome than in the flat model under
   the same shear (Section 3.5);
 - `flat_vs_adherent` (a paper row without a number): flat compression several times stiffer;
+- `claim_*`: two published claims about biaxial stretch, on studies: the paper's "compression
+  (in radial direction) represents an approximate equivalent of biaxial tension" and the
+  modulus insensitivity of a stretched cell (EURASIP J. Adv. Signal Process. 2010, 616091);
 - `consistency_*`: properties any correct run has, on any mesh (plate forces balance, the
   force-controlled shear reproduces the displacement-controlled one, no filament force
   without a cytoskeleton, every run converged).
@@ -33,6 +36,13 @@ CONSISTENCY_CHECKS = (
     "consistency_no_csk_no_filament_force",
 )
 QUALITATIVE_CHECKS = ("dome_vs_flat_nucleus_eps1",)
+#: Published claims beyond the paper's numbers, tested on studies (`endopipe.results.biaxial_claims`).
+CLAIM_CHECKS = (
+    "claim_compression_as_stretch_hybrid",
+    "claim_compression_as_stretch_no_CSK",
+    "claim_modulus_insensitivity_no_CSK",
+    "claim_modulus_insensitivity_hybrid",
+)
 STIFFENING_RE = re.compile(r"^stiffening_(suspended|adherent|flat|dome)_(compression|tension|shear|biaxial)_"
                            r"(hybrid|no_AF|no_MT|no_IF|no_CSK)$")
 
@@ -55,4 +65,4 @@ def target_ids() -> tuple[str, ...]:
 def is_check_id(text: str) -> bool:
     """A valid id of a validation row: a paper target, a fixed check or a stiffening check."""
     return (text in target_ids() or text in CONSISTENCY_CHECKS or text in QUALITATIVE_CHECKS
-            or STIFFENING_RE.match(text) is not None)
+            or text in CLAIM_CHECKS or STIFFENING_RE.match(text) is not None)

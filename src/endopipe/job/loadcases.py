@@ -285,6 +285,12 @@ def _slab_in_plane_supports(model, with_z: bool):
     return [Dirichlet(_dofs(a, (0, 1))), Dirichlet(_dofs(b, (1,)))]
 
 
+def incompressible_thickness_strain(stretch_x: float, stretch_y: float) -> float:
+    """The compression 1 - lambda_z of an incompressible solid stretched in plane by stretch_x and
+    stretch_y: lambda_z = 1 / (lambda_x lambda_y), lambda = 1 + stretch (7% equibiaxial -> 12.66%)."""
+    return 1.0 - 1.0 / ((1.0 + stretch_x) * (1.0 + stretch_y))
+
+
 def _slab_compression(model, cfg, options, on_increment, _):
     """Flat: top and bottom compressed symmetrically (paper 2.4.1; SPEC load case 4).
 
@@ -294,8 +300,16 @@ def _slab_compression(model, cfg, options, on_increment, _):
     (prestress included) and may pull on them (the pulling force is reported).  `contact`: the
     free slab is prestressed alone (it wrinkles under the AF prestrain), then two plates come
     in by unilateral frictionless contact.
+
+    `compression_from_biaxial: true` compresses to the thickness strain the biaxial case's
+    in-plane stretch gives an incompressible solid (`incompressible_thickness_strain`), the
+    paper's "compression (in radial direction) represents an approximate equivalent of biaxial
+    tension", instead of `compression`.
     """
     cc = _case_cfg(cfg, model.name, "compression")
+    if cc.get("compression_from_biaxial"):
+        biaxial = _case_cfg(cfg, model.name, "biaxial")
+        cc = {**cc, "compression": incompressible_thickness_strain(biaxial["stretch_x"], biaxial["stretch_y"])}
     t = cfg["geometry"]["flat"]["thickness_um"]
     if cc["plates"] != "contact":
         return _slab_compression_prescribed(model, cfg, cc, t, options, on_increment)

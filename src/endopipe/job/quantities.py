@@ -3,9 +3,9 @@
 Each quantity is {"value", "unit"[, "note"]}; units are "pN", "um", "um^2", "Pa", "1".  The
 groups, in the order they are written: the load curve's last main-step point, the nucleus
 strains, the case's own measures (shear strain and stress, the tension's secant modulus
-sigma / eps with sigma = f / (pi R^2); for biaxial the shear strains in x-z and y-z, the cell's
-volume change from the prestressed state and the substrate tractions), the case summary of `endopipe.job.loadcases`, the
-prestressed state (the cytoskeleton readings of the suspended cell), the filament forces and
+sigma / eps with sigma = f / (pi R^2); for biaxial the shear strains in x-z and y-z and the
+substrate tractions), the cell's volume change from the prestressed state, the case summary of
+`endopipe.job.loadcases`, the prestressed state (the cytoskeleton readings of the suspended cell), the filament forces and
 the solver's figures.
 """
 from __future__ import annotations
@@ -45,9 +45,9 @@ def run_quantities(model, case: str, cfg: dict, outcome, filaments: pd.DataFrame
         _cytoplasm_shear(q, model, outcome.result.state)
     if case == "biaxial":
         _cytoplasm_shear(q, model, outcome.result.state, plane=(1, 2), suffix="_yz")
-        q.put("cell_volume_change", post.cell_volume_um3(model, outcome.result.state)
-              / post.cell_volume_um3(model, outcome.prestressed.state) - 1.0, "1",
-              "final volume of cytoplasm and nucleus over the prestressed one, minus 1")
+    q.put("cell_volume_change", post.cell_volume_um3(model, outcome.result.state)
+          / post.cell_volume_um3(model, outcome.prestressed.state) - 1.0, "1",
+          "final volume of cytoplasm and nucleus over the prestressed one, minus 1")
     for key, value in outcome.summary.items():
         if isinstance(value, (int, float)):
             q.put(key, value, _unit_of(key))

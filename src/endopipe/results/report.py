@@ -6,11 +6,13 @@ paper's numbers counted apart from our checks, in a compact table), the models a
 cytoskeletons, the prestressed state, force-deformation curves per case with the knockouts (and
 experimental curves where the experimental-data folder has them), knockout bars laid out like the
 paper's Figures 15-16, the cytoskeleton readings, nucleus and cytoplasm strain pictures, the
-paper-vs-ours table, where we differ and why, mesh convergence, studies, and provenance (config,
+paper-vs-ours table, where we differ and why, beyond the paper (biaxial stretch and the two
+claims tested on it), mesh convergence, studies, and provenance (config,
 versions, commit, per-run wall times).
 
 This module is the driver: each section is built by its own function (`report_headline`,
-`report_sections`, `readings_report`, `report_differences`, `report_provenance`), from the
+`report_sections`, `readings_report`, `report_differences`, `report_biaxial`,
+`report_provenance`), from the
 pieces of `html_parts`.
 """
 from __future__ import annotations
@@ -21,6 +23,7 @@ import pandas as pd
 
 from endopipe.atomic import write_text
 from endopipe.results.html_parts import html_page
+from endopipe.results.report_biaxial import biaxial_section
 from endopipe.results.readings_report import readings_section
 from endopipe.results.report_differences import differences_section
 from endopipe.results.report_headline import about_note, headline_section
@@ -60,6 +63,7 @@ def build_report(cfg: dict, results_dir, out_dir, *, experimental_dir, config_na
         keeping_warnings(strains_section(results, out, status)),
         validation_section(cfg, validation, status),
         differences_section(cfg, validation, summary),
+        keeping_warnings(biaxial_section(cfg, results, out, summary, validation)),
         convergence_section(cfg, results),
         studies_section(cfg, results, out),
     ]

@@ -23,7 +23,8 @@ import pandas as pd
 
 from endopipe.atomic import write_csv
 from endopipe.names import MAIN_LOAD_STEPS
-from endopipe.config.targets import CONSISTENCY_CHECKS, paper_targets
+from endopipe.config.targets import CLAIM_CHECKS, CONSISTENCY_CHECKS, paper_targets
+from endopipe.results import biaxial_claims
 
 # paper_targets.csv quantity -> our summary.csv quantity
 QUANTITY_NAMES = {
@@ -122,8 +123,11 @@ def tolerance_for(cfg_val: dict, target_id: str, paper: float, plus_minus: float
     return rel * abs(paper), f"relative {rel:g} (validation.default_relative_tolerance)"
 
 
-def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_changes_csv=None) -> pd.DataFrame:
-    """Every validation row (see the module docstring) as a DataFrame."""
+def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_changes_csv=None,
+             claim_study_summaries: dict | None = None) -> pd.DataFrame:
+    """Every validation row (see the module docstring) as a DataFrame.  `claim_study_summaries`:
+    {"compression_as_stretch" / "modulus_insensitivity": study_summary.csv of the study
+    validation.<name>_study} for the `claim_*` rows (missing: "not computed")."""
     summary = pd.read_csv(summary_csv)
     status = pd.read_csv(run_status_csv)
     runs_dir = Path(runs_dir)
@@ -157,6 +161,7 @@ def validate(cfg: dict, summary_csv, run_status_csv, runs_dir, convergence_chang
             rows.append(_recomputed_modulus_row(base, ours, cfg_val))
     rows += _stiffening_rows(summary, runs_dir)
     rows.append(_dome_vs_flat(summary))
+    rows += _claim_rows(cfg_val, claim_study_summaries or {})
     rows += _consistency_rows(summary, status, runs_dir)
     table = pd.DataFrame(rows, columns=COLUMNS)
     table["required"] = table["id"].isin(cfg_val["required"])
@@ -239,6 +244,53 @@ def _dome_vs_flat(summary: pd.DataFrame) -> dict:
                 verdict=NOT_COMPUTED if not np.isfinite(ratio) else (AGREES if ratio < 1 else DIFFERS))
 
 
+def _study_summary(path) -> pd.DataFrame | None:
+    return pd.read_csv(path) if path is not None and Path(path).exists() else None
+
+
+def _claim_rows(cfg_val: dict, study_summaries: dict) -> list[dict]:
+    """The two published claims about biaxial stretch (`endopipe.results.biaxial_claims`)."""
+    rows = []
+    common = dict(kind="published claim", model="flat", case="biaxial", unit="1", source_class="published_claim")
+    tol = cfg_val["equivalence_relative_tolerance"]
+    summary = _study_summary(study_summaries.get("compression_as_stretch"))
+    table = biaxial_claims.equivalence_table(summary) if summary is not None else pd.DataFrame()
+    for variant, why in (("hybrid", "the paper's cell"),
+                         ("no_CSK", "continuum and membrane only: how much of the difference the cytoskeleton makes")):
+        got = biaxial_claims.equivalence_verdict(table, variant, tol)
+        rows.append(_row(**common, id=f"claim_compression_as_stretch_{variant}", variant=variant,
+                         quantity="largest |compression - stretch| / |stretch| of the nucleus strains",
+                         ours=got["ours"], tolerance=tol,
+                         tolerance_rule=f"<= {tol:g} (validation.equivalence_relative_tolerance: as the "
+                                        "reproduction's nucleus-strain tolerance, a difference we accept between "
+                                        "two models counts as 'approximately')",
+                         where_in_paper="Discussion",
+                         note=(f"'compression (in radial direction) represents an approximate equivalent of biaxial "
+                               f"tension'; {why}; flat compression to 1 - 1/(lambda_x lambda_y) against the "
+                               f"biaxial stretch (study {cfg_val['compression_as_stretch_study'] or 'none'}); "
+                               + got["detail"]),
+                         verdict=got["verdict"]))
+    tol = cfg_val["modulus_relative_tolerance"]
+    summary = _study_summary(study_summaries.get("modulus_insensitivity"))
+    table = biaxial_claims.modulus_table(summary) if summary is not None else pd.DataFrame(
+        columns=biaxial_claims.MODULUS_COLUMNS)
+    for variant, why in (("no_CSK", "the claim's own model: neo-Hookean cytoplasm and nucleus (and our membrane)"),
+                         ("hybrid", "with the prestressed cytoskeleton, whose force does not scale with the moduli")):
+        got = biaxial_claims.modulus_verdict(table, variant, tol)
+        rows.append(_row(**common, id=f"claim_modulus_insensitivity_{variant}", variant=variant,
+                         quantity="largest relative change of a nucleus strain, moduli scaled together by 0.5 and 2",
+                         ours=got["ours"], tolerance=tol,
+                         tolerance_rule=f"<= {tol:g} with the moduli scaled together and > {tol:g} with the nucleus's "
+                                        "alone (validation.modulus_relative_tolerance: the default relative tolerance)",
+                         where_in_paper="EURASIP J. Adv. Signal Process. 2010, 616091",
+                         note=(f"under a prescribed substrate stretch the deformation hardly depends on the absolute "
+                               f"modulus but on the nucleus/cytoplasm ratio; {why} (study "
+                               f"{cfg_val['modulus_insensitivity_study'] or 'none'}); " + got["detail"]),
+                         verdict=got["verdict"]))
+    assert {r["id"] for r in rows} == set(CLAIM_CHECKS)
+    return rows
+
+
 def _consistency_rows(summary: pd.DataFrame, status: pd.DataFrame, runs_dir: Path) -> list[dict]:
     rows = []
     common = dict(kind="consistency", source_class="ours", where_in_paper="")
@@ -281,8 +333,9 @@ def _consistency_rows(summary: pd.DataFrame, status: pd.DataFrame, runs_dir: Pat
     return rows
 
 
-def write_validation(cfg, summary_csv, run_status_csv, runs_dir, out_csv, convergence_changes_csv=None) -> pd.DataFrame:
-    table = validate(cfg, summary_csv, run_status_csv, runs_dir, convergence_changes_csv)
+def write_validation(cfg, summary_csv, run_status_csv, runs_dir, out_csv, convergence_changes_csv=None,
+                     claim_study_summaries: dict | None = None) -> pd.DataFrame:
+    table = validate(cfg, summary_csv, run_status_csv, runs_dir, convergence_changes_csv, claim_study_summaries)
     write_csv(out_csv, table)
     return table
 

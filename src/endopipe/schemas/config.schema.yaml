@@ -814,6 +814,10 @@ properties:
                 type: string
                 enum: [bonded_bottom, sliding, contact]
                 default: bonded_bottom
+              compression_from_biaxial:
+                description: 'true = compress to the thickness strain the biaxial case''s in-plane stretch gives an incompressible solid, 1 - 1 / ((1 + stretch_x)(1 + stretch_y)) with cases.flat.biaxial.stretch_x and stretch_y (7% equibiaxial: 0.1266), instead of compression: the paper''s "compression (in radial direction) represents an approximate equivalent of biaxial tension" (Discussion); the study compression_as_stretch. false = compression.'
+                type: boolean
+                default: false
           shear:
             description: Bottom fixed, top face displaced in x, then the same load as forces (Sections 2.4.1, 3.5).
             type: object
@@ -1129,6 +1133,26 @@ properties:
         description: 'The study whose sweep of mesh.size_factor gives the mesh-convergence rows (paper Section 2.5: halving the element size changed nucleus strains by 3-4%); "" = none.'
         type: string
         default: mesh_convergence
+      compression_as_stretch_study:
+        description: 'The study that pairs each flat biaxial run with the flat compression to the same incompressible thickness strain (cases.flat.compression.compression_from_biaxial: true), for the paper''s "compression (in radial direction) represents an approximate equivalent of biaxial tension" (Discussion); "" = none.'
+        type: string
+        default: compression_as_stretch
+      modulus_insensitivity_study:
+        description: 'The study with points default, moduli_x0.5, moduli_x2 (cytoplasm and nucleus moduli scaled together) and nucleus_ratio_x0.5, nucleus_ratio_x2 (the nucleus''s alone) of a biaxial run, for the claim that under a prescribed substrate stretch the shape hardly depends on the absolute modulus but on the nucleus/cytoplasm ratio (EURASIP J. Adv. Signal Process. 2010, 616091); "" = none.'
+        type: string
+        default: biaxial_moduli
+      equivalence_relative_tolerance:
+        description: 'Largest |compression - stretch| / |stretch| of the nucleus strains (peak eps1 and eps3) for which flat compression counts as "an approximate equivalent of biaxial tension" (1).'
+        type: number
+        default: 0.15
+        minimum: 0
+        maximum: 10
+      modulus_relative_tolerance:
+        description: 'Largest relative change of a nucleus strain for which the shape "hardly depends" on a modulus factor of 0.5 or 2; the nucleus/cytoplasm ratio must change it by more (1).'
+        type: number
+        default: 0.1
+        minimum: 0
+        maximum: 10
       required:
         description: 'Ids of validation rows (targets and checks) whose verdict must be "agrees"; any other verdict, or a failed run, makes the final check rule fail after the report is written. Empty = nothing required.'
         type: array
