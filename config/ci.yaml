@@ -64,6 +64,7 @@ studies:
     points:
       bonded_bottom: {}
       sliding: {cases.flat.compression.plates: sliding}
+      sliding_soft_membrane: {cases.flat.compression.plates: sliding, materials.membrane.shear_modulus_Pa: {times: 1.0e-4}}
     quantities: [nucleus_max_eps1, nucleus_min_eps3, cell_volume_change, AF_max_force_pN]
   biaxial_moduli: {enabled: false}
   biaxial_moduli_coarse:          # a new name: the default's points are at size factor 2

@@ -273,6 +273,7 @@ studies:
     points:
       bonded_bottom: {}
       sliding: {cases.flat.compression.plates: sliding}
+      sliding_soft_membrane: {cases.flat.compression.plates: sliding, materials.membrane.shear_modulus_Pa: {times: 1.0e-4}}
     quantities: [nucleus_max_eps1, nucleus_min_eps3, nucleus_eps1_p99, cell_volume_change, AF_max_force_pN, MT_max_axial_force_pN]
   biaxial_moduli:                  # EURASIP J. Adv. Signal Process. 2010, 616091: under a prescribed substrate stretch the shape hardly depends on the absolute modulus, but on the nucleus/cytoplasm ratio
     description: Flat cell stretched 7% equibiaxially (the main case; the hybrid fails at 13% of the EURASIP study's 15%) with the cytoplasm's and nucleus's moduli scaled together by 0.5 and 2 (the shape should not change) or the nucleus's alone (the nucleus/cytoplasm ratio; it should).

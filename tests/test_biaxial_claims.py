@@ -241,3 +241,13 @@ def test_every_modulus_scaled_leaves_the_stretched_cell_as_it_was(flat):
     u0, u1 = base.result.state.u_um, stiff.result.state.u_um
     assert np.abs(u1 - u0).max() < 1e-6 * np.abs(u0).max()
     assert stiff.summary["substrate_force_x_pN"] == pytest.approx(3.0 * base.summary["substrate_force_x_pN"], rel=1e-6)
+
+
+@pytest.mark.parametrize("eps1_compression, words", [(0.06, "is an approximate equivalent"),
+                                                     (0.03, "is not an approximate equivalent")])
+def test_the_equivalence_sentence_says_the_verdict_and_the_figures(eps1_compression, words):
+    sentence = claims.equivalence_sentence(claims.equivalence_table(_equivalence_summary(eps1_compression)), 0.15)
+    assert words in sentence and "12.66%" in sentence and "7% biaxial stretch" in sentence
+    assert f"eps1 is {eps1_compression / 0.06 - 1:+.0%}" in sentence
+    assert claims.equivalence_sentence(claims.equivalence_table(pd.DataFrame(columns=["point", "variant", "case"])),
+                                       0.15) == ""

@@ -146,3 +146,53 @@ def modulus_verdict(table: pd.DataFrame, variant: str, tolerance: float) -> dict
             "detail": f"moduli scaled together by 0.5 and 2: largest nucleus-strain change {scaled:.1%} "
                       f"({scaled_label}); nucleus/cytoplasm ratio scaled by 0.5 and 2: "
                       + ", ".join(f"{p} {c:.1%}" for p, c in zip(MODULUS_RATIO, ratio_each))}
+
+
+def equivalence_sentence(table: pd.DataFrame, tolerance: float) -> str:
+    """The compression-as-stretch verdict in one sentence, from the hybrid and no_CSK pairs of the
+    study's first point ('' without a hybrid pair)."""
+    hybrid = equivalence_verdict(table, "hybrid", tolerance)
+    if hybrid["verdict"] == "not computed":
+        return ""
+    rows = table[(table.point == hybrid["point"]) & (table.variant == "hybrid")].set_index("quantity")
+
+    def magnitude(quantity):  # |compression| / |stretch| - 1
+        if quantity not in rows.index:
+            return math.nan
+        return abs(float(rows.at[quantity, "compression"])) / abs(float(rows.at[quantity, "biaxial"])) - 1.0
+
+    volume = (f", and the cell's volume changes by {rows.at['cell_volume_change', 'compression']:+.1%} against "
+              f"{rows.at['cell_volume_change', 'biaxial']:+.1%}" if "cell_volume_change" in rows.index else "")
+    no_csk = equivalence_verdict(table, "no_CSK", tolerance)
+    without = (f"; without the cytoskeleton the largest difference is {no_csk['ours']:.0%}"
+               if np.isfinite(no_csk["ours"]) else "")
+    others = []
+    for point in [p for p in dict.fromkeys(table["point"]) if p != hybrid["point"]]:
+        worst = {v: largest_change(table, "relative_difference", point=point, variant=v)[0] for v in ("hybrid", "no_CSK")}
+        others.append(f"{point} {worst['hybrid']:.0%} (no_CSK {worst['no_CSK']:.0%})")
+    without += f"; largest at the other points: {', '.join(others)}" if others else ""
+    stretch = float(rows["biaxial_stretch_x"].iloc[0])
+    squeeze = float(rows["compression_to"].iloc[0])
+    is_or_not = "is" if hybrid["verdict"] == "agrees" else "is not"
+    return (f"For this cell, flat compression to {squeeze:.2%} {is_or_not} an approximate equivalent of "
+            f"{stretch:.0%} biaxial stretch (tolerance {tolerance:.0%}): against the stretch its nucleus eps1 is "
+            f"{magnitude('nucleus_max_eps1'):+.0%} and |eps3| {magnitude('nucleus_min_eps3'):+.0%} (point "
+            f"{hybrid['point']})"
+            f"{volume}{without}.")
+
+
+def modulus_sentence(table: pd.DataFrame, tolerance: float) -> str:
+    """The modulus-insensitivity verdict in one sentence ('' without a no_CSK study)."""
+    own = modulus_verdict(table, "no_CSK", tolerance)
+    if own["verdict"] == "not computed":
+        return ""
+    hybrid = modulus_verdict(table, "hybrid", tolerance)
+    with_csk = (f"; with the prestressed cytoskeleton {hybrid['ours']:.1%} and {hybrid['ratio']:.1%}"
+                if hybrid["verdict"] != "not computed" else "")
+    holds = own["ours"] <= tolerance
+    ratio_holds = own["ratio"] > tolerance
+    return (f"Under a prescribed stretch the nucleus strains {'hardly' if holds else 'do'} depend on the "
+            f"absolute moduli (at most {own['ours']:.1%} for a factor 0.5 or 2, no cytoskeleton) and "
+            f"{'do' if ratio_holds else 'barely'} depend on the nucleus/cytoplasm ratio (at least "
+            f"{own['ratio']:.1%} for a factor 0.5 or 2; threshold {tolerance:.0%}){with_csk}: the claim "
+            f"{'holds' if own['verdict'] == 'agrees' else 'does not hold in full'} for this cell.")

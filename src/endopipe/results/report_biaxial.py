@@ -41,6 +41,7 @@ def biaxial_section(cfg: dict, results: Path, out: Path, summary: pd.DataFrame,
              "materials\", and \"biaxial tension (in circumferential and axial directions) should be preferred in the "
              "future\". The flat and dome cells are bonded to a substrate stretched in plane (the top free), "
              "7% equibiaxially by default (Meza et al. 2019, a healthy coronary artery).</p>"]
+    parts.append(_sentences_html(cfg, results))
     parts.append(_verdicts_html(validation))
     warnings: list[str] = []
     runs = summary[summary.case == "biaxial"]
@@ -55,6 +56,20 @@ def biaxial_section(cfg: dict, results: Path, out: Path, summary: pd.DataFrame,
     parts += _equivalence_html(cfg, results, out, warnings)
     parts += _modulus_html(cfg, results, out)
     return "".join(parts), warnings
+
+
+def _sentences_html(cfg: dict, results: Path) -> str:
+    """Each claim's verdict in one sentence (from its study; '' for a study not run)."""
+    sentences = []
+    _, summary = _study_summary(cfg, results, "compression_as_stretch_study")
+    if summary is not None:
+        sentences.append(biaxial_claims.equivalence_sentence(biaxial_claims.equivalence_table(summary),
+                                                             cfg["validation"]["equivalence_relative_tolerance"]))
+    _, summary = _study_summary(cfg, results, "modulus_insensitivity_study")
+    if summary is not None:
+        sentences.append(biaxial_claims.modulus_sentence(biaxial_claims.modulus_table(summary),
+                                                         cfg["validation"]["modulus_relative_tolerance"]))
+    return "".join(f"<p class='verdict'><b>{escape_html(s)}</b></p>" for s in sentences if s)
 
 
 def _verdicts_html(validation: pd.DataFrame) -> str:
@@ -135,10 +150,12 @@ def _equivalence_html(cfg: dict, results: Path, out: Path, warnings: list[str]) 
         figures = []
         for case in ("biaxial", "compression"):
             run = _point_run_dir(cfg, results, name, point, case)
-            for field, label in (("eps1_log_max", "eps1"), ("eps3_log_min", "eps3")):
+            for field, label, quantity in (("eps1_log_max", "eps1", "nucleus_max_eps1"),
+                                           ("eps3_log_min", "eps3", "nucleus_min_eps3")):
                 png = out / "figures" / f"equivalence_{case}_{label}.png"
                 err = try_render(render_nucleus_strain, run / "final.vtu", field, png,
-                                 title=f"flat {case} hybrid ({point}): nucleus {label}") if run else "no such point"
+                                 title=f"flat {case} hybrid ({point}): nucleus {label}",
+                                 clim=_common_limits(table, point, quantity)) if run else "no such point"
                 if err:
                     warnings.append(f"nucleus {label} of {name}/{point} flat/{case}: {err}")
                 else:
@@ -146,6 +163,15 @@ def _equivalence_html(cfg: dict, results: Path, out: Path, warnings: list[str]) 
         parts.append("<div class='grid'>" + "".join(figures) + "</div>")
         parts.append("<div class='scroll'>" + table_html(table.drop(columns=["biaxial_stretch_y"])) + "</div>")
     return parts
+
+
+def _common_limits(table: pd.DataFrame, point: str, quantity: str) -> tuple[float, float] | None:
+    """One colour range for the stretched and the compressed hybrid: from 0 to the larger peak."""
+    rows = table[(table.point == point) & (table.variant == "hybrid") & (table.quantity == quantity)]
+    if rows.empty:
+        return None
+    values = [float(rows["biaxial"].iloc[0]), float(rows["compression"].iloc[0]), 0.0]
+    return min(values), max(values)
 
 
 def _modulus_html(cfg: dict, results: Path, out: Path) -> list[str]:
