@@ -77,7 +77,7 @@ def test_point_folder_names_by_value_and_the_default_studies_keep_theirs(default
         "flat_compression_membrane": ["shear_modulus_Pa_33.0", "shear_modulus_Pa_3300.0", "shear_modulus_Pa_330000.0"],
         "biaxial_strain": ["strain_3pct", "strain_5pct", "strain_7pct", "strain_10pct"],
         "biaxial_ratio": ["equibiaxial", "half", "uniaxial"],
-        "compression_as_stretch": ["bonded_bottom", "sliding"],
+        "compression_as_stretch": ["bonded_bottom", "sliding", "sliding_soft_membrane"],
         "biaxial_moduli": ["default", "moduli_x0.5", "moduli_x2", "nucleus_ratio_x0.5", "nucleus_ratio_x2"],
     }
 

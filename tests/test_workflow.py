@@ -42,11 +42,11 @@ def test_dry_run_of_the_default_config(repo):
     # readings), 8 x 8 (each reading's tree holds 5 tension and 3 compression jobs of
     # readings_tension and readings_compression), 2 x 3 (readings_compression's two support
     # readings), 2 x 1 (the other membrane moduli), 3 x 2 (biaxial_strain at 3, 5 and 10%),
-    # 2 x 2 (biaxial_ratio's half and uniaxial points), 2 x 10 (compression_as_stretch: each
+    # 2 x 2 (biaxial_ratio's half and uniaxial points), 3 x 10 (compression_as_stretch: each
     # point's 5 stretches and 5 compressions) and 4 x 2 (biaxial_moduli's scaled points; its
     # default point is the size-2 tree's)
-    assert counts["solve"] == 32 + 10 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2 + 6 + 4 + 20 + 8
-    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 + 3 + 2 + 2 + 4
+    assert counts["solve"] == 32 + 10 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2 + 6 + 4 + 30 + 8
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 + 3 + 2 + 3 + 4
     assert counts["collect_study"] == 13
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
     # frames (topology + mesh) are shared by every tree with the same geometry, topology and
