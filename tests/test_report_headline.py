@@ -25,7 +25,8 @@ from test_validation import _write_tree
 # 3559) and 2 are not computed (no reference area, no convergence study); its 13 checks pass.
 # Spoiling 3 paper values and one curve's stiffening below leaves these counts:
 PAPER_LINE = "Paper's numbers: 15 of 21 agree (4 differ, 2 not computed)."
-CHECKS_LINE = "Internal checks: 12 of 13 pass (1 differs)."
+CHECKS_LINE = ("Internal checks: 12 of 13 pass (1 differs). Published claims tested beyond the paper: 0 of 4 hold "
+               "(4 not computed).")  # the claim rows, counted apart: this tree has no claim study
 SPOILT = ("nuc_eps1_susp_tens", "shear_force_flat", "ko_susp_tens_noaf")
 SUMMARY_NAME = {"shear_force": "shear_force_pN"}
 
@@ -101,7 +102,7 @@ def test_headline_counts_the_papers_numbers_apart_from_the_checks(tmp_path):
     # the full table keeps every row, with the verdict next to the id
     full = page.split("id='validation'", 1)[1].split("</table>", 1)[0]
     header, *body = _rows(full)
-    assert header.index("verdict") <= 2 and len(body) == 34
+    assert header.index("verdict") <= 2 and len(body) == 38
 
 
 def test_headline_names_the_config_and_its_mesh_density(tmp_path):

@@ -83,7 +83,8 @@ def _paper_numbers(cfg: dict, validation: pd.DataFrame, expected: bool, n_checks
             + "<div class='scroll'>" + table_html(compact, row_class=lambda r: str(r["verdict"]).replace(" ", ""))
             + "</div><p class='note'>Longer explanations: <a href='#differences'>where we differ, and why</a>. "
             f"The internal checks ({n_checks} rows: curve stiffening, the paper's statements "
-            "without a number, consistency) and every column: <a href='#validation'>the full table</a>.</p>")
+            "without a number, consistency) and every column: <a href='#validation'>the full table</a>. Two "
+            "published claims tested beyond the paper: <a href='#biaxial'>biaxial stretch</a>.</p>")
 
 
 def _paper_number_row(r, reasons: dict, expected: bool) -> dict:

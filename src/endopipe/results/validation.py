@@ -49,6 +49,8 @@ AGREES, DIFFERS, NOT_COMPUTED = "agrees", "differs", "not computed"
 # them); every other row is one of our checks (curve stiffening, the paper's statements without a
 # number, consistency).  The headline counts the two apart.
 PAPER_KINDS = ("paper target", "derived from the paper")
+# Rows that test a published claim beyond the paper's results (`claim_*`): counted apart from both.
+CLAIM_KIND = "published claim"
 
 
 def float_or_nan(text) -> float:
@@ -251,7 +253,7 @@ def _study_summary(path) -> pd.DataFrame | None:
 def _claim_rows(cfg_val: dict, study_summaries: dict) -> list[dict]:
     """The two published claims about biaxial stretch (`endopipe.results.biaxial_claims`)."""
     rows = []
-    common = dict(kind="published claim", model="flat", case="biaxial", unit="1", source_class="published_claim")
+    common = dict(kind=CLAIM_KIND, model="flat", case="biaxial", unit="1", source_class="published_claim")
     tol = cfg_val["equivalence_relative_tolerance"]
     summary = _study_summary(study_summaries.get("compression_as_stretch"))
     table = biaxial_claims.equivalence_table(summary) if summary is not None else pd.DataFrame()
@@ -341,10 +343,11 @@ def write_validation(cfg, summary_csv, run_status_csv, runs_dir, out_csv, conver
 
 
 def verdict_split(table: pd.DataFrame, status: pd.DataFrame, required=()) -> dict:
-    """Counts for the headline: runs, the paper's numbers, our checks and the required checks.
+    """Counts for the headline: runs, the paper's numbers, our checks, the published claims
+    tested beyond the paper and the required checks.
 
-    {"runs": {"total", "converged"}, "paper" / "checks" / "required": {"total", AGREES, DIFFERS,
-    NOT_COMPUTED}}; a required id without a row counts as not computed.
+    {"runs": {"total", "converged"}, "paper" / "checks" / "claims" / "required": {"total", AGREES,
+    DIFFERS, NOT_COMPUTED}}; a required id without a row counts as not computed.
     """
     def counts(verdicts) -> dict:
         verdicts = list(verdicts)
@@ -353,7 +356,9 @@ def verdict_split(table: pd.DataFrame, status: pd.DataFrame, required=()) -> dic
     paper = table["kind"].isin(PAPER_KINDS)
     by_id = dict(zip(table["id"], table["verdict"]))
     return {"runs": {"total": len(status), "converged": int((status["status"] == "converged").sum())},
-            "paper": counts(table.loc[paper, "verdict"]), "checks": counts(table.loc[~paper, "verdict"]),
+            "paper": counts(table.loc[paper, "verdict"]),
+            "checks": counts(table.loc[~paper & (table["kind"] != CLAIM_KIND), "verdict"]),
+            "claims": counts(table.loc[table["kind"] == CLAIM_KIND, "verdict"]),
             "required": counts(by_id.get(rid, NOT_COMPUTED) for rid in required)}
 
 
@@ -365,11 +370,14 @@ def _of(c: dict, word: str) -> str:
 
 
 def split_sentences(split: dict) -> tuple[str, str, str, str]:
-    """(runs, paper's numbers, internal checks, required checks) as short sentences."""
+    """(runs, paper's numbers, internal checks (and the published claims tested beyond the paper,
+    if any), required checks) as short sentences."""
     runs = split["runs"]
+    claims = split.get("claims", {"total": 0})
     return (f"Runs: {runs['converged']} of {runs['total']} converged.",
             f"Paper's numbers: {_of(split['paper'], 'agree')}.",
-            f"Internal checks: {_of(split['checks'], 'pass')}.",
+            f"Internal checks: {_of(split['checks'], 'pass')}."
+            + (f" Published claims tested beyond the paper: {_of(claims, 'hold')}." if claims["total"] else ""),
             f"Required checks: {_of(split['required'], 'agree')}." if split["required"]["total"]
             else "Required checks: none listed (validation.required).")
 
