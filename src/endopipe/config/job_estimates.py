@@ -4,10 +4,10 @@ A cluster executor turns `runtime` into the job's time limit, so an estimate mus
 The base is the slowest knockout variant of each load case measured at the paper's density
 (`mesh.size_factor: 1`, quadratic tetrahedra) on two cores, one job per core (docs/performance.md,
 "whole pipeline"): suspended compression no_MT 3595 s, suspended tension no_MT 1164 s, adherent
-compression about 600 s, flat shear 311 s, dome shear 270 s, flat compression 104 s.  Coarser
-meshes scale it by size_factor^-3.5 (measured: the CI hybrid sphere compression at size factor
-2.5 took 68 s against 1613 s at 1, a ratio of 2.5^-3.46), and the estimate doubles it for
-margin.
+compression about 600 s, flat shear 311 s, dome shear 270 s, flat compression 104 s, dome
+biaxial 293 s, flat biaxial 150 s.  Coarser meshes scale it by size_factor^-3.5 (measured: the CI
+hybrid sphere compression at size factor 2.5 took 68 s against 1613 s at 1, a ratio of
+2.5^-3.46), and the estimate doubles it for margin.
 """
 from __future__ import annotations
 
@@ -20,10 +20,10 @@ SLOWEST_RUN_AT_PAPER_DENSITY_MIN = {
     ("flat", "compression"): 2.0,
     ("flat", "shear"): 5.5,
     ("dome", "shear"): 4.5,
-    # not measured at the paper's density: the CI mesh (size factor 2.5) took 20 s for the
-    # slowest (hybrid) of flat and dome, against 25-43 s for flat shear there
-    ("flat", "biaxial"): 5.5,
-    ("dome", "biaxial"): 5.5,
+    # measured at the paper's density (7%, shared cores): flat hybrid 148 s and no_IF 150 s,
+    # dome hybrid 293 s and no_IF 289 s
+    ("flat", "biaxial"): 2.5,
+    ("dome", "biaxial"): 5.0,
 }
 MESH_EXPONENT = 3.5
 MARGIN = 2.0
