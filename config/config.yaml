@@ -177,6 +177,7 @@ solver:
   max_iterations: 25
   contact_releases_per_increment: 0      # 1: no adhesive plate nodes, but coarse flat compression fails
   contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes
+  contact_update: passes                # in_newton: releases inside Newton near convergence, no new pass
 
 # ---- output of every run folder (config/README.md, "output") ----
 output:

@@ -198,6 +198,8 @@ CATALOGUE = [
         "'some_pairs'", "must be one of 'all_pairs', 'layers_and_verticals'"),
     Bad("unknown_name", "linear-solver-choice", at("solver.linear_solver", "mumps"), "solver.linear_solver",
         "'mumps'", "must be one of 'pardiso'"),
+    Bad("unknown_name", "contact-update-choice", at("solver.contact_update", "semi_smooth"), "solver.contact_update",
+        "'semi_smooth'", "must be one of 'passes', 'in_newton'"),
     Bad("unknown_name", "flat-compression-plates-choice", at("cases.flat.compression.plates", "glued"),
         "cases.flat.compression.plates", "'glued'", "must be one of 'bonded_bottom', 'sliding', 'contact'"),
 

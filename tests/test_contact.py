@@ -1,4 +1,5 @@
-"""Frictionless rigid-plate contact: Hertz, releases, the contact options, the stabilisation.
+"""Frictionless rigid-plate contact: Hertz, releases, the contact options, contact changes
+inside Newton, the stabilisation.
 
 Small problems are a linear substructure (a fixed stiffness matrix on the z DOFs of a few
 nodes, x and y held), so that every active-set pass is one linear solve and every expected
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 
 from endopipe.fem.elements.solid import SolidElementSet
-from endopipe.fem.contact import RigidPlane, plane_force
+from endopipe.fem.contact import PlaneContacts, RigidPlane, plane_force, plane_pulling_force_pN
 from endopipe.fem.materials import NeoHookean
 from endopipe.fem.newton import solve
 from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
@@ -392,7 +393,146 @@ def test_released_node_beyond_the_reactivation_depth_is_put_back_on_the_plate():
     np.testing.assert_allclose(res.residual[2::3], r01, atol=1e-9)
 
 
-# ---- 4. the pseudo-viscous stabilisation on a coarse cell ---------------------------------------
+# ---- 4. contact changes inside Newton (SolverOptions.contact_update = "in_newton") ---------------
+
+
+def _springs(update, releases, **options):
+    sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
+    plate = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8)
+    opt = SolverOptions(linear_solver="superlu", contact_releases_per_increment=releases, contact_update=update,
+                        **options)
+    return solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=1)], opt), plate
+
+
+def test_in_newton_releases_without_a_new_pass_and_keeps_the_anti_cycling_rule():
+    """The two springs (closed forms above) with contact_update "in_newton": the linear problem
+    converges in every iterate, so the set changes inside Newton (activate B and C, then release
+    C) in one pass.  One release allowed: C is released (z_C = 0.79, r_B = -0.56 pN), as with
+    passes (3 passes there).  No release allowed (the default): C is kept and pulls 0.05 pN, as
+    with passes: the in-Newton update obeys contact_releases_per_increment."""
+    res, plate = _springs("in_newton", 1)
+    rec = res.increments[-1]
+    assert set(res.contact_active["plate"]) == {0}
+    assert res.state.x_um[1, 2] == pytest.approx(0.79, abs=1e-12)
+    assert res.residual[2] == pytest.approx(-0.56, abs=1e-9)
+    assert plane_pulling_force_pN(res, plate) == 0.0
+    assert rec["active_set_passes"] == 1 and rec["contact_updates_in_newton"] == 2  # {B, C}, then {B}
+    kept, _ = _springs("in_newton", 0)
+    assert set(kept.contact_active["plate"]) == {0, 1}
+    assert kept.residual[5] == pytest.approx(0.05, abs=1e-9)  # side -1: C pulls
+    assert kept.increments[-1]["contact_updates_in_newton"] == 1  # the activation only
+    with pytest.raises(ValueError, match="contact_update must be one of passes, in_newton"):
+        SolverOptions(contact_update="semi_smooth")
+
+
+def test_a_release_inside_newton_is_undone_when_the_node_comes_back():
+    """PlaneContacts.update (contact_update "in_newton") releases tentatively.  One node, active
+    since an earlier increment, under a fixed plate at z = 1 (side -1); the reaction r_z = +1 pN
+    pulls.  Released by `update` at an unconverged iterate, then pushed 0.01 um through the
+    plate (beyond contact_reactivation_um = 1e-4) by the next iterate, it is re-activated as if
+    never released: at the converged pass (`settle`) it pulls and is released, under the
+    default rule (no release of a node activated in the increment).  The same node released by
+    `settle` (a converged pass), or by `update` and held through a converged pass, and then
+    pushed back is a node activated in the increment: it stays, as with passes."""
+    plane = RigidPlane("plate", [0], 2, -1, 1.0, 1.0)
+    at_plate = State.initial(np.array([[0.0, 0.0, 1.0]]), 0)
+    through = at_plate.updated(np.array([0.0, 0.0, 0.01]))
+    pulling = np.array([0.0, 0.0, 1.0])
+    opt = SolverOptions()
+    assert opt.contact_releases_per_increment == 0
+
+    def contacts():
+        active = {"plate": {0: None}}
+        pc = PlaneContacts([plane], active, {}, opt)
+        pc.start_increment()
+        return pc, active["plate"]
+
+    pc, active = contacts()
+    assert pc.update(0.5, at_plate, pulling) and 0 not in active
+    assert pc.activate(0.5, through) and 0 in active
+    assert pc.settle(0.5, through, pulling) and 0 not in active
+    pc, active = contacts()
+    assert pc.settle(0.5, at_plate, pulling) and 0 not in active
+    assert pc.activate(0.5, through) and 0 in active
+    assert not pc.settle(0.5, through, pulling) and 0 in active
+    pc, active = contacts()
+    assert pc.update(0.5, at_plate, pulling) and 0 not in active
+    assert not pc.settle(0.5, at_plate, pulling)  # the converged pass confirms the release
+    assert pc.activate(0.5, through) and 0 in active
+    assert not pc.settle(0.5, through, pulling) and 0 in active
+
+
+def test_the_config_key_reaches_the_solver_options():
+    """solver.contact_update (config) -> SolverOptions.contact_update, default passes."""
+    from endopipe.config import load_config
+    from endopipe.job.run import solver_options
+
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    assert cfg["solver"]["contact_update"] == "passes"
+    assert solver_options(cfg, lambda msg: None).contact_update == "passes"
+    cfg["solver"]["contact_update"] = "in_newton"
+    assert solver_options(cfg, lambda msg: None).contact_update == "in_newton"
+
+
+def test_in_newton_with_no_changes_left_is_the_passes_solver():
+    """contact_update_max_in_newton = 0: no change inside Newton is allowed, so "in_newton" runs
+    exactly the passes of "passes" (the fallback after too many changes): same records, same
+    state; with one change allowed the increment ends with passes, on the same answer."""
+    passes, _ = _springs("passes", 1)
+    none_left, _ = _springs("in_newton", 1, contact_update_max_in_newton=0)
+    for key in ("iterations", "active_set_passes", "residual_history_pN", "contact_updates_in_newton"):
+        assert none_left.increments[-1][key] == passes.increments[-1][key], key
+    np.testing.assert_array_equal(none_left.state.u_um, passes.state.u_um)
+    one_left, _ = _springs("in_newton", 1, contact_update_max_in_newton=1)
+    assert one_left.increments[-1]["contact_updates_in_newton"] == 1
+    assert one_left.increments[-1]["active_set_passes"] == 2  # then a pass for the release of C
+    assert set(one_left.contact_active["plate"]) == {0}
+    np.testing.assert_allclose(one_left.state.u_um, passes.state.u_um, rtol=0, atol=1e-12)
+
+
+def test_in_newton_gives_the_passes_answer_on_the_ball_pressed_and_unloaded():
+    """The eighth ball of the release test (linear tets, 130 nodes) pressed by 0.2 um and
+    unloaded to 0.05 um, one release per increment, with contact_update "passes" and
+    "in_newton": the same increments, at the end of every one the same active set and plate
+    force (to the solver tolerance, rtol 1e-6) and no node pulling on the frictionless plate
+    (plane_pulling_force_pN within the release threshold); "in_newton" changes the set inside
+    Newton and needs a single pass per increment.
+    Measured: 42 Newton iterations in 13 passes against 35 in 6 passes with 7 changes inside
+    Newton; the forces agree to 1e-13 pN."""
+    R = 5.0
+    es, dm, st, sym, surface = ball_problem(R, 170.0, 368.3, h_fine=0.25, h_coarse=1.5, r_fine=0.5, order=1)
+    down = RigidPlane("top", surface, 2, -1, R, R - 0.2)
+    up = RigidPlane("top", surface, 2, -1, R - 0.2, R - 0.05)
+    runs = {}
+    for update in ("passes", "in_newton"):
+        opt = SolverOptions(linear_solver="pardiso", contact_releases_per_increment=1, contact_update=update)
+        rows = []
+
+        def record(rec, state, result, opt=opt, rows=rows):
+            plate = down if rec["step"] == "down" else up
+            rows.append({"step": rec["step"], "load_fraction": rec["load_fraction"],
+                         "active": set(result.contact_active["top"]), "force_pN": plane_force(result, plate)[2],
+                         "pulling_pN": plane_pulling_force_pN(result, plate),
+                         "threshold_pN": release_threshold(result, opt), "passes": rec["active_set_passes"],
+                         "in_newton": rec["contact_updates_in_newton"], "iterations": rec["iterations"]})
+
+        solve([es], dm, st, [LoadStep("down", dirichlet=[sym], contacts=[down], n_increments=3),
+                             LoadStep("up", dirichlet=[sym], contacts=[up], n_increments=3)], opt, on_increment=record)
+        runs[update] = rows
+        print(update, sum(r["iterations"] for r in rows), "iterations,", sum(r["passes"] for r in rows), "passes,",
+              sum(r["in_newton"] for r in rows), "changes inside Newton")
+    passes, in_newton = runs["passes"], runs["in_newton"]
+    assert [(r["step"], r["load_fraction"]) for r in in_newton] == [(r["step"], r["load_fraction"]) for r in passes]
+    for a, b in zip(passes, in_newton):
+        assert b["active"] == a["active"], (b["step"], b["load_fraction"])
+        assert b["force_pN"] == pytest.approx(a["force_pN"], rel=1e-6)
+        assert b["pulling_pN"] <= len(b["active"]) * b["threshold_pN"]
+        assert b["passes"] == 1
+    assert sum(r["in_newton"] for r in in_newton) > 0
+    assert sum(r["in_newton"] for r in passes) == 0
+
+
+# ---- 5. the pseudo-viscous stabilisation on a coarse cell ---------------------------------------
 
 
 def test_stabilization_is_negligible_against_the_plate_force(coarse_sphere_frame):

@@ -22,6 +22,10 @@ Protocol of a constraint set (duck-typed):
     settle(lam, state, residual) -> bool
         after a converged pass, with the residual r = f_int - f_ext (the reactions): activate
         and release; True if the set changed (Newton then runs another pass).
+    update(lam, state, residual) -> bool
+        at a Newton iterate near convergence (`SolverOptions.contact_update` "in_newton"): as
+        `settle`, but its releases are tentative until a pass converges; True if the set
+        changed (Newton then goes on with it in the same pass).
 
 Sign convention: the reaction r = f_int - f_ext at a contact DOF is the force the plate exerts
 on the body; a plate with `side` s pushes where s r > 0 and pulls where s r < 0.
@@ -91,6 +95,7 @@ class PlaneContacts:
             active_sets.setdefault(plane.name, {})
             planes_by_name[plane.name] = plane
         self._history: dict = {}
+        self._tentative: dict = {}  # (plane, node) -> its history before a release in `update`
         self._backup: dict = {}
 
     # protocol -------------------------------------------------------------------------------
@@ -101,6 +106,7 @@ class PlaneContacts:
     def start_increment(self) -> None:
         self._backup = {plane.name: dict(self.active_sets[plane.name]) for plane in self.planes}
         self._history = {}
+        self._tentative = {}
 
     def restore(self) -> None:
         for name, saved in self._backup.items():
@@ -142,10 +148,33 @@ class PlaneContacts:
         starts from a clean slate.
         """
         changed = self._activate_penetrating(lam, state, self._history)
+        self._tentative = {}  # the releases made inside Newton hold at the converged pass
         for plane in self.planes:
             if plane.mode != "frictionless":
                 continue
             changed = self._release_pulled(plane, residual) or changed
+        return changed
+
+    def update(self, lam: float, state, residual: np.ndarray) -> bool:
+        """At a Newton iterate near convergence: activate penetrating nodes, release frictionless
+        nodes the plate would pull (under the anti-cycling rules of `settle`).  True if the
+        active set changed.
+
+        A release here is decided on reactions that are not converged, so it is tentative: a
+        node released here and then pushed back through the plate (by more than
+        `contact_reactivation_um`) before the pass converges is re-activated as if it had never
+        been released; the release does not use up the node's releases in the increment
+        (`contact_releases_per_increment`) nor make it a node activated in the increment (which
+        would keep it on the plate, pulling).  The next `settle` (a converged pass) confirms
+        the releases that held and decides on the others under the rules of "passes"; cycling
+        between releases here and re-activations is bounded by Newton's cap on the changes
+        inside it (`contact_update_max_in_newton` per increment).
+        """
+        changed = self._activate_penetrating(lam, state, self._history)
+        for plane in self.planes:
+            if plane.mode != "frictionless":
+                continue
+            changed = self._release_pulled(plane, residual, tentative=True) or changed
         return changed
 
     # active-set updates ---------------------------------------------------------------------
@@ -170,12 +199,21 @@ class PlaneContacts:
                 if history.get((plane.name, node)) == "released" and g > -opt.contact_reactivation_um:
                     continue
                 act[node] = state.u_um[node].copy() if plane.mode == "bonded" else None
-                history[(plane.name, node)] = "activated"
+                before = self._tentative.pop((plane.name, node), None) if history is self._history else None
+                if before is None:
+                    history[(plane.name, node)] = "activated"
+                else:  # a tentative release (`update`) undone: the node's history as before it
+                    tag, releases = before
+                    history.pop((plane.name, node), None)
+                    if tag is not None:
+                        history[(plane.name, node)] = tag
+                    history[("releases", plane.name, node)] = releases
                 changed = True
         return changed
 
-    def _release_pulled(self, plane: RigidPlane, residual: np.ndarray) -> bool:
-        """Release the active nodes of a frictionless plate that it would pull; True if any."""
+    def _release_pulled(self, plane: RigidPlane, residual: np.ndarray, tentative: bool = False) -> bool:
+        """Release the active nodes of a frictionless plate that it would pull; True if any.
+        `tentative` (from `update`): remember each node's history, to undo on re-activation."""
         opt, history = self.opt, self._history
         act = self.active_sets[plane.name]
         # the reaction r = f_int - f_ext is the force the plate exerts on the body; compression
@@ -187,6 +225,8 @@ class PlaneContacts:
             if history.get((plane.name, node)) == "activated" and releases >= opt.contact_releases_per_increment:
                 continue
             if plane.side * residual[3 * node + plane.axis] < -scale:
+                if tentative:
+                    self._tentative[(plane.name, node)] = (history.get((plane.name, node)), releases)
                 del act[node]
                 history[(plane.name, node)] = "released"
                 history[("releases", plane.name, node)] = releases + 1

@@ -57,6 +57,7 @@ class IncrementOutcome:
     iterations: int = 0  # Newton iterations over all active-set passes
     residual_history_pN: list = field(default_factory=list)
     passes: int = 0  # active-set passes
+    updates_in_newton: int = 0  # contact-set changes made inside Newton (SolverOptions.contact_update "in_newton")
     residual_vector: np.ndarray | None = None  # f_int - f_ext at `state`
     f_ext: np.ndarray | None = None
     constrained_dofs: np.ndarray | None = None
@@ -322,8 +323,9 @@ class _History:
             rec = self._record(step, time_offset + step_index, lam, outcome, cutbacks_total, mark, t_inc, state, result)
             mark = self._cost_mark()
             self._accept(rec, outcome, loads.load_at(lam), state, result)
-            # easy: few Newton iterations per contact pass (each pass restarts Newton)
-            if outcome.iterations <= opt.easy_iterations * outcome.passes:
+            # easy: few Newton iterations per contact set (each pass restarts Newton; with
+            # contact_update "in_newton" a set changed inside Newton counts as a pass would)
+            if outcome.iterations <= opt.easy_iterations * (outcome.passes + outcome.updates_in_newton):
                 dlam = min(dlam * opt.growth, dlam_max)
         return state
 
@@ -334,7 +336,8 @@ class _History:
             "step": step.name, "step_index": step_index, "load_fraction": lam,
             "time": step_index + lam,
             "iterations": outcome.iterations, "residual_history_pN": outcome.residual_history_pN,
-            "active_set_passes": outcome.passes, "cutbacks": cutbacks_total,
+            "active_set_passes": outcome.passes, "contact_updates_in_newton": outcome.updates_in_newton,
+            "cutbacks": cutbacks_total,
             "active_contacts": {k: len(v) for k, v in result.contact_active.items()},
             "wall_time_s": time.perf_counter() - t_inc,
             "stabilization_force_max_pN": self._stabilization_force_max_pN(state),
@@ -359,8 +362,10 @@ class _History:
         result.increments.append(rec)
         if self.opt.keep_states:
             result.states.append(state.copy())
-        self.log(f"step {rec['step']!r} lam {rec['load_fraction']:.5f}: {rec['iterations']} iterations, residuals "
-                 + " ".join(f"{r:.2e}" for r in rec["residual_history_pN"]))
+        updates = (f" ({rec['contact_updates_in_newton']} contact-set changes inside Newton)"
+                   if rec["contact_updates_in_newton"] else "")
+        self.log(f"step {rec['step']!r} lam {rec['load_fraction']:.5f}: {rec['iterations']} iterations{updates}, "
+                 "residuals " + " ".join(f"{r:.2e}" for r in rec["residual_history_pN"]))
         if self.on_increment is not None:
             self.on_increment(rec, state, result)
 
@@ -416,7 +421,23 @@ class _Prescribed:
 
 
 class _Increment:
-    """The Newton passes of one increment: the load at `lam`, and what its iterations spent."""
+    """The Newton passes of one increment: the load at `lam`, and what its iterations spent.
+
+    The contact set changes in two places.  Nodes that an iterate pushes through a plate are
+    activated after every iterate (`activate`).  Releases (`settle`: a frictionless plate that
+    pulls lets go) are decided, with `SolverOptions.contact_update`:
+
+    - "passes": after a converged Newton pass only; if the set changed, a new pass starts;
+    - "in_newton": also at every Newton iterate whose free residual is at most
+      `contact_update_rtol` F_ref + atol_pN (F_ref as in the convergence test) and that has no
+      prescribed move pending, without restarting the pass (a semi-smooth, primal-dual
+      active-set update, `update`: its releases are tentative until the pass converges, see
+      `PlaneContacts.update`); the iterate in which the set changed is never converged, the
+      iteration budget and the energy criterion start again from it.  After
+      `contact_update_max_in_newton` such changes in one increment (cycling) the increment
+      goes on with passes only.  The converged pass is confirmed by `settle` as with "passes",
+      so both end on the same complementarity conditions.
+    """
 
     def __init__(self, ev: _Evaluator, solver, loads: _StepLoads, constraints: list, lam: float,
                  opt: SolverOptions):
@@ -426,6 +447,7 @@ class _Increment:
         self.f_ext = loads.f_ext_at(lam)
         self.history: list = []  # |R_free| of every iterate of every pass (pN)
         self.iterations = 0
+        self.updates_in_newton = 0  # contact-set changes made inside Newton ("in_newton")
         self.time_linear_s = 0.0
 
     def run(self, state: State) -> IncrementOutcome:
@@ -443,8 +465,8 @@ class _Increment:
             if not changed:
                 return IncrementOutcome(ok=True, time_linear_s=self.time_linear_s, residual_pN=self.history[-1],
                                         state=state, iterations=self.iterations, residual_history_pN=self.history,
-                                        passes=pass_no + 1, residual_vector=r, f_ext=self.f_ext,
-                                        constrained_dofs=prescribed.dofs)
+                                        passes=pass_no + 1, updates_in_newton=self.updates_in_newton,
+                                        residual_vector=r, f_ext=self.f_ext, constrained_dofs=prescribed.dofs)
         raise _IncrementFailed(f"contact active set did not settle in {opt.max_active_set_passes} passes",
                                self.history[-1] if self.history else np.nan)
 
@@ -458,29 +480,36 @@ class _Increment:
 
     def _newton_pass(self, state: State, loose: bool) -> tuple[State, np.ndarray, _Prescribed]:
         """Newton iterations with the constraint sets as they are (but for nodes they activate
-        on the way); (state, residual f_int - f_ext, prescribed DOFs) once converged."""
+        on the way and, with contact_update "in_newton", for releases near convergence, see the
+        class docstring); (state, residual f_int - f_ext, prescribed DOFs) once converged."""
         opt, ev = self.opt, self.ev
         rtol = opt.contact_pass_rtol if loose else opt.rtol
         prescribed = self._prescribed(state)
         last_du_ok = False
         first_work, last_work = 0.0, np.inf  # |du . R| of the first and the last correction
         cached = None  # evaluation of the state accepted by the line search
-        for it in range(opt.max_iterations):
+        it = 0  # iterations since the pass started or the contact set last changed inside it
+        while it < opt.max_iterations:
             f_int, f_abs, data = cached if cached is not None else ev.evaluate(state, self.load)
             cached = None
             r = f_int - self.f_ext
             if not np.all(np.isfinite(r)) or not np.all(np.isfinite(data)):
                 raise _IncrementFailed("non-finite residual or tangent")
-            r_free = np.where(prescribed.mask, 0.0, r)
-            f_ref = max(np.linalg.norm(np.where(prescribed.mask, r, 0.0)) + np.linalg.norm(self.f_ext),
-                        np.linalg.norm(f_abs))
+            r_free, f_ref, res = self._free_residual(r, f_abs, prescribed)
             tol = rtol * f_ref + opt.atol_pN
-            res = float(np.linalg.norm(r_free))
             self.history.append(res)
+            if self._update_in_newton(state, r, prescribed, res, f_ref):
+                # the set changed in this iterate: Newton goes on from here with the new set
+                prescribed = self._prescribed(state)
+                r_free, f_ref, res = self._free_residual(r, f_abs, prescribed)
+                tol = rtol * f_ref + opt.atol_pN
+                self.history.append(res)
+                it, last_du_ok = 0, False
+                first_work, last_work = 0.0, np.inf
             # a prescribed move still to impose is never converged
-            if not prescribed.pending and res <= tol and (it == 0 or last_du_ok or last_work <= opt.etol * first_work):
+            elif not prescribed.pending and res <= tol and (it == 0 or last_du_ok or last_work <= opt.etol * first_work):
                 return state, r, prescribed
-            if not prescribed.pending and it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
+            elif not prescribed.pending and it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
                 return state, r, prescribed
             du = self._correction(data, r_free, prescribed, res)
             prescribed.du_um = np.zeros_like(prescribed.du_um)
@@ -490,6 +519,7 @@ class _Increment:
             first_work = max(first_work, slope0)
             alpha, state, cached = self._line_search(state, du, du_free, slope0, prescribed, res, tol, it == 0)
             self.iterations += 1
+            it += 1
             u_norm = np.linalg.norm(state.u_um)
             last_du_ok = np.linalg.norm(alpha * du) <= opt.utol * max(u_norm, opt.length_scale_um)
             # nodes that penetrate a plate join the active set at once (inside Newton), so a
@@ -498,6 +528,30 @@ class _Increment:
                 prescribed = self._prescribed(state)
                 last_du_ok = False
         raise _IncrementFailed(self._no_convergence_reason(state, du, r_free, tol), self.history[-1])
+
+    def _free_residual(self, r: np.ndarray, f_abs: np.ndarray, prescribed: _Prescribed) -> tuple[np.ndarray, float, float]:
+        """(R on the free DOFs, the force scale F_ref of the convergence test (pN), |R_free| (pN))."""
+        r_free = np.where(prescribed.mask, 0.0, r)
+        f_ref = max(np.linalg.norm(np.where(prescribed.mask, r, 0.0)) + np.linalg.norm(self.f_ext),
+                    np.linalg.norm(f_abs))
+        return r_free, f_ref, float(np.linalg.norm(r_free))
+
+    def _update_in_newton(self, state: State, r: np.ndarray, prescribed: _Prescribed, res_pN: float,
+                          f_ref_pN: float) -> bool:
+        """With contact_update "in_newton": let the constraint sets revise themselves (`update`:
+        release what a plate pulls, activate what penetrates) at this iterate, if its free
+        residual is at most contact_update_rtol F_ref + atol_pN, no prescribed move is pending
+        (the reactions are then those of the current set) and the increment has changes left;
+        True if the set changed."""
+        opt = self.opt
+        if (opt.contact_update != "in_newton" or not self.constraints or prescribed.pending
+                or self.updates_in_newton >= opt.contact_update_max_in_newton
+                or res_pN > opt.contact_update_rtol * f_ref_pN + opt.atol_pN):
+            return False
+        if not any([constraint.update(self.lam, state, r) for constraint in self.constraints]):
+            return False
+        self.updates_in_newton += 1
+        return True
 
     def _correction(self, data: np.ndarray, r_free: np.ndarray, prescribed: _Prescribed, res: float) -> np.ndarray:
         """du from K du = -r on free DOFs, du = du_c on constrained ones."""

@@ -38,7 +38,7 @@ def solver_options(cfg: dict, log, model=None) -> SolverOptions:
     options = SolverOptions(rtol=s["residual_rtol"], utol=s["increment_rtol"], max_iterations=s["max_iterations"],
                             linear_solver=s["linear_solver"], log=log,
                             contact_releases_per_increment=s["contact_releases_per_increment"],
-                            contact_pass_rtol=s["contact_pass_rtol"])
+                            contact_pass_rtol=s["contact_pass_rtol"], contact_update=s["contact_update"])
     if model is not None and s["mt_stabilization_pN_per_um"] > 0 and model.floating_translation_dofs().size:
         options.stabilization = (model.floating_translation_dofs(), s["mt_stabilization_pN_per_um"])
     return options
@@ -54,9 +54,11 @@ def _json_default(o):
 
 #: the job's cost profile in status.json and run_status.csv, summed over the converged increments
 #: of the recorded steps (their cut-back attempts included; the flat shear's force-controlled
-#: rerun is not recorded): Newton iterations, active-set passes, cut-backs, factorisations and
-#: the seconds in assembly and in linear solves (the rest of wall_time_s is everything else)
-COST_KEYS = ("newton_iterations", "active_set_passes", "cutbacks", "factorisations", "assembly_s", "linear_solve_s")
+#: rerun is not recorded): Newton iterations, active-set passes, contact-set changes made inside
+#: Newton (solver.contact_update: in_newton), cut-backs, factorisations and the seconds in
+#: assembly and in linear solves (the rest of wall_time_s is everything else)
+COST_KEYS = ("newton_iterations", "active_set_passes", "contact_updates_in_newton", "cutbacks", "factorisations",
+             "assembly_s", "linear_solve_s")
 RECORD_KEYS = {"newton_iterations": "iterations", "cutbacks": "cutbacks_before"}  # names in the solver's records
 
 #: columns of the curve files that every case has (a curve without rows still has them)

@@ -1000,6 +1000,13 @@ properties:
         default: 1.0e-06
         exclusiveMinimum: 0
         exclusiveMaximum: 1
+      contact_update:
+        description: 'When the contact active set releases the nodes a frictionless plate pulls (nodes that penetrate join it after every Newton iterate either way). passes (the default): after a converged Newton pass, which then starts a new pass. in_newton: also at a Newton iterate whose free residual is at most 1e-3 of the force scale of the convergence test, and Newton goes on with the new set in the same pass; such a release is undone, without using up contact_releases_per_increment, if the node comes back through the plate before the pass converges; at most 10 such changes per increment, then passes; the converged pass is checked as with passes, so both end on the same contact conditions. On the CI contact jobs 23% fewer Newton iterations (41% with contact_releases_per_increment 1, then with no node pulling), as many as contact_pass_rtol 1e-3; other increments, so contact results move within the load-step sensitivity (benchmarks/RESULTS.md section 7).'
+        type: string
+        enum:
+        - passes
+        - in_newton
+        default: passes
 
   # ------------------------------------------------------------------ output
   output:
