@@ -3,12 +3,14 @@
 Runs the chosen (model, case, variant) jobs of a config (default: the CI config's meshes) once
 per value of one `solver` key (default: `contact_releases_per_increment`, 0 and 1), one after the other
 in this process, and prints per job the increments, Newton iterations (and per increment),
-active-set passes, cut-backs, wall time and, against the first value, the largest relative
-difference of the main step's force curve and of the summary quantities.  The frames (topology
-and mesh) are built once per model.
+active-set passes, contact-set changes inside Newton, cut-backs, wall time and, against the
+first value, the largest relative difference of the main step's force curve and of the summary
+quantities (and which quantity), and the plates' final pulling force.  The frames (topology and
+mesh) are built once per model.
 
     python benchmarks/bench_solver_readings.py                      # CI config, 6 jobs
     python benchmarks/bench_solver_readings.py --key contact_pass_rtol --values 1e-6 1e-3
+    python benchmarks/bench_solver_readings.py --key contact_update --values passes in_newton
     python benchmarks/bench_solver_readings.py --set contact_pass_rtol=1e-3   # releases 0, 1 with loose passes
     python benchmarks/bench_solver_readings.py --config config/config.yaml --jobs suspended/compression/hybrid
 
@@ -95,7 +97,8 @@ def curve_difference(a: pd.DataFrame, b: pd.DataFrame) -> float:
     return worst
 
 
-SKIP = ("newton_iterations", "increments", "stabilization_force_max_pN")  # cost, or ~ the increment size
+# cost, ~ the increment size, or (the plates' pulling force, printed in pN) an error of the contact
+SKIP = ("newton_iterations", "increments", "stabilization_force_max_pN", "plate_pulling_force_pN")
 
 
 def main(argv=None):
@@ -122,14 +125,16 @@ def main(argv=None):
                 c = r["cost"]
                 totals[p][0] += r["iterations"]
                 totals[p][1] += c["increments"]
-                q_diff = max((abs(v - ref["quantities"][k]) / max(abs(ref["quantities"][k]), 1e-9)
-                              for k, v in r["quantities"].items() if k in ref["quantities"] and k not in SKIP
-                              and np.isfinite(v) and np.isfinite(ref["quantities"][k])), default=0.0)
+                q_diff, q_name = max(((abs(v - ref["quantities"][k]) / max(abs(ref["quantities"][k]), 1e-9), k)
+                                      for k, v in r["quantities"].items() if k in ref["quantities"] and k not in SKIP
+                                      and np.isfinite(v) and np.isfinite(ref["quantities"][k])), default=(0.0, "-"))
+                pull = r["quantities"].get("plate_pulling_force_pN")
                 print(f"{job:32s} {args.key}={p!s:12s} increments {c['increments']:3d}  iterations {r['iterations']:4d} "
                       f"({r['iterations'] / c['increments']:5.2f} per increment)  passes {c['active_set_passes']:3d}  "
+                      f"in-Newton changes {c.get('contact_updates_in_newton', 0):3d}  "
                       f"cut-backs {c['cutbacks']}  wall {r['wall_s']:6.1f} s  force curve vs {values[0]} "
-                      f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e}",
-                      flush=True)
+                      f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e} "
+                      f"({q_name})" + ("" if pull is None else f"  plate pulling force {pull:.1f} pN"), flush=True)
         for p, (it, inc) in totals.items():
             print(f"RESULT {args.key}={p}: {it} Newton iterations in {inc} increments, {it / inc:.2f} per increment "
                   "(goal <= 3)")
