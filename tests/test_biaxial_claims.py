@@ -15,7 +15,6 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from scipy.optimize import brentq
 
 from endopipe.config import ConfigError, load_config, validate_config
 from endopipe.config.studies import expand_studies
