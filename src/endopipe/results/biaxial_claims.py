@@ -25,6 +25,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -44,6 +45,12 @@ MODULUS_SCALED = ("moduli_x0.5", "moduli_x2")
 MODULUS_RATIO = ("nucleus_ratio_x0.5", "nucleus_ratio_x2")
 MODULUS_QUANTITIES = NUCLEUS_STRAINS + ("cell_volume_change", "reaction_force_at_max")
 MODULUS_COLUMNS = ["variant", "point", "quantity", "unit", "value", "reference_value", "relative_change"]
+
+
+def read_study_summary(path) -> pd.DataFrame | None:
+    """A study's study_summary.csv, or None when `path` is None or the file does not exist (the
+    study is not in this config, or has not run)."""
+    return pd.read_csv(path) if path is not None and Path(path).exists() else None
 
 
 def _relative(value: float, reference: float) -> float:

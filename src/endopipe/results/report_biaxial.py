@@ -41,7 +41,9 @@ def biaxial_section(cfg: dict, results: Path, out: Path, summary: pd.DataFrame,
              "materials\", and \"biaxial tension (in circumferential and axial directions) should be preferred in the "
              "future\". The flat and dome cells are bonded to a substrate stretched in plane (the top free), "
              "7% equibiaxially by default (Meza et al. 2019, a healthy coronary artery).</p>"]
-    parts.append(_sentences_html(cfg, results))
+    equivalence = _claim_table(cfg, results, "compression_as_stretch_study", biaxial_claims.equivalence_table)
+    moduli = _claim_table(cfg, results, "modulus_insensitivity_study", biaxial_claims.modulus_table)
+    parts.append(_sentences_html(cfg, equivalence[1], moduli[1]))
     parts.append(_verdicts_html(validation))
     warnings: list[str] = []
     runs = summary[summary.case == "biaxial"]
@@ -53,22 +55,19 @@ def biaxial_section(cfg: dict, results: Path, out: Path, summary: pd.DataFrame,
         _traction_figure(results, runs, png)
         parts.append(figure_html(png.relative_to(out).as_posix(), "substrate traction against substrate strain"))
         parts.append(table_html(_runs_table(runs)))
-    parts += _equivalence_html(cfg, results, out, warnings)
-    parts += _modulus_html(cfg, results, out)
+    parts += _equivalence_html(cfg, results, out, *equivalence, warnings)
+    parts += _modulus_html(out, *moduli)
     return "".join(parts), warnings
 
 
-def _sentences_html(cfg: dict, results: Path) -> str:
-    """Each claim's verdict in one sentence (from its study; '' for a study not run)."""
+def _sentences_html(cfg: dict, equivalence: pd.DataFrame | None, moduli: pd.DataFrame | None) -> str:
+    """Each claim's verdict in one sentence (from its study's table; '' for a study not run)."""
     sentences = []
-    _, summary = _study_summary(cfg, results, "compression_as_stretch_study")
-    if summary is not None:
-        sentences.append(biaxial_claims.equivalence_sentence(biaxial_claims.equivalence_table(summary),
+    if equivalence is not None:
+        sentences.append(biaxial_claims.equivalence_sentence(equivalence,
                                                              cfg["validation"]["equivalence_relative_tolerance"]))
-    _, summary = _study_summary(cfg, results, "modulus_insensitivity_study")
-    if summary is not None:
-        sentences.append(biaxial_claims.modulus_sentence(biaxial_claims.modulus_table(summary),
-                                                         cfg["validation"]["modulus_relative_tolerance"]))
+    if moduli is not None:
+        sentences.append(biaxial_claims.modulus_sentence(moduli, cfg["validation"]["modulus_relative_tolerance"]))
     return "".join(f"<p class='verdict'><b>{escape_html(s)}</b></p>" for s in sentences if s)
 
 
@@ -119,10 +118,12 @@ def _runs_table(runs: pd.DataFrame) -> pd.DataFrame:
     return table.sort_values(["model", "variant"]).astype({"variant": str})
 
 
-def _study_summary(cfg: dict, results: Path, key: str) -> tuple[str, pd.DataFrame | None]:
+def _claim_table(cfg: dict, results: Path, key: str, tabulate) -> tuple[str, pd.DataFrame | None]:
+    """(the study named by validation.<key>, its claim table by `tabulate`, or None when it has
+    not run)."""
     name = cfg["validation"][key]
-    path = results / "studies" / name / "study_summary.csv" if name else None
-    return name, (pd.read_csv(path) if path is not None and path.exists() else None)
+    summary = biaxial_claims.read_study_summary(results / "studies" / name / "study_summary.csv" if name else None)
+    return name, (tabulate(summary) if summary is not None else None)
 
 
 def _point_run_dir(cfg: dict, results: Path, study: str, point: str, case: str) -> Path | None:
@@ -133,12 +134,11 @@ def _point_run_dir(cfg: dict, results: Path, study: str, point: str, case: str) 
     return None
 
 
-def _equivalence_html(cfg: dict, results: Path, out: Path, warnings: list[str]) -> list[str]:
-    name, summary = _study_summary(cfg, results, "compression_as_stretch_study")
+def _equivalence_html(cfg: dict, results: Path, out: Path, name: str, table: pd.DataFrame | None,
+                      warnings: list[str]) -> list[str]:
     head = "<h3>Compression as stretch</h3>"
-    if summary is None:
+    if table is None:
         return [head, "<p>Not run in this config (<code>validation.compression_as_stretch_study</code>).</p>"]
-    table = biaxial_claims.equivalence_table(summary)
     write_csv(out / "biaxial_equivalence.csv", table)
     parts = [head, f"<p>Study {escape_html(name)}: each flat biaxial run beside the flat compression to "
              "1 - 1/(lambda_x lambda_y), the thickness strain the same stretch gives an incompressible solid "
@@ -174,12 +174,10 @@ def _common_limits(table: pd.DataFrame, point: str, quantity: str) -> tuple[floa
     return min(values), max(values)
 
 
-def _modulus_html(cfg: dict, results: Path, out: Path) -> list[str]:
-    name, summary = _study_summary(cfg, results, "modulus_insensitivity_study")
+def _modulus_html(out: Path, name: str, table: pd.DataFrame | None) -> list[str]:
     head = "<h3>Modulus insensitivity under a prescribed stretch</h3>"
-    if summary is None:
+    if table is None:
         return [head, "<p>Not run in this config (<code>validation.modulus_insensitivity_study</code>).</p>"]
-    table = biaxial_claims.modulus_table(summary)
     write_csv(out / "modulus_insensitivity.csv", table)
     return [head, f"<p>Study {escape_html(name)} (EURASIP J. Adv. Signal Process. 2010, 616091: the deformation of a "
             "cell on a stretched substrate hardly depends on the absolute modulus but on the nucleus/cytoplasm "

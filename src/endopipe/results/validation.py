@@ -246,16 +246,12 @@ def _dome_vs_flat(summary: pd.DataFrame) -> dict:
                 verdict=NOT_COMPUTED if not np.isfinite(ratio) else (AGREES if ratio < 1 else DIFFERS))
 
 
-def _study_summary(path) -> pd.DataFrame | None:
-    return pd.read_csv(path) if path is not None and Path(path).exists() else None
-
-
 def _claim_rows(cfg_val: dict, study_summaries: dict) -> list[dict]:
     """The two published claims about biaxial stretch (`endopipe.results.biaxial_claims`)."""
     rows = []
     common = dict(kind=CLAIM_KIND, model="flat", case="biaxial", unit="1", source_class="published_claim")
     tol = cfg_val["equivalence_relative_tolerance"]
-    summary = _study_summary(study_summaries.get("compression_as_stretch"))
+    summary = biaxial_claims.read_study_summary(study_summaries.get("compression_as_stretch"))
     table = biaxial_claims.equivalence_table(summary) if summary is not None else pd.DataFrame()
     for variant, why in (("hybrid", "the paper's cell"),
                          ("no_CSK", "continuum and membrane only: how much of the difference the cytoskeleton makes")):
@@ -273,7 +269,7 @@ def _claim_rows(cfg_val: dict, study_summaries: dict) -> list[dict]:
                                + got["detail"]),
                          verdict=got["verdict"]))
     tol = cfg_val["modulus_relative_tolerance"]
-    summary = _study_summary(study_summaries.get("modulus_insensitivity"))
+    summary = biaxial_claims.read_study_summary(study_summaries.get("modulus_insensitivity"))
     table = biaxial_claims.modulus_table(summary) if summary is not None else pd.DataFrame(
         columns=biaxial_claims.MODULUS_COLUMNS)
     for variant, why in (("no_CSK", "the claim's own model: neo-Hookean cytoplasm and nucleus (and our membrane)"),
