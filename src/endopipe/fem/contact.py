@@ -147,13 +147,7 @@ class PlaneContacts:
         only if it penetrates by more than `contact_reactivation_um`.  The next increment
         starts from a clean slate.
         """
-        changed = self._activate_penetrating(lam, state, self._history)
-        self._tentative = {}  # the releases made inside Newton hold at the converged pass
-        for plane in self.planes:
-            if plane.mode != "frictionless":
-                continue
-            changed = self._release_pulled(plane, residual) or changed
-        return changed
+        return self._revise(lam, state, residual, tentative=False)
 
     def update(self, lam: float, state, residual: np.ndarray) -> bool:
         """At a Newton iterate near convergence: activate penetrating nodes, release frictionless
@@ -170,14 +164,22 @@ class PlaneContacts:
         between releases here and re-activations is bounded by Newton's cap on the changes
         inside it (`contact_update_max_in_newton` per increment).
         """
+        return self._revise(lam, state, residual, tentative=True)
+
+    # active-set updates ---------------------------------------------------------------------
+    def _revise(self, lam: float, state, residual: np.ndarray, tentative: bool) -> bool:
+        """Activate penetrating nodes, then release the frictionless plates' pulled nodes
+        (`tentative`: `update`'s releases; otherwise `settle`'s, which first make the releases
+        made inside Newton final).  True if the active set changed."""
         changed = self._activate_penetrating(lam, state, self._history)
+        if not tentative:
+            self._tentative = {}  # the releases made inside Newton hold at the converged pass
         for plane in self.planes:
             if plane.mode != "frictionless":
                 continue
-            changed = self._release_pulled(plane, residual, tentative=True) or changed
+            changed = self._release_pulled(plane, residual, tentative=tentative) or changed
         return changed
 
-    # active-set updates ---------------------------------------------------------------------
     def _activate_penetrating(self, lam: float, state, history: dict, touching: bool = False) -> bool:
         """Put nodes that penetrate a plate (with `touching`, also those within `contact_tol_um`
         of it) into its active set; True if any was added.
