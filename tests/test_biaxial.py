@@ -67,17 +67,23 @@ def test_equibiaxial_closed_form_is_the_material_law():
     assert m < 1.0 and sigma > 0.0  # the block thins as it is stretched in plane
 
 
+def tet10_block(K_pa=K_PA, G_pa=G_PA, L=2.0, H=0.5):
+    """A neo-Hookean tet10 block L x L x H (um) at the origin: (L, H, nodes x, DofMap, element
+    set, at(axis, value) -> the nodes on the plane x[axis] = value)."""
+    x, conn = box_tet4((2, 2, 1), (L, L, H))
+    x, conn, _ = to_tet10(x, conn)
+    dm = DofMap(len(x), [])
+    es = SolidElementSet("cyto", conn, x, dm.solid_element_dofs(conn), G_pa, K_pa)
+    at = lambda axis, value: np.flatnonzero(np.isclose(x[:, axis], value))  # noqa: E731
+    return L, H, x, dm, es, at
+
+
 @pytest.mark.parametrize("s", [0.07, 0.3])
 def test_block_under_equibiaxial_stretch_matches_the_closed_form(s):
     """Tet10 block L x L x H on the symmetry planes x = 0, y = 0 and the sliding bottom z = 0; the
     faces x = L and y = L get u_x = s L and u_y = s L (normal components only), the top is free.
     Thickness and edge force per unit length are the closed form's (homogeneous: exact)."""
-    L, H = 2.0, 0.5
-    x, conn = box_tet4((2, 2, 1), (L, L, H))
-    x, conn, _ = to_tet10(x, conn)
-    dm = DofMap(len(x), [])
-    es = SolidElementSet("cyto", conn, x, dm.solid_element_dofs(conn), G_PA, K_PA)
-    at = lambda axis, value: np.flatnonzero(np.isclose(x[:, axis], value))  # noqa: E731
+    L, H, x, dm, es, at = tet10_block()
     held = np.concatenate([3 * at(0, 0.0), 3 * at(1, 0.0) + 1, 3 * at(2, 0.0) + 2])
     edge_x, edge_y = 3 * at(0, L), 3 * at(1, L) + 1
     step = LoadStep("biaxial", dirichlet=[Dirichlet(held, 0.0), Dirichlet(edge_x, s * L), Dirichlet(edge_y, s * L)],

@@ -18,9 +18,8 @@ import pytest
 
 from endopipe.config import ConfigError, load_config, validate_config
 from endopipe.config.studies import expand_studies
-from endopipe.fem.elements.solid import SolidElementSet
 from endopipe.fem.newton import solve
-from endopipe.fem.state import DofMap, State
+from endopipe.fem.state import State
 from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
 from endopipe.frame.mesh import write_mesh
 from endopipe.frame.topology import write_topology
@@ -30,7 +29,7 @@ from endopipe.job.run import solver_options
 from endopipe.results import biaxial_claims as claims
 from endopipe.results.validation import validate
 
-from test_solid import box_tet4, to_tet10
+from test_biaxial import tet10_block
 
 G_PA = 170.0
 
@@ -39,16 +38,6 @@ def test_the_incompressible_thickness_strain():
     assert incompressible_thickness_strain(0.07, 0.07) == pytest.approx(1.0 - 1.0 / 1.07 ** 2, rel=1e-15)
     assert incompressible_thickness_strain(0.07, 0.0) == pytest.approx(0.07 / 1.07, rel=1e-15)
     assert incompressible_thickness_strain(0.0, 0.0) == 0.0
-
-
-def _block(K_pa):
-    L, H = 2.0, 0.5
-    x, conn = box_tet4((2, 2, 1), (L, L, H))
-    x, conn, _ = to_tet10(x, conn)
-    dm = DofMap(len(x), [])
-    es = SolidElementSet("cyto", conn, x, dm.solid_element_dofs(conn), G_PA, K_pa)
-    at = lambda axis, value: np.flatnonzero(np.isclose(x[:, axis], value))  # noqa: E731
-    return L, H, x, dm, es, at
 
 
 def _solve(dm, es, x, dirichlet):
@@ -64,7 +53,7 @@ def test_compression_to_the_incompressible_thickness_strain_is_the_stretch_only_
     stretch is the stretch's 1.07 and the stretched block's thickness 1/1.07^2; with our
     cytoplasm's K/G = 16.3 the compressed block expands laterally by 6% less (log strain)."""
     s = 0.07
-    L, H, x, dm, es, at = _block(K_over_G * G_PA)
+    L, H, x, dm, es, at = tet10_block(K_over_G * G_PA, G_PA)
     sym = [Dirichlet(3 * at(0, 0.0), 0.0), Dirichlet(3 * at(1, 0.0) + 1, 0.0), Dirichlet(3 * at(2, 0.0) + 2, 0.0)]
     stretched = _solve(dm, es, x, sym + [Dirichlet(3 * at(0, L), s * L), Dirichlet(3 * at(1, L) + 1, s * L)])
     squeeze = -incompressible_thickness_strain(s, s) * H

@@ -166,15 +166,18 @@ def study_point_summaries(wildcards):
     return [f"{p.root}/summary.csv" for p in STUDIES[wildcards.study]]
 
 
-def convergence_changes(wildcards):
-    """changes.csv of the mesh convergence study, and study_summary.csv of the claim studies
-    (validation.compression_as_stretch_study, validation.modulus_insensitivity_study), those the
-    config has."""
-    studies = {"convergence": ("mesh_convergence_study", "changes.csv"),
-               "compression_as_stretch": ("compression_as_stretch_study", "study_summary.csv"),
-               "modulus_insensitivity": ("modulus_insensitivity_study", "study_summary.csv")}
+# input name of rule validate (its option --<name with dashes>) -> (the validation key naming the
+# study, the study's file it reads)
+VALIDATION_STUDY_FILES = {"convergence": ("mesh_convergence_study", "changes.csv"),
+                          "compression_as_stretch": ("compression_as_stretch_study", "study_summary.csv"),
+                          "modulus_insensitivity": ("modulus_insensitivity_study", "study_summary.csv")}
+
+
+def validation_study_files(wildcards):
+    """The study files rule validate reads (`VALIDATION_STUDY_FILES`): changes.csv of the mesh
+    convergence study and study_summary.csv of the claim studies, those the config has."""
     out = {}
-    for option, (key, file_name) in studies.items():
+    for option, (key, file_name) in VALIDATION_STUDY_FILES.items():
         name = CFG["validation"][key]
         if name in STUDIES:
             out[option] = f"{MAIN}/studies/{name}/{file_name}"

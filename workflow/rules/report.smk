@@ -16,7 +16,7 @@ def config_files_name():
 rule validate:
     """results/validation.csv: every paper target and check, ours beside the paper's, with a verdict."""
     input:
-        unpack(convergence_changes),
+        unpack(validation_study_files),
         summary=f"{MAIN}/summary.csv",
         status=f"{MAIN}/run_status.csv",
     output:
@@ -29,8 +29,8 @@ rule validate:
         results=MAIN,
         sections=digest_of({k: CFG[k] for k in ("validation", "geometry")}),
         studies=lambda wildcards, input: " ".join(
-            f"--{option.replace('_', '-')} {input[option]}" for option in
-            ("convergence", "compression_as_stretch", "modulus_insensitivity") if option in input.keys()),
+            f"--{option.replace('_', '-')} {input[option]}" for option in VALIDATION_STUDY_FILES
+            if option in input.keys()),
     threads: 1
     conda:
         "../envs/endopipe.yaml"

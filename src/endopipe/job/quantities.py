@@ -5,8 +5,8 @@ groups, in the order they are written: the load curve's last main-step point, th
 strains, the case's own measures (shear strain and stress, the tension's secant modulus
 sigma / eps with sigma = f / (pi R^2); for biaxial the shear strains in x-z and y-z and the
 substrate tractions), the cell's volume change from the prestressed state, the case summary of
-`endopipe.job.loadcases`, the prestressed state (the cytoskeleton readings of the suspended cell), the filament forces and
-the solver's figures.
+`endopipe.job.loadcases`, the prestressed state (the cytoskeleton readings of the suspended
+cell), the filament forces and the solver's figures.
 """
 from __future__ import annotations
 
