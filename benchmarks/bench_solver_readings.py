@@ -13,12 +13,17 @@ mesh) are built once per model.
     python benchmarks/bench_solver_readings.py --key contact_update --values passes in_newton
     python benchmarks/bench_solver_readings.py --set contact_pass_rtol=1e-3   # releases 0, 1 with loose passes
     python benchmarks/bench_solver_readings.py --config config/config.yaml --jobs suspended/compression/hybrid
+    python benchmarks/bench_solver_readings.py --key linear_solver --values pardiso pardiso-single --concurrent
+
+With `--concurrent` the values of a job run at the same time, one process each (one per core
+for two values), so that their wall times see the same load of a shared machine.
 
 RESULT lines: iterations per increment of each value (goal: at most 3 on average).
 """
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import json
 import os
 import sys
@@ -109,6 +114,8 @@ def main(argv=None):
     ap.add_argument("--values", nargs="+", default=["0", "1"], help="read as YAML")
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                     help="solver keys fixed for every run, e.g. contact_pass_rtol=1e-3")
+    ap.add_argument("--concurrent", action="store_true",
+                    help="run the values of a job at the same time, one process each")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
     for text in args.set:
@@ -119,7 +126,13 @@ def main(argv=None):
         work = Path(tmp)
         totals = {v: [0, 0] for v in values}  # iterations, increments
         for job in args.jobs:
-            results = {v: run(job, cfg, work, args.key, v) for v in values}
+            frame(job.split("/")[0], cfg, work)  # built once, before any process reads it
+            if args.concurrent:
+                with concurrent.futures.ProcessPoolExecutor(max_workers=len(values)) as pool:
+                    futures = {v: pool.submit(run, job, cfg, work, args.key, v) for v in values}
+                    results = {v: f.result() for v, f in futures.items()}
+            else:
+                results = {v: run(job, cfg, work, args.key, v) for v in values}
             ref = results[values[0]]
             for p, r in results.items():
                 c = r["cost"]
@@ -132,7 +145,8 @@ def main(argv=None):
                 print(f"{job:32s} {args.key}={p!s:12s} increments {c['increments']:3d}  iterations {r['iterations']:4d} "
                       f"({r['iterations'] / c['increments']:5.2f} per increment)  passes {c['active_set_passes']:3d}  "
                       f"in-Newton changes {c.get('contact_updates_in_newton', 0):3d}  "
-                      f"cut-backs {c['cutbacks']}  wall {r['wall_s']:6.1f} s  force curve vs {values[0]} "
+                      f"cut-backs {c['cutbacks']}  wall {r['wall_s']:6.1f} s (assembly {c['assembly_s']:.1f} s, "
+                      f"linear solves {c['linear_solve_s']:.1f} s)  force curve vs {values[0]} "
                       f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e} "
                       f"({q_name})" + ("" if pull is None else f"  plate pulling force {pull:.1f} pN"), flush=True)
         for p, (it, inc) in totals.items():

@@ -168,16 +168,16 @@ cases:
       stretch_y: 0.07
 
 solver:
-  linear_solver: pardiso           # measured fastest here (docs/solver.md)
+  linear_solver: pardiso-single    # single-precision factorisation refined to double: pardiso's iterates, 1.5-1.9x faster (docs/solver.md)
   residual_rtol: 1.0e-6
   increment_rtol: 1.0e-6
   mt_stabilization_pN_per_um: 1.0         # pseudo-viscous force on centrosome + MT inner nodes; logged
   sphere_tilt_stabilization_pN_per_um: 1.0  # the same on the sphere's top pole (x, y) between plates/pipettes
   truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
   max_iterations: 25
-  contact_releases_per_increment: 0      # 1: no adhesive plate nodes, but coarse flat compression fails
+  contact_releases_per_increment: 1      # 0: nodes stay stuck to frictionless plates, pulling (~1% of the force mid-range)
   contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes
-  contact_update: passes                # in_newton: releases inside Newton near convergence, no new pass
+  contact_update: in_newton             # releases inside Newton near convergence, no new pass; passes: after converged passes only
 
 # ---- output of every run folder (config/README.md, "output") ----
 output:

@@ -193,15 +193,14 @@ SPRINGS_K = np.array([[2.0 + 4.0, -4.0], [-4.0, 1.0 + 4.0]])
 SPRINGS_Z0 = [1.0, 0.95]
 
 
-def test_default_keeps_a_node_activated_in_the_same_increment():
-    """contact_releases_per_increment = 0 (default): PlaneContacts.settle promises that a
+def test_no_release_keeps_a_node_activated_in_the_same_increment():
+    """contact_releases_per_increment = 0: PlaneContacts.settle promises that a
     node activated in an increment is not released in it (it may pull: a small adhesive
     force), and that the next increment starts from a clean slate (then it is released)."""
     sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
     press = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8)
     hold = RigidPlane("plate", [0, 1], 2, -1, 0.8, 0.8)
-    opt = SolverOptions(linear_solver="superlu")
-    assert opt.contact_releases_per_increment == 0
+    opt = SolverOptions(linear_solver="superlu", contact_releases_per_increment=0, contact_update="passes")
     seen = []
     solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[press], n_increments=1),
                          LoadStep("hold", dirichlet=[held], contacts=[hold], n_increments=1)], opt,
@@ -244,10 +243,11 @@ def test_held_plate_keeps_every_node_it_reached_and_may_pull():
 
 def test_one_release_leaves_no_pulling_node():
     """contact_releases_per_increment = 1 on the two springs: C is released in the increment
-    that activated it (closed form above)."""
+    that activated it (closed form above), after three passes (contact_update "passes"; the
+    same inside one pass with "in_newton": test_in_newton_releases_without_a_new_pass...)."""
     sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
     plate = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8)
-    opt = SolverOptions(linear_solver="superlu", contact_releases_per_increment=1)
+    opt = SolverOptions(linear_solver="superlu", contact_releases_per_increment=1, contact_update="passes")
     res = solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=1)], opt)
     assert set(res.contact_active["plate"]) == {0}
     assert res.state.x_um[1, 2] == pytest.approx(0.79, abs=1e-12)
@@ -408,7 +408,7 @@ def test_in_newton_releases_without_a_new_pass_and_keeps_the_anti_cycling_rule()
     """The two springs (closed forms above) with contact_update "in_newton": the linear problem
     converges in every iterate, so the set changes inside Newton (activate B and C, then release
     C) in one pass.  One release allowed: C is released (z_C = 0.79, r_B = -0.56 pN), as with
-    passes (3 passes there).  No release allowed (the default): C is kept and pulls 0.05 pN, as
+    passes (3 passes there).  No release allowed: C is kept and pulls 0.05 pN, as
     with passes: the in-Newton update obeys contact_releases_per_increment."""
     res, plate = _springs("in_newton", 1)
     rec = res.increments[-1]
@@ -431,15 +431,14 @@ def test_a_release_inside_newton_is_undone_when_the_node_comes_back():
     pulls.  Released by `update` at an unconverged iterate, then pushed 0.01 um through the
     plate (beyond contact_reactivation_um = 1e-4) by the next iterate, it is re-activated as if
     never released: at the converged pass (`settle`) it pulls and is released, under the
-    default rule (no release of a node activated in the increment).  The same node released by
+    strict rule (contact_releases_per_increment 0: no release of a node activated in the increment).  The same node released by
     `settle` (a converged pass), or by `update` and held through a converged pass, and then
     pushed back is a node activated in the increment: it stays, as with passes."""
     plane = RigidPlane("plate", [0], 2, -1, 1.0, 1.0)
     at_plate = State.initial(np.array([[0.0, 0.0, 1.0]]), 0)
     through = at_plate.updated(np.array([0.0, 0.0, 0.01]))
     pulling = np.array([0.0, 0.0, 1.0])
-    opt = SolverOptions()
-    assert opt.contact_releases_per_increment == 0
+    opt = SolverOptions(contact_releases_per_increment=0)
 
     def contacts():
         active = {"plate": {0: None}}
@@ -463,15 +462,19 @@ def test_a_release_inside_newton_is_undone_when_the_node_comes_back():
 
 
 def test_the_config_key_reaches_the_solver_options():
-    """solver.contact_update (config) -> SolverOptions.contact_update, default passes."""
+    """solver.contact_update (config) -> SolverOptions.contact_update, default in_newton, the
+    library's default too; likewise one release per increment and the single-precision solver."""
     from endopipe.config import load_config
     from endopipe.job.run import solver_options
 
     cfg = load_config(REPO / "config" / "ci.yaml")
-    assert cfg["solver"]["contact_update"] == "passes"
+    assert cfg["solver"]["contact_update"] == "in_newton" == SolverOptions().contact_update
+    opt = solver_options(cfg, lambda msg: None)
+    assert opt.contact_update == "in_newton"
+    assert opt.contact_releases_per_increment == 1 == SolverOptions().contact_releases_per_increment
+    assert opt.linear_solver == "pardiso-single" == SolverOptions().linear_solver
+    cfg["solver"]["contact_update"] = "passes"
     assert solver_options(cfg, lambda msg: None).contact_update == "passes"
-    cfg["solver"]["contact_update"] = "in_newton"
-    assert solver_options(cfg, lambda msg: None).contact_update == "in_newton"
 
 
 def test_in_newton_with_no_changes_left_is_the_passes_solver():

@@ -16,7 +16,8 @@ def chain_system(n_el=400, seed=0):
     return pattern, ke, rng.standard_normal(n_el + 1)
 
 
-@pytest.mark.parametrize("name", ["superlu", "pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-unsymmetric"])
+@pytest.mark.parametrize("name", ["superlu", "pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-single",
+                                  "pardiso-unsymmetric"])
 def test_every_solver_solves_the_same_system(name):
     pattern, ke, b = chain_system()
     data = pattern.assemble_matrix_data([ke])
@@ -59,6 +60,37 @@ def test_krylov_reuses_a_factorisation_until_gmres_misses_or_the_dirichlet_rows_
                                   constrained, 1.0)
     x = solver.solve(pattern, data, b)
     assert solver.factorisations == 3 and np.linalg.norm(pattern.matrix(data) @ x - b) <= 1e-10 * np.linalg.norm(b)
+
+
+def weakly_grounded_chain(ground, n_el=400, seed=0):
+    """A chain of springs grounded by `ground` at every node: condition number about 3.6 / ground."""
+    rng = np.random.default_rng(seed)
+    conn = np.stack([np.arange(n_el), np.arange(1, n_el + 1)], axis=1)
+    pattern = SparsePattern([conn], n_el + 1)
+    k = rng.uniform(1.0, 2.0, n_el)
+    ke = k[:, None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]]) + ground * np.eye(2)
+    return pattern, pattern.assemble_matrix_data([ke]), rng.standard_normal(n_el + 1)
+
+
+def test_single_precision_factorisation_is_refined_to_double_precision_accuracy():
+    # condition number 3.6e6: a float32 solve alone leaves ~1e-4; refined, the residual is
+    # within a few times what the double-precision solve leaves (1e-12 here)
+    pattern, data, b = weakly_grounded_chain(1e-6)
+    solver = make_linear_solver("pardiso-single")
+    x = solver.solve(pattern, data, b)
+    assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1e-11 * np.linalg.norm(b)
+    assert solver.refinement_steps >= 2 and solver.double_fallbacks == 0
+
+
+def test_single_precision_falls_back_to_double_where_refinement_stalls():
+    # condition number 3.6e8, beyond float32 (1 / eps = 1.7e7): refinement stalls, so the matrix is
+    # factorised in double precision and the answer is pardiso's
+    pattern, data, b = weakly_grounded_chain(1e-8)
+    solver = make_linear_solver("pardiso-single")
+    x = solver.solve(pattern, data, b)
+    x_double = make_linear_solver("pardiso").solve(pattern, data, b)
+    assert solver.double_fallbacks == 1 and solver.factorisations == 2
+    np.testing.assert_allclose(x, x_double, rtol=1e-12, atol=0)
 
 
 def test_unknown_solver_and_singular_matrix():

@@ -17,6 +17,12 @@
 - "pardiso-krylov": as "pardiso", but a solve first runs GMRES preconditioned by the last
   factorisation, to ||K x - b|| <= 1e-4 ||b|| (inexact Newton), and factorises only when GMRES
   misses that in 12 iterations or the set of Dirichlet rows (contact) changed.
+- "pardiso-single": as "pardiso", but the factorisation is computed in single precision (half
+  the memory traffic and, with AVX-512, half the time) and the solution is refined in double
+  precision, x <- x + F^-1 (b - K x), until ||b - K x|| <= 1e-12 ||b|| (mixed-precision iterative
+  refinement: Moler, J. ACM 14 (1967) 316; Langou et al., SC'06).  A matrix whose refinement
+  stalls above 1e-9 is factorised again in double precision, so every solution is as accurate
+  as "pardiso"'s.
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
 - "superlu": scipy's SuperLU on the full matrix (always available; slow beyond ~50k DOFs).
 
@@ -230,6 +236,124 @@ class KrylovPardisoSolver:
         return None
 
 
+class SinglePrecisionPardisoSolver:
+    """PARDISO factorisation in single precision, refined to double-precision accuracy.
+
+    The symmetrised tangent's upper triangle is factorised by PARDISO with iparm[27] = 1 (every
+    array in float32); a solve is then refined in float64: x_0 = F^-1 b, x_{k+1} = x_k + F^-1 r_k
+    with r_k = b - K x_k computed in double precision.  Each step costs two float32 triangular
+    solves and one sparse product, against a factorisation saved.  The refinement stops at
+    ||r|| <= REFINED_RTOL ||b||; if a step gains less than a factor STALL_RATIO while ||r|| is
+    still above ACCEPTABLE_RTOL (a condition number near 1/eps_single = 1.7e7), or after
+    MAX_REFINEMENTS steps, the matrix is factorised in double precision ("pardiso") instead and
+    counted in `double_fallbacks`.
+    """
+
+    REFINED_RTOL = 1e-12
+    ACCEPTABLE_RTOL = 1e-9
+    STALL_RATIO = 0.5
+    MAX_REFINEMENTS = 10
+    # MKL's defaults for real symmetric indefinite matrices (nested-dissection ordering, pivot
+    # perturbation 1e-8, Bunch-Kaufman pivoting), written out because iparm[0] = 1 makes PARDISO
+    # read every iparm; iparm[27] = 1: single precision
+    _IPARM = {0: 1, 1: 2, 9: 8, 17: -1, 20: 1, 27: 1}
+
+    def __init__(self):
+        import ctypes
+
+        import pypardiso  # noqa: F401  (import error -> caller falls back)
+
+        self.name = "pardiso-single"
+        self._ctypes = ctypes
+        self._handle = pypardiso.PyPardisoSolver(mtype=-2)
+        self._handle.iparm[:] = 0
+        for i, v in self._IPARM.items():
+            self._handle.iparm[i] = v
+        self._double = PardisoSolver(symmetric=True)
+        self._analysed_for = None
+        self._index = None  # (ia, ja): 1-based int32 CSR indices of the pattern's upper triangle
+        self._values32 = None
+        self.solves = 0
+        self.factorisations = 0  # single- and double-precision factorisations
+        self.double_fallbacks = 0
+        self.refinement_steps = 0
+
+    def _call(self, phase: int, rhs32: np.ndarray) -> np.ndarray:
+        """One PARDISO call on the float32 values held in self._values32."""
+        ct = self._ctypes
+        h = self._handle
+        ia, ja = self._index
+        x = np.zeros_like(rhs32)
+        error = ct.c_int32(0)
+        int_p = ct.POINTER(ct.c_int32)
+        h._mkl_pardiso(h.pt.ctypes.data_as(ct.POINTER(h._pt_type[0])), ct.byref(ct.c_int32(1)),
+                       ct.byref(ct.c_int32(1)), ct.byref(ct.c_int32(-2)), ct.byref(ct.c_int32(phase)),
+                       ct.byref(ct.c_int32(ia.size - 1)), self._values32.ctypes.data_as(ct.c_void_p),
+                       ia.ctypes.data_as(int_p), ja.ctypes.data_as(int_p), h.perm.ctypes.data_as(int_p),
+                       ct.byref(ct.c_int32(1)), h.iparm.ctypes.data_as(int_p), ct.byref(ct.c_int32(0)),
+                       rhs32.ctypes.data_as(ct.c_void_p), x.ctypes.data_as(ct.c_void_p), ct.byref(error))
+        if error.value != 0:
+            raise LinearSolverError(f"PARDISO (single precision), phase {phase}: MKL error {error.value}")
+        return x
+
+    def solve(self, pattern, data, rhs):
+        self.solves += 1
+        a = pattern.symmetric_upper(data)
+        a.sort_indices()
+        b = np.asarray(rhs, dtype=np.float64).ravel()
+        b_norm = np.linalg.norm(b)
+        if b_norm == 0.0:
+            return np.zeros_like(b)
+        try:
+            if self._analysed_for is not pattern:
+                if self._analysed_for is not None:
+                    self._handle.free_memory(everything=True)
+                self._index = (a.indptr.astype(np.int32) + 1, a.indices.astype(np.int32) + 1)
+                self._values32 = a.data.astype(np.float32)
+                self._call(11, np.zeros(b.size, dtype=np.float32))
+                self._analysed_for = pattern
+            self._values32 = a.data.astype(np.float32)
+            self._call(22, np.zeros(b.size, dtype=np.float32))
+            self.factorisations += 1
+            x = self._refined(a, b, b_norm)
+        except LinearSolverError:
+            self._analysed_for = None
+            raise
+        if x is None:
+            self.double_fallbacks += 1
+            self.factorisations += 1
+            return self._double.solve(pattern, data, rhs)
+        return _checked(x, self.name)
+
+    def _refined(self, a, b: np.ndarray, b_norm: float):
+        """Iterative refinement in double precision on the single-precision factor; None if it stalls."""
+        lower = a.T  # a CSC view: K x = a x + a^T x - diag(a) x without building K
+        diagonal = a.diagonal()
+        x = self._call(33, b.astype(np.float32)).astype(np.float64)
+        previous = np.inf
+        for step in range(self.MAX_REFINEMENTS + 1):
+            r = b - (a @ x + lower @ x - diagonal * x)
+            ratio = np.linalg.norm(r) / b_norm
+            if not np.isfinite(ratio):
+                return None
+            if ratio <= self.REFINED_RTOL:
+                return x
+            if ratio > self.STALL_RATIO * previous or step == self.MAX_REFINEMENTS:
+                # stalled (or out of steps): accept only at working precision
+                return x if ratio <= self.ACCEPTABLE_RTOL else None
+            previous = ratio
+            x = x + self._call(33, r.astype(np.float32)).astype(np.float64)
+            self.refinement_steps += 1
+        return None  # not reached
+
+    def __del__(self):
+        try:
+            if self._analysed_for is not None:
+                self._handle.free_memory(everything=True)
+        except Exception:
+            pass
+
+
 def _symmetric_from_upper(a):
     """The full symmetric matrix whose upper triangle (CSR, as the symmetric solvers take it) is `a`."""
     return (a + a.T - sp.diags(a.diagonal())).tocsr()
@@ -241,7 +365,7 @@ def _checked(x: np.ndarray, name: str) -> np.ndarray:
     return x
 
 
-AVAILABLE = ("pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-unsymmetric", "superlu")
+AVAILABLE = ("pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-single", "pardiso-unsymmetric", "superlu")
 
 
 def make_linear_solver(name: str = "pardiso"):
@@ -252,6 +376,8 @@ def make_linear_solver(name: str = "pardiso"):
         try:
             if name == "pardiso-krylov":
                 return KrylovPardisoSolver()
+            if name == "pardiso-single":
+                return SinglePrecisionPardisoSolver()
             return PardisoSolver(symmetric=(name != "pardiso-unsymmetric"), reuse_factorization=(name == "pardiso-reuse"))
         except (ImportError, OSError) as exc:
             import warnings

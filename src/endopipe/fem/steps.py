@@ -72,16 +72,16 @@ class SolverOptions:
     max_active_set_passes: int = 30
     contact_tol_um: float = 1e-9
     contact_reactivation_um: float = 1e-4
-    contact_releases_per_increment: int = 0  # releases of a node activated in the same increment (0: none)
+    contact_releases_per_increment: int = 1  # releases of a node activated in the same increment (0: none)
     contact_pass_rtol: float = 1e-6  # residual rtol of active-set passes before the set settles (<= rtol: off)
     # when the contact set changes (endopipe.fem.newton._Increment): "passes", after a converged
     # Newton pass only (releases) and after every iterate (activations); "in_newton", releases
     # also at Newton iterates with |R_free| <= contact_update_rtol F_ref + atol_pN, without
     # restarting the pass, at most contact_update_max_in_newton times per increment
-    contact_update: str = "passes"
+    contact_update: str = "in_newton"
     contact_update_rtol: float = 1e-3
     contact_update_max_in_newton: int = 10
-    linear_solver: str = "pardiso"
+    linear_solver: str = "pardiso-single"
     length_scale_um: float = 1.0
     keep_states: bool = False
     # (translational DOFs, c pN/um), see endopipe.fem.elements.stabilization

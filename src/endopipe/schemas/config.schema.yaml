@@ -943,15 +943,16 @@ properties:
     additionalProperties: false
     properties:
       linear_solver:
-        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite), pardiso-krylov (GMRES preconditioned by the last PARDISO factorisation, factorising only when GMRES misses 1e-4 in 12 iterations), pardiso-reuse (the same, reusing the last factorisation as a CGS preconditioner and factorising only when that fails), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
+        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite), pardiso-krylov (GMRES preconditioned by the last PARDISO factorisation, factorising only when GMRES misses 1e-4 in 12 iterations), pardiso-reuse (the same, reusing the last factorisation as a CGS preconditioner and factorising only when that fails), pardiso-single (the default: the factorisation in single precision, the solution refined in double precision to 1e-12 of the right-hand side, or factorised again in double precision where refinement stalls; the same iterates as pardiso, an iteration 1.5-1.9x faster at the paper''s density), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
         type: string
         enum:
         - pardiso
         - pardiso-krylov
         - pardiso-reuse
+        - pardiso-single
         - pardiso-unsymmetric
         - superlu
-        default: pardiso
+        default: pardiso-single
       residual_rtol:
         description: 'Convergence: norm of the free residual relative to the reaction/load/internal-force scale (1).'
         type: number
@@ -989,9 +990,9 @@ properties:
         minimum: 1
         maximum: 1000
       contact_releases_per_increment:
-        description: 'How often a node that joined a rigid plate''s active set in an increment may be released again in it (1). 0 (the default) never: then an intermediate Newton iterate that pushes a node through the plate leaves it stuck with a small pulling force (up to ~1% of the plate force mid-range on the continuum sphere; 0.03% at 50%). 1 removes that (plate forces agree with felupe''s to 1e-4) but made the coarse flat compression by contact plates fail and takes 1.7x the iterations of the CI sphere compression no_MT (benchmarks/RESULTS.md).'
+        description: 'How often a node that joined a rigid plate''s active set in an increment may be released again in it (1, the default). 0 never: then an intermediate Newton iterate that pushes a node through the plate leaves it stuck with a small pulling force (up to ~1% of the plate force mid-range on the continuum sphere; 0.03% at 50%; 16-81 pN on the CI spheres). With 1 no node pulls and the plate forces agree with felupe''s to 1e-4; with contact_update in_newton it costs 9% more iterations than 0 with passes on the CI contact jobs (benchmarks/RESULTS.md, section 7).'
         type: integer
-        default: 0
+        default: 1
         minimum: 0
         maximum: 10
       contact_pass_rtol:
@@ -1001,12 +1002,12 @@ properties:
         exclusiveMinimum: 0
         exclusiveMaximum: 1
       contact_update:
-        description: 'When the contact active set releases the nodes a frictionless plate pulls (nodes that penetrate join it after every Newton iterate either way). passes (the default): after a converged Newton pass, which then starts a new pass. in_newton: also at a Newton iterate whose free residual is at most 1e-3 of the force scale of the convergence test, and Newton goes on with the new set in the same pass; such a release is undone, without using up contact_releases_per_increment, if the node comes back through the plate before the pass converges; at most 10 such changes per increment, then passes; the converged pass is checked as with passes, so both end on the same contact conditions. On the CI contact jobs 23% fewer Newton iterations (41% with contact_releases_per_increment 1, then with no node pulling), as many as contact_pass_rtol 1e-3; other increments, so contact results move within the load-step sensitivity (benchmarks/RESULTS.md section 7).'
+        description: 'When the contact active set releases the nodes a frictionless plate pulls (nodes that penetrate join it after every Newton iterate either way). passes: after a converged Newton pass, which then starts a new pass. in_newton (the default): also at a Newton iterate whose free residual is at most 1e-3 of the force scale of the convergence test, and Newton goes on with the new set in the same pass; such a release is undone, without using up contact_releases_per_increment, if the node comes back through the plate before the pass converges; at most 10 such changes per increment, then passes; the converged pass is checked as with passes, so both end on the same contact conditions. On the CI contact jobs 23% fewer Newton iterations (41% with contact_releases_per_increment 1, then with no node pulling), as many as contact_pass_rtol 1e-3; other increments, so contact results move within the load-step sensitivity (benchmarks/RESULTS.md section 7).'
         type: string
         enum:
         - passes
         - in_newton
-        default: passes
+        default: in_newton
 
   # ------------------------------------------------------------------ output
   output:
