@@ -16,9 +16,12 @@ analysis reused while the reduced pattern does not change.  Two contact treatmen
 - "active-set" (default): the same frictionless contact as endopipe -- an active set of
   outer-surface nodes whose z displacement is prescribed to follow the plate (felupe
   Dirichlet dofs), released when the plate would pull; felupe's `newtonraphson` solves each
-  pass, passes repeat until the set settles (endopipe's anti-cycling rules: a node activated
-  in an increment is not released in it, a released node comes back only if it penetrates
-  by more than 1e-4 um).  The forces must agree to solver tolerance.
+  pass, passes repeat until the set settles (endopipe's strict anti-cycling rules,
+  `contact_releases_per_increment: 0`: a node activated in an increment is not released in
+  it, a released node comes back only if it penetrates by more than 1e-4 um).  endopipe's
+  default since allows one such release, so against this emulation its forces differ by the
+  nodes the strict rule leaves pulling (about 1% mid-range); the penalty run is the
+  independent check.
 - "penalty": felupe's own `ContactRigidPlane` (frictionless penalty; penalty stiffness
   `--penalty-multiplier` x the mean normal nodal stiffness of the candidate nodes) with a centre point per plate moved by a felupe `Boundary`, run by
   `felupe.Step`; the penalty lets nodes penetrate slightly, so forces differ a little.
@@ -30,11 +33,12 @@ endopipe/felupe (goal <= 0.5), and the two plate-force curves side by side with 
 relative difference (goal within 1%).  Single-threaded BLAS/MKL, one process, one after the
 other.
 
-endopipe runs once per `--linear-solvers` entry (default: pardiso, then pardiso-krylov, which
-reuses factorisations through GMRES); each is compared with each felupe run.
+endopipe runs once per `--linear-solvers` entry (default: pardiso-single, the default solver,
+then pardiso, double precision throughout); each is compared with each felupe run.  Both codes
+on two cores: `MKL_NUM_THREADS=2 OMP_NUM_THREADS=2 python benchmarks/bench_felupe.py`.
 
     python benchmarks/bench_felupe.py [--size-factor 1.0] [--contact both|active-set|penalty]
-                                      [--linear-solvers pardiso pardiso-krylov]
+                                      [--linear-solvers pardiso-single pardiso pardiso-krylov]
 """
 from __future__ import annotations
 
@@ -375,7 +379,7 @@ def main(argv=None):
     ap.add_argument("--config", default="config/config.yaml")
     ap.add_argument("--size-factor", type=float, default=1.0)
     ap.add_argument("--contact", default="both", choices=("active-set", "penalty", "both"))
-    ap.add_argument("--linear-solvers", nargs="+", default=["pardiso", "pardiso-krylov"], choices=AVAILABLE,
+    ap.add_argument("--linear-solvers", nargs="+", default=["pardiso-single", "pardiso"], choices=AVAILABLE,
                     help="endopipe's linear solvers to time (felupe gets the load fractions of the first)")
     ap.add_argument("--penalty-multiplier", type=float, default=100.0,
                     help="felupe ContactRigidPlane multiplier (x the mean nodal stiffness)")

@@ -10,7 +10,10 @@ forces must balance; the largest support reaction is printed as a check.
 Prints DOFs, increments, Newton iterations, time per iteration split into assembly and linear
 solve, total time and peak memory.  Usage:
 
-    python benchmarks/bench_sphere_compression.py [--size-factor 1.0] [--solver pardiso]
+    python benchmarks/bench_sphere_compression.py [--size-factor 1.0] [--solver pardiso-single]
+    MKL_NUM_THREADS=2 python benchmarks/bench_sphere_compression.py   # PARDISO on both cores
+
+The solver settings are SolverOptions' defaults (the pipeline's), the linear solver `--solver`.
 """
 from __future__ import annotations
 
@@ -68,7 +71,7 @@ def main(argv=None):
     ap.add_argument("--config", default="config/config.yaml")
     ap.add_argument("--size-factor", type=float, default=1.0)
     ap.add_argument("--order", type=int, default=2, choices=(1, 2))
-    ap.add_argument("--solver", default="pardiso")
+    ap.add_argument("--solver", default=SolverOptions().linear_solver)
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
     mesh, dm, st, sets, steps, planes, support_nodes, t_mesh = sphere_compression_problem(cfg, args.size_factor, args.order)
@@ -94,6 +97,8 @@ def main(argv=None):
     print(f"assembly share of the iteration time: {t['assembly_s'] / t['total_s']:.2f}")
     print(f"total solve time: {t['total_s']:.1f} s   peak memory (RSS): {peak_mb:.0f} MB")
     print(f"plate forces at 50%: top {f_top:.2f} pN, bottom {f_bot:.2f} pN; max support reaction {reac:.2e} pN")
+    print(f"RESULT continuum sphere, {dm.n_dofs} DOFs, {args.solver}, MKL threads {os.environ['MKL_NUM_THREADS']}: "
+          f"{t['total_s']:.1f} s wall (goal at 40k DOFs: <= 60 s on 2 cores)")
     print("curve (fraction of plate travel, top plate force pN):")
     for lam, f in curve:
         print(f"  {lam:.4f} {f:10.3f}")

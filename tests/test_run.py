@@ -221,7 +221,9 @@ def test_status_carries_the_cost_profile(coarse_sphere):
     cost = json.loads((out / "status.json").read_text())["cost"]
     q = summary["quantities"]
     assert cost["increments"] == q["increments"]["value"] and cost["newton_iterations"] == q["newton_iterations"]["value"]
-    # one factorisation per Newton iteration with the direct solver, one pass at least per increment
+    # one factorisation per Newton iteration with the direct solver (pardiso-single: none factorised
+    # again in double precision on this well-conditioned model), one pass at least per increment
+    assert cost["double_fallbacks"] == 0
     assert cost["factorisations"] == cost["newton_iterations"] and cost["active_set_passes"] >= cost["increments"]
     wall = json.loads((out / "status.json").read_text())["wall_time_s"]
     assert 0 < cost["assembly_s"] and 0 < cost["linear_solve_s"] and cost["other_s"] > 0
@@ -229,3 +231,4 @@ def test_status_carries_the_cost_profile(coarse_sphere):
     collect_summaries([out / "status.json"], d / "cost_summary.csv", d / "cost_status.csv")
     table = pd.read_csv(d / "cost_status.csv")
     assert table["factorisations"].iloc[0] == cost["factorisations"] and table["cutbacks"].iloc[0] == cost["cutbacks"]
+    assert table["double_fallbacks"].iloc[0] == 0

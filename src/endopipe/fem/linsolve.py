@@ -245,8 +245,9 @@ class SinglePrecisionPardisoSolver:
     solves and one sparse product, against a factorisation saved.  The refinement stops at
     ||r|| <= REFINED_RTOL ||b||; if a step gains less than a factor STALL_RATIO while ||r|| is
     still above ACCEPTABLE_RTOL (a condition number near 1/eps_single = 1.7e7), or after
-    MAX_REFINEMENTS steps, the matrix is factorised in double precision ("pardiso") instead and
-    counted in `double_fallbacks`.
+    MAX_REFINEMENTS steps, or if the single-precision factorisation fails, the matrix is
+    factorised in double precision ("pardiso") instead and counted in `double_fallbacks`; only
+    a failure of that one is raised.
     """
 
     REFINED_RTOL = 1e-12
@@ -317,8 +318,9 @@ class SinglePrecisionPardisoSolver:
             self.factorisations += 1
             x = self._refined(a, b, b_norm)
         except LinearSolverError:
+            # e.g. a zero pivot in single precision: the double-precision factorisation decides
             self._analysed_for = None
-            raise
+            x = None
         if x is None:
             self.double_fallbacks += 1
             self.factorisations += 1

@@ -287,7 +287,8 @@ class _History:
     def _cost_mark(self) -> dict:
         """Cost counters now, for a record's costs since the last converged increment."""
         return {"assembly_s": self.ev.time_assembly_s, "linear_solve_s": self.time_linear_s,
-                "factorisations": getattr(self.solver, "factorisations", 0) or 0, "cutbacks": 0}
+                "factorisations": getattr(self.solver, "factorisations", 0) or 0,
+                "double_fallbacks": getattr(self.solver, "double_fallbacks", 0) or 0, "cutbacks": 0}
 
     def _run_step(self, step: LoadStep, step_index: int, time_offset: int, loads: _StepLoads, constraints: list,
                   state: State, result: SolveResult) -> State:
@@ -346,6 +347,8 @@ class _History:
             "assembly_s": self.ev.time_assembly_s - mark["assembly_s"],
             "linear_solve_s": self.time_linear_s - mark["linear_solve_s"],
             "factorisations": self._cost_mark()["factorisations"] - mark["factorisations"],
+            # "pardiso-single": matrices factorised again in double precision (refinement stalled)
+            "double_fallbacks": self._cost_mark()["double_fallbacks"] - mark["double_fallbacks"],
         }
 
     def _stabilization_force_max_pN(self, state: State) -> float:
@@ -389,6 +392,9 @@ class _History:
             self.log(f"linear solver {solver.name}: {solver.solves} solves, {solver.factorisations} factorisations, "
                      f"{solver.krylov_solves} by GMRES on an earlier factorisation "
                      f"({solver.krylov_iterations} GMRES iterations)")
+        if hasattr(solver, "double_fallbacks"):
+            self.log(f"linear solver {solver.name}: {solver.solves} solves, {solver.refinement_steps} refinement steps, "
+                     f"{solver.double_fallbacks} matrices factorised again in double precision")
         result.timing = {"assembly_s": self.ev.time_assembly_s, "linear_solve_s": self.time_linear_s,
                          "total_s": result.wall_time_s, "linear_solves": getattr(solver, "solves", None),
                          "factorisations": getattr(solver, "factorisations", None)}

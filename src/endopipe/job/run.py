@@ -55,10 +55,12 @@ def _json_default(o):
 #: the job's cost profile in status.json and run_status.csv, summed over the converged increments
 #: of the recorded steps (their cut-back attempts included; the flat shear's force-controlled
 #: rerun is not recorded): Newton iterations, active-set passes, contact-set changes made inside
-#: Newton (solver.contact_update: in_newton), cut-backs, factorisations and the seconds in
-#: assembly and in linear solves (the rest of wall_time_s is everything else)
+#: Newton (solver.contact_update: in_newton), cut-backs, factorisations, the matrices the
+#: single-precision solver factorised again in double precision (solver.linear_solver:
+#: pardiso-single) and the seconds in assembly and in linear solves (the rest of wall_time_s is
+#: everything else)
 COST_KEYS = ("newton_iterations", "active_set_passes", "contact_updates_in_newton", "cutbacks", "factorisations",
-             "assembly_s", "linear_solve_s")
+             "double_fallbacks", "assembly_s", "linear_solve_s")
 RECORD_KEYS = {"newton_iterations": "iterations", "cutbacks": "cutbacks_before"}  # names in the solver's records
 
 #: columns of the curve files that every case has (a curve without rows still has them)
