@@ -431,9 +431,10 @@ def test_a_release_inside_newton_is_undone_when_the_node_comes_back():
     pulls.  Released by `update` at an unconverged iterate, then pushed 0.01 um through the
     plate (beyond contact_reactivation_um = 1e-4) by the next iterate, it is re-activated as if
     never released: at the converged pass (`settle`) it pulls and is released, under the
-    strict rule (contact_releases_per_increment 0: no release of a node activated in the increment).  The same node released by
-    `settle` (a converged pass), or by `update` and held through a converged pass, and then
-    pushed back is a node activated in the increment: it stays, as with passes."""
+    strict rule (contact_releases_per_increment 0: no release of a node activated in the
+    increment).  The same node released by `settle` (a converged pass), or by `update` and held
+    through a converged pass, and then pushed back is a node activated in the increment: it
+    stays, as with passes."""
     plane = RigidPlane("plate", [0], 2, -1, 1.0, 1.0)
     at_plate = State.initial(np.array([[0.0, 0.0, 1.0]]), 0)
     through = at_plate.updated(np.array([0.0, 0.0, 0.01]))
