@@ -57,6 +57,20 @@ class SuperLUSolver:
         return _checked(x, self.name)
 
 
+# MKL PARDISO's defaults for real symmetric indefinite matrices, written out for the solvers that
+# set iparm[0] = 1 (PARDISO then reads every iparm): nested-dissection ordering (iparm[1] = 2),
+# pivot perturbation 1e-8 (iparm[9] = 8), the factor's nonzeros reported (iparm[17] = -1),
+# Bunch-Kaufman pivoting (iparm[20] = 1), no scaling or matching
+_SYMMETRIC_INDEFINITE_IPARM = {0: 1, 1: 2, 9: 8, 17: -1, 20: 1}
+
+
+def _set_iparm(solver, settings: dict) -> None:
+    """Zero pypardiso's iparm and write `settings` (0-based index -> value) into it."""
+    solver.iparm[:] = 0
+    for i, v in settings.items():
+        solver.iparm[i] = v
+
+
 class PardisoSolver:
     """MKL PARDISO through pypardiso's ctypes binding, with the analysis kept per pattern."""
 
@@ -75,13 +89,8 @@ class PardisoSolver:
         self.factorisations = 0  # "pardiso-reuse": solves that factorised (the others reused a factorisation)
         self.solves = 0
         if reuse_factorization:
-            # iparm[0] = 1: PARDISO reads every iparm, so MKL's defaults for real symmetric indefinite
-            # matrices are written out (nested-dissection ordering, pivot perturbation 1e-8,
-            # Bunch-Kaufman pivoting, no scaling or matching), plus the CGS setting.
-            ip = self._solver.iparm
-            ip[:] = 0
-            ip[0], ip[1], ip[9], ip[17], ip[20] = 1, 2, 8, -1, 1
-            ip[3] = 10 * self.REUSE_TOLERANCE_EXPONENT + 1
+            # MKL's defaults written out, plus the CGS setting
+            _set_iparm(self._solver, {**_SYMMETRIC_INDEFINITE_IPARM, 3: 10 * self.REUSE_TOLERANCE_EXPONENT + 1})
 
     def _matrix(self, pattern, data):
         if self.symmetric:
@@ -254,10 +263,6 @@ class SinglePrecisionPardisoSolver:
     ACCEPTABLE_RTOL = 1e-9
     STALL_RATIO = 0.5
     MAX_REFINEMENTS = 10
-    # MKL's defaults for real symmetric indefinite matrices (nested-dissection ordering, pivot
-    # perturbation 1e-8, Bunch-Kaufman pivoting), written out because iparm[0] = 1 makes PARDISO
-    # read every iparm; iparm[27] = 1: single precision
-    _IPARM = {0: 1, 1: 2, 9: 8, 17: -1, 20: 1, 27: 1}
 
     def __init__(self):
         import ctypes
@@ -267,9 +272,7 @@ class SinglePrecisionPardisoSolver:
         self.name = "pardiso-single"
         self._ctypes = ctypes
         self._handle = pypardiso.PyPardisoSolver(mtype=-2)
-        self._handle.iparm[:] = 0
-        for i, v in self._IPARM.items():
-            self._handle.iparm[i] = v
+        _set_iparm(self._handle, {**_SYMMETRIC_INDEFINITE_IPARM, 27: 1})  # iparm[27] = 1: single precision
         self._double = PardisoSolver(symmetric=True)
         self._analysed_for = None
         self._index = None  # (ia, ja): 1-based int32 CSR indices of the pattern's upper triangle
@@ -305,15 +308,14 @@ class SinglePrecisionPardisoSolver:
         b_norm = np.linalg.norm(b)
         if b_norm == 0.0:
             return np.zeros_like(b)
+        self._values32 = a.data.astype(np.float32)
         try:
             if self._analysed_for is not pattern:
                 if self._analysed_for is not None:
                     self._handle.free_memory(everything=True)
                 self._index = (a.indptr.astype(np.int32) + 1, a.indices.astype(np.int32) + 1)
-                self._values32 = a.data.astype(np.float32)
                 self._call(11, np.zeros(b.size, dtype=np.float32))
                 self._analysed_for = pattern
-            self._values32 = a.data.astype(np.float32)
             self._call(22, np.zeros(b.size, dtype=np.float32))
             self.factorisations += 1
             x = self._refined(a, b, b_norm)

@@ -333,6 +333,7 @@ class _History:
     def _record(self, step: LoadStep, step_index: int, lam: float, outcome: IncrementOutcome, cutbacks_total: int,
                 mark: dict, t_inc: float, state: State, result: SolveResult) -> dict:
         """The record of a converged increment (`SolveResult.increments`)."""
+        now = self._cost_mark()
         return {
             "step": step.name, "step_index": step_index, "load_fraction": lam,
             "time": step_index + lam,
@@ -344,11 +345,11 @@ class _History:
             "stabilization_force_max_pN": self._stabilization_force_max_pN(state),
             # since the previous converged increment, its cut-back attempts included
             "cutbacks_before": mark["cutbacks"],
-            "assembly_s": self.ev.time_assembly_s - mark["assembly_s"],
-            "linear_solve_s": self.time_linear_s - mark["linear_solve_s"],
-            "factorisations": self._cost_mark()["factorisations"] - mark["factorisations"],
+            "assembly_s": now["assembly_s"] - mark["assembly_s"],
+            "linear_solve_s": now["linear_solve_s"] - mark["linear_solve_s"],
+            "factorisations": now["factorisations"] - mark["factorisations"],
             # "pardiso-single": matrices factorised again in double precision (refinement stalled)
-            "double_fallbacks": self._cost_mark()["double_fallbacks"] - mark["double_fallbacks"],
+            "double_fallbacks": now["double_fallbacks"] - mark["double_fallbacks"],
         }
 
     def _stabilization_force_max_pN(self, state: State) -> float:
