@@ -118,6 +118,10 @@ def main(argv=None):
                     help="run the values of a job at the same time, one process each")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
+    for key in [args.key] + [text.partition("=")[0] for text in args.set]:
+        if key not in cfg["solver"]:
+            ap.error(f"{key!r} is not a key of the config's solver section; choose one of "
+                     f"{', '.join(sorted(cfg['solver']))}")
     for text in args.set:
         key, _, value = text.partition("=")
         cfg["solver"][key] = _value(value)
@@ -145,7 +149,7 @@ def main(argv=None):
                 print(f"{job:32s} {args.key}={p!s:12s} increments {c['increments']:3d}  iterations {r['iterations']:4d} "
                       f"({r['iterations'] / c['increments']:5.2f} per increment)  passes {c['active_set_passes']:3d}  "
                       f"in-Newton changes {c.get('contact_updates_in_newton', 0):3d}  "
-                      f"cut-backs {c['cutbacks']}  wall {r['wall_s']:6.1f} s (assembly {c['assembly_s']:.1f} s, "
+                      f"cut-backs {c['cutbacks']}  factorisations {c['factorisations']}  wall {r['wall_s']:6.1f} s (assembly {c['assembly_s']:.1f} s, "
                       f"linear solves {c['linear_solve_s']:.1f} s)  force curve vs {values[0]} "
                       f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e} "
                       f"({q_name})" + ("" if pull is None else f"  plate pulling force {pull:.1f} pN"), flush=True)

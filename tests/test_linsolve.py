@@ -17,7 +17,7 @@ def chain_system(n_el=400, seed=0):
 
 
 @pytest.mark.parametrize("name", ["superlu", "pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-single",
-                                  "pardiso-unsymmetric"])
+                                  "pardiso-single-reuse", "pardiso-unsymmetric"])
 def test_every_solver_solves_the_same_system(name):
     pattern, ke, b = chain_system()
     data = pattern.assemble_matrix_data([ke])
@@ -91,6 +91,42 @@ def test_single_precision_falls_back_to_double_where_refinement_stalls():
     x_double = make_linear_solver("pardiso").solve(pattern, data, b)
     assert solver.double_fallbacks == 1 and solver.factorisations == 2
     np.testing.assert_allclose(x, x_double, rtol=1e-12, atol=0)
+
+
+def test_single_precision_reuse_solves_nearby_matrices_on_the_old_factor_to_full_accuracy():
+    """pardiso-single-reuse: a drifting tangent, and one with a node newly constrained (contact),
+    is solved by GMRES on the first factor, to the accuracy of a fresh single-precision solve
+    (1e-12 of b, where pardiso-krylov stops at 1e-4); more changed Dirichlet rows than
+    MAX_CHANGED_ROWS, or a different matrix, are factorised anew."""
+    pattern, ke, b = chain_system()
+    solver = make_linear_solver("pardiso-single-reuse")
+    constrained = np.zeros(pattern.n_dofs, dtype=bool)
+
+    def solved(scale, elements=None):
+        data = pattern.dirichlet_data(pattern.assemble_matrix_data([ke * scale if elements is None else elements]),
+                                      constrained, 1.0)
+        x = solver.solve(pattern, data, b)
+        return np.linalg.norm(pattern.matrix(data) @ x - b) / np.linalg.norm(b)
+
+    for scale in (1.0, 1.001, 1.002):  # a Newton sequence: the tangent drifts a little
+        assert solved(scale) <= 1.01e-12
+    constrained[7] = True  # a node constrained now
+    assert solved(1.003) <= 1.01e-12
+    assert (solver.solves, solver.factorisations, solver.krylov_solves) == (4, 1, 3)
+    constrained[100:100 + solver.MAX_CHANGED_ROWS + 1] = True  # a large contact change
+    assert solved(1.004) <= 1e-11 and solver.factorisations == 2
+    rng = np.random.default_rng(1)  # a different matrix on the same pattern: GMRES misses, so it factorises
+    assert solved(None, ke * rng.uniform(0.01, 100.0, (len(ke), 1, 1))) <= 1e-11
+    assert solver.factorisations == 3 and solver.krylov_solves == 3
+
+
+def test_single_precision_reuse_never_reuses_a_factor_that_fell_back_to_double():
+    pattern, data, b = weakly_grounded_chain(1e-8)  # refinement stalls: double precision
+    solver = make_linear_solver("pardiso-single-reuse")
+    x_double = make_linear_solver("pardiso").solve(pattern, data, b)
+    for _ in range(2):
+        np.testing.assert_allclose(solver.solve(pattern, data, b), x_double, rtol=1e-12, atol=0)
+    assert solver.double_fallbacks == 2 and solver.krylov_solves == 0
 
 
 def test_unknown_solver_and_singular_matrix():

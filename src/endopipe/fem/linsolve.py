@@ -23,6 +23,12 @@
   refinement: Moler, J. ACM 14 (1967) 316; Langou et al., SC'06).  A matrix whose refinement
   stalls above 1e-9 is factorised again in double precision, so every solution is as accurate
   as "pardiso"'s.
+- "pardiso-single-reuse": as "pardiso-single", but a solve first runs GMRES preconditioned by the
+  last single-precision factor, to the same 1e-12 of the right-hand side, and factorises only
+  when GMRES would miss that in MAX_KRYLOV iterations or more than MAX_CHANGED_ROWS Dirichlet
+  rows (contact) changed.  A triangular solve costs about 1/50 of a factorisation at 40k DOFs,
+  so a few dozen GMRES iterations are cheaper than one factorisation, and Newton's iterates are
+  those of "pardiso-single" (to round-off).
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
 - "superlu": scipy's SuperLU on the full matrix (always available; slow beyond ~50k DOFs).
 
@@ -358,6 +364,115 @@ class SinglePrecisionPardisoSolver:
             pass
 
 
+class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
+    """"pardiso-single", but a solve first tries the last single-precision factorisation.
+
+    A Newton tangent differs from the one factorised an iteration or two before by a small
+    change, so the old factor F_old is a good preconditioner of the new matrix K.  A solve runs
+    right-preconditioned GMRES (K F_old^-1 y = b, x = F_old^-1 y, Arnoldi in double precision)
+    to the same accuracy as "pardiso-single", ||b - K x|| <= REFINED_RTOL ||b|| (GMRES with a
+    low-precision preconditioner: Carson and Higham, SIAM J. Sci. Comput. 40 (2018) A817).
+    When it misses that in MAX_KRYLOV iterations, or the pattern or the set of Dirichlet rows
+    (contact) changed since the factorisation, the matrix is factorised and refined as by
+    "pardiso-single".  Every solution is as accurate as "pardiso-single"'s, so Newton takes
+    the same iterates (to round-off); only the number of factorisations changes
+    (`factorisations`, `krylov_solves`, `krylov_iterations`).
+    """
+
+    # Measured on the continuum sphere (40k DOFs, 104 Newton iterations), counting a factorisation
+    # as 57 triangular solves (as timed there): GMRES(12) on unchanged Dirichlet rows only 0.80 of
+    # "pardiso-single"'s linear-solve work; GMRES(40) with up to 24-40 changed rows 0.63
+    # (benchmarks/RESULTS.md, section 9)
+    MAX_KRYLOV = 40
+    MAX_CHANGED_ROWS = 40  # Dirichlet rows that may differ from the factorised matrix's
+    RATE_AFTER = 8  # from this iteration on, a solve whose mean rate would miss gives up
+
+    def __init__(self):
+        super().__init__()
+        self.name = "pardiso-single-reuse"
+        self._factor_values32 = None  # the float32 values PARDISO's factor was computed from
+        self._factor_rows = None  # the Dirichlet rows of that matrix
+        self._off_diagonal_for = None
+        self.krylov_solves = 0
+        self.krylov_iterations = 0
+
+    def solve(self, pattern, data, rhs):
+        rows = self._dirichlet_rows(pattern, data)
+        if (self._analysed_for is pattern and self._factor_values32 is not None
+                and np.count_nonzero(rows != self._factor_rows) <= self.MAX_CHANGED_ROWS):
+            a = pattern.symmetric_upper(data)
+            a.sort_indices()
+            b = np.asarray(rhs, dtype=np.float64).ravel()
+            x = self._gmres(a, b)
+            if x is not None:
+                self.solves += 1
+                self.krylov_solves += 1
+                return _checked(x, self.name)
+        fallbacks = self.double_fallbacks
+        x = super().solve(pattern, data, rhs)
+        if self.double_fallbacks == fallbacks:  # a single-precision factor that refined
+            self._factor_values32, self._factor_rows = self._values32, rows
+        else:
+            self._factor_values32 = None
+        return x
+
+    def _dirichlet_rows(self, pattern, data) -> np.ndarray:
+        """Rows whose off-diagonal entries are all zero (the Dirichlet rows of the modified tangent)."""
+        if self._off_diagonal_for is not pattern:
+            self._off_diagonal = np.flatnonzero(pattern.row != pattern.col)
+            self._off_diagonal_rows = pattern.row[self._off_diagonal]
+            self._off_diagonal_for = pattern
+        coupled = np.bincount(self._off_diagonal_rows, weights=(data[self._off_diagonal] != 0.0),
+                              minlength=pattern.n_dofs)
+        return coupled == 0
+
+    def _preconditioned(self, v: np.ndarray) -> np.ndarray:
+        """F_old^-1 v in single precision (the factor's own values passed to PARDISO)."""
+        current, self._values32 = self._values32, self._factor_values32
+        try:
+            return self._call(33, v.astype(np.float32)).astype(np.float64)
+        finally:
+            self._values32 = current
+
+    def _gmres(self, a, b: np.ndarray):
+        """Right-preconditioned GMRES(MAX_KRYLOV) from x = 0, one cycle; None if it misses."""
+        b_norm = np.linalg.norm(b)
+        if b_norm == 0.0:
+            return np.zeros_like(b)
+        lower, diagonal = a.T, a.diagonal()  # K v = a v + a^T v - diag(a) v, as in _refined
+
+        def k_times(v):
+            return a @ v + lower @ v - diagonal * v
+
+        m = self.MAX_KRYLOV
+        basis = np.empty((m + 1, b.size))
+        z_basis = np.empty((m, b.size))
+        hess = np.zeros((m + 1, m))
+        basis[0] = b / b_norm
+        target = self.REFINED_RTOL * b_norm
+        for j in range(m):
+            z_basis[j] = self._preconditioned(basis[j])
+            w = k_times(z_basis[j])
+            for i in range(j + 1):  # modified Gram-Schmidt
+                hess[i, j] = basis[i] @ w
+                w -= hess[i, j] * basis[i]
+            hess[j + 1, j] = np.linalg.norm(w)
+            e1 = np.zeros(j + 2)
+            e1[0] = b_norm
+            y, *_ = np.linalg.lstsq(hess[: j + 2, : j + 1], e1, rcond=None)
+            self.krylov_iterations += 1
+            residual = np.linalg.norm(hess[: j + 2, : j + 1] @ y - e1)
+            if residual <= target or hess[j + 1, j] <= 1e-300:
+                x = y @ z_basis[: j + 1]
+                if np.linalg.norm(b - k_times(x)) <= target * 1.01:  # the true residual
+                    return x
+                return None
+            if j + 1 >= self.RATE_AFTER and (residual / b_norm) ** (m / (j + 1)) > self.REFINED_RTOL:
+                return None  # at its mean rate so far it would miss in MAX_KRYLOV: factorise now
+            basis[j + 1] = w / hess[j + 1, j]
+        return None
+
+
 def _symmetric_from_upper(a):
     """The full symmetric matrix whose upper triangle (CSR, as the symmetric solvers take it) is `a`."""
     return (a + a.T - sp.diags(a.diagonal())).tocsr()
@@ -369,7 +484,8 @@ def _checked(x: np.ndarray, name: str) -> np.ndarray:
     return x
 
 
-AVAILABLE = ("pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-single", "pardiso-unsymmetric", "superlu")
+AVAILABLE = ("pardiso", "pardiso-krylov", "pardiso-reuse", "pardiso-single", "pardiso-single-reuse",
+             "pardiso-unsymmetric", "superlu")
 
 
 def make_linear_solver(name: str = "pardiso"):
@@ -382,6 +498,8 @@ def make_linear_solver(name: str = "pardiso"):
                 return KrylovPardisoSolver()
             if name == "pardiso-single":
                 return SinglePrecisionPardisoSolver()
+            if name == "pardiso-single-reuse":
+                return ReusedSinglePrecisionPardisoSolver()
             return PardisoSolver(symmetric=(name != "pardiso-unsymmetric"), reuse_factorization=(name == "pardiso-reuse"))
         except (ImportError, OSError) as exc:
             import warnings

@@ -943,13 +943,14 @@ properties:
     additionalProperties: false
     properties:
       linear_solver:
-        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite), pardiso-krylov (GMRES preconditioned by the last PARDISO factorisation, factorising only when GMRES misses 1e-4 in 12 iterations), pardiso-reuse (the same, reusing the last factorisation as a CGS preconditioner and factorising only when that fails), pardiso-single (the default: the factorisation in single precision, the solution refined in double precision to 1e-12 of the right-hand side, or factorised again in double precision where refinement stalls; the same iterates as pardiso, an iteration 1.5-1.9x faster at the paper''s density), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
+        description: 'Sparse direct solver: pardiso (MKL, symmetric indefinite), pardiso-krylov (GMRES preconditioned by the last PARDISO factorisation, factorising only when GMRES misses 1e-4 in 12 iterations), pardiso-reuse (the same, reusing the last factorisation as a CGS preconditioner and factorising only when that fails), pardiso-single (the default: the factorisation in single precision, the solution refined in double precision to 1e-12 of the right-hand side, or factorised again in double precision where refinement stalls; the same iterates as pardiso, an iteration 1.5-1.9x faster at the paper''s density), pardiso-single-reuse (pardiso-single, but a solve first runs GMRES on the last single-precision factor to the same 1e-12 and factorises only when that would miss; the same iterates; 0.63 of the linear-solve work on the continuum sphere, no gain on the cell models, benchmarks/RESULTS.md section 9), pardiso-unsymmetric, superlu (scipy; slow above ~50k DOFs).'
         type: string
         enum:
         - pardiso
         - pardiso-krylov
         - pardiso-reuse
         - pardiso-single
+        - pardiso-single-reuse
         - pardiso-unsymmetric
         - superlu
         default: pardiso-single
