@@ -187,7 +187,7 @@ class KrylovPardisoSolver:
         self._direct = PardisoSolver(symmetric=True)
         self._pattern = None
         self._constrained = None
-        self._off_diagonal_for = None
+        self._dirichlet_rows = _DirichletRows()
         self.factorisations = 0
         self.solves = 0
         self.krylov_solves = 0
@@ -210,45 +210,14 @@ class KrylovPardisoSolver:
         self.factorisations += 1
         return x
 
-    def _dirichlet_rows(self, pattern, data) -> np.ndarray:
-        """Rows whose off-diagonal entries are all zero (the Dirichlet rows of the modified tangent)."""
-        if self._off_diagonal_for is not pattern:
-            self._off_diagonal = np.flatnonzero(pattern.row != pattern.col)
-            self._off_diagonal_rows = pattern.row[self._off_diagonal]
-            self._off_diagonal_for = pattern
-        coupled = np.bincount(self._off_diagonal_rows, weights=(data[self._off_diagonal] != 0.0), minlength=pattern.n_dofs)
-        return coupled == 0
-
     def _gmres(self, a, b: np.ndarray):
-        """Right-preconditioned GMRES(m) from x = 0, one cycle; None if it misses rtol."""
-        b_norm = np.linalg.norm(b)
-        if b_norm == 0.0:
-            return np.zeros_like(b)
+        """GMRES(max_krylov) on the symmetrised tangent `a` (upper triangle), preconditioned by
+        the last factorisation; None if it misses rtol."""
         k = _symmetric_from_upper(a)
-        m = self.max_krylov
-        basis = np.empty((m + 1, b.size))
-        z_basis = np.empty((m, b.size))
-        hess = np.zeros((m + 1, m))
-        basis[0] = b / b_norm
-        target = self.rtol * b_norm
-        for j in range(m):
-            z_basis[j] = self._direct.solve_with_factorisation(basis[j])
-            w = k @ z_basis[j]
-            for i in range(j + 1):  # modified Gram-Schmidt
-                hess[i, j] = basis[i] @ w
-                w -= hess[i, j] * basis[i]
-            hess[j + 1, j] = np.linalg.norm(w)
-            e1 = np.zeros(j + 2)
-            e1[0] = b_norm
-            y, *_ = np.linalg.lstsq(hess[: j + 2, : j + 1], e1, rcond=None)
-            self.krylov_iterations += 1
-            if np.linalg.norm(hess[: j + 2, : j + 1] @ y - e1) <= target or hess[j + 1, j] <= 1e-300:
-                x = y @ z_basis[: j + 1]
-                if np.linalg.norm(k @ x - b) <= target * 1.01:  # the true residual, not the recursion's
-                    return x
-                return None
-            basis[j + 1] = w / hess[j + 1, j]
-        return None
+        x, iterations = _right_preconditioned_gmres(k.__matmul__, self._direct.solve_with_factorisation, b,
+                                                    self.rtol, self.max_krylov)
+        self.krylov_iterations += iterations
+        return x
 
 
 class SinglePrecisionPardisoSolver:
@@ -392,7 +361,7 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
         self.name = "pardiso-single-reuse"
         self._factor_values32 = None  # the float32 values PARDISO's factor was computed from
         self._factor_rows = None  # the Dirichlet rows of that matrix
-        self._off_diagonal_for = None
+        self._dirichlet_rows = _DirichletRows()
         self.krylov_solves = 0
         self.krylov_iterations = 0
 
@@ -403,7 +372,10 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
             a = pattern.symmetric_upper(data)
             a.sort_indices()
             b = np.asarray(rhs, dtype=np.float64).ravel()
-            x = self._gmres(a, b)
+            try:
+                x = self._gmres(a, b)
+            except LinearSolverError:  # the old factor failed to solve: factorise this matrix
+                x = None
             if x is not None:
                 self.solves += 1
                 self.krylov_solves += 1
@@ -416,16 +388,6 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
             self._factor_values32 = None
         return x
 
-    def _dirichlet_rows(self, pattern, data) -> np.ndarray:
-        """Rows whose off-diagonal entries are all zero (the Dirichlet rows of the modified tangent)."""
-        if self._off_diagonal_for is not pattern:
-            self._off_diagonal = np.flatnonzero(pattern.row != pattern.col)
-            self._off_diagonal_rows = pattern.row[self._off_diagonal]
-            self._off_diagonal_for = pattern
-        coupled = np.bincount(self._off_diagonal_rows, weights=(data[self._off_diagonal] != 0.0),
-                              minlength=pattern.n_dofs)
-        return coupled == 0
-
     def _preconditioned(self, v: np.ndarray) -> np.ndarray:
         """F_old^-1 v in single precision (the factor's own values passed to PARDISO)."""
         current, self._values32 = self._values32, self._factor_values32
@@ -435,42 +397,67 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
             self._values32 = current
 
     def _gmres(self, a, b: np.ndarray):
-        """Right-preconditioned GMRES(MAX_KRYLOV) from x = 0, one cycle; None if it misses."""
-        b_norm = np.linalg.norm(b)
-        if b_norm == 0.0:
-            return np.zeros_like(b)
+        """GMRES(MAX_KRYLOV) on the tangent `a` (upper triangle) preconditioned by the old
+        factor, to REFINED_RTOL; None if it misses (or would, at its mean rate after RATE_AFTER)."""
         lower, diagonal = a.T, a.diagonal()  # K v = a v + a^T v - diag(a) v, as in _refined
+        x, iterations = _right_preconditioned_gmres(lambda v: a @ v + lower @ v - diagonal * v,
+                                                    self._preconditioned, b, self.REFINED_RTOL,
+                                                    self.MAX_KRYLOV, give_up_after=self.RATE_AFTER)
+        self.krylov_iterations += iterations
+        return x
 
-        def k_times(v):
-            return a @ v + lower @ v - diagonal * v
 
-        m = self.MAX_KRYLOV
-        basis = np.empty((m + 1, b.size))
-        z_basis = np.empty((m, b.size))
-        hess = np.zeros((m + 1, m))
-        basis[0] = b / b_norm
-        target = self.REFINED_RTOL * b_norm
-        for j in range(m):
-            z_basis[j] = self._preconditioned(basis[j])
-            w = k_times(z_basis[j])
-            for i in range(j + 1):  # modified Gram-Schmidt
-                hess[i, j] = basis[i] @ w
-                w -= hess[i, j] * basis[i]
-            hess[j + 1, j] = np.linalg.norm(w)
-            e1 = np.zeros(j + 2)
-            e1[0] = b_norm
-            y, *_ = np.linalg.lstsq(hess[: j + 2, : j + 1], e1, rcond=None)
-            self.krylov_iterations += 1
-            residual = np.linalg.norm(hess[: j + 2, : j + 1] @ y - e1)
-            if residual <= target or hess[j + 1, j] <= 1e-300:
-                x = y @ z_basis[: j + 1]
-                if np.linalg.norm(b - k_times(x)) <= target * 1.01:  # the true residual
-                    return x
-                return None
-            if j + 1 >= self.RATE_AFTER and (residual / b_norm) ** (m / (j + 1)) > self.REFINED_RTOL:
-                return None  # at its mean rate so far it would miss in MAX_KRYLOV: factorise now
-            basis[j + 1] = w / hess[j + 1, j]
-        return None
+class _DirichletRows:
+    """The Dirichlet rows of a modified tangent: rows whose off-diagonal entries are all zero
+    (the off-diagonal positions are found once per pattern)."""
+
+    def __init__(self):
+        self._pattern = None
+
+    def __call__(self, pattern, data) -> np.ndarray:
+        if self._pattern is not pattern:
+            self._off_diagonal = np.flatnonzero(pattern.row != pattern.col)
+            self._off_diagonal_rows = pattern.row[self._off_diagonal]
+            self._pattern = pattern
+        coupled = np.bincount(self._off_diagonal_rows, weights=(data[self._off_diagonal] != 0.0),
+                              minlength=pattern.n_dofs)
+        return coupled == 0
+
+
+def _right_preconditioned_gmres(k_times, precondition, b: np.ndarray, rtol: float, max_iterations: int,
+                                give_up_after: int | None = None):
+    """One cycle of right-preconditioned GMRES from x = 0 (Saad, Iterative Methods for Sparse
+    Linear Systems, 2nd ed., Alg. 9.5, with modified Gram-Schmidt): K M^-1 y = b, x = M^-1 y.
+    (x, iterations); x is None if ||b - K x|| <= rtol ||b|| (the true residual, checked) is not
+    reached in `max_iterations`, or, from iteration `give_up_after` on, if the mean rate so far
+    would not reach it by then."""
+    b_norm = np.linalg.norm(b)
+    if b_norm == 0.0:
+        return np.zeros_like(b), 0
+    m = max_iterations
+    basis = np.empty((m + 1, b.size))
+    z_basis = np.empty((m, b.size))
+    hess = np.zeros((m + 1, m))
+    basis[0] = b / b_norm
+    target = rtol * b_norm
+    for j in range(m):
+        z_basis[j] = precondition(basis[j])
+        w = k_times(z_basis[j])
+        for i in range(j + 1):
+            hess[i, j] = basis[i] @ w
+            w -= hess[i, j] * basis[i]
+        hess[j + 1, j] = np.linalg.norm(w)
+        e1 = np.zeros(j + 2)
+        e1[0] = b_norm
+        y, *_ = np.linalg.lstsq(hess[: j + 2, : j + 1], e1, rcond=None)
+        residual = np.linalg.norm(hess[: j + 2, : j + 1] @ y - e1)
+        if residual <= target or hess[j + 1, j] <= 1e-300:
+            x = y @ z_basis[: j + 1]
+            return (x if np.linalg.norm(k_times(x) - b) <= target * 1.01 else None), j + 1
+        if give_up_after is not None and j + 1 >= give_up_after and (residual / b_norm) ** (m / (j + 1)) > rtol:
+            return None, j + 1
+        basis[j + 1] = w / hess[j + 1, j]
+    return None, m
 
 
 def _symmetric_from_upper(a):
