@@ -149,7 +149,8 @@ def main(argv=None):
                 print(f"{job:32s} {args.key}={p!s:12s} increments {c['increments']:3d}  iterations {r['iterations']:4d} "
                       f"({r['iterations'] / c['increments']:5.2f} per increment)  passes {c['active_set_passes']:3d}  "
                       f"in-Newton changes {c.get('contact_updates_in_newton', 0):3d}  "
-                      f"cut-backs {c['cutbacks']}  factorisations {c['factorisations']}  wall {r['wall_s']:6.1f} s (assembly {c['assembly_s']:.1f} s, "
+                      f"cut-backs {c['cutbacks']}  factorisations {c['factorisations']}  "
+                      f"wall {r['wall_s']:6.1f} s (assembly {c['assembly_s']:.1f} s, "
                       f"linear solves {c['linear_solve_s']:.1f} s)  force curve vs {values[0]} "
                       f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e} "
                       f"({q_name})" + ("" if pull is None else f"  plate pulling force {pull:.1f} pN"), flush=True)

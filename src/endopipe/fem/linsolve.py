@@ -26,9 +26,9 @@
 - "pardiso-single-reuse": as "pardiso-single", but a solve first runs GMRES preconditioned by the
   last single-precision factor, to the same 1e-12 of the right-hand side, and factorises only
   when GMRES would miss that in MAX_KRYLOV iterations or more than MAX_CHANGED_ROWS Dirichlet
-  rows (contact) changed.  A triangular solve costs about 1/50 of a factorisation at 40k DOFs,
-  so a few dozen GMRES iterations are cheaper than one factorisation, and Newton's iterates are
-  those of "pardiso-single" (to round-off).
+  rows (contact) changed.  A triangular solve costs 1/20-1/60 of a factorisation, so a few dozen
+  GMRES iterations are cheaper than one, and Newton's iterates are those of "pardiso-single" (to
+  round-off).  Opt-in: it pays on the continuum sphere, not on the cell models.
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
 - "superlu": scipy's SuperLU on the full matrix (always available; slow beyond ~50k DOFs).
 
@@ -336,16 +336,18 @@ class SinglePrecisionPardisoSolver:
 class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
     """"pardiso-single", but a solve first tries the last single-precision factorisation.
 
-    A Newton tangent differs from the one factorised an iteration or two before by a small
-    change, so the old factor F_old is a good preconditioner of the new matrix K.  A solve runs
-    right-preconditioned GMRES (K F_old^-1 y = b, x = F_old^-1 y, Arnoldi in double precision)
-    to the same accuracy as "pardiso-single", ||b - K x|| <= REFINED_RTOL ||b|| (GMRES with a
-    low-precision preconditioner: Carson and Higham, SIAM J. Sci. Comput. 40 (2018) A817).
-    When it misses that in MAX_KRYLOV iterations, or the pattern or the set of Dirichlet rows
-    (contact) changed since the factorisation, the matrix is factorised and refined as by
-    "pardiso-single".  Every solution is as accurate as "pardiso-single"'s, so Newton takes
-    the same iterates (to round-off); only the number of factorisations changes
-    (`factorisations`, `krylov_solves`, `krylov_iterations`).
+    Where a Newton tangent differs little from the one factorised an iteration or two before,
+    the old factor F_old preconditions the new matrix K well.  A solve runs right-preconditioned
+    GMRES (K F_old^-1 y = b, x = F_old^-1 y, Arnoldi in double precision) to the same accuracy
+    as "pardiso-single", ||b - K x|| <= REFINED_RTOL ||b|| (GMRES with a low-precision
+    preconditioner: Carson and Higham, SIAM J. Sci. Comput. 40 (2018) A817).  When it misses
+    that in MAX_KRYLOV iterations (or would, at its mean rate after RATE_AFTER), when more than
+    MAX_CHANGED_ROWS Dirichlet rows (contact) changed since the factorisation, or when the
+    pattern changed, the matrix is factorised and refined as by "pardiso-single".  Every
+    solution is as accurate as "pardiso-single"'s, so Newton takes the same iterates (to
+    round-off); only the number of factorisations changes (`factorisations`, `krylov_solves`,
+    `krylov_iterations`).  The continuum sphere's tangents qualify, the cell models' do not
+    (filaments going slack or taut, contact): benchmarks/RESULTS.md, section 9.
     """
 
     # Measured on the continuum sphere (40k DOFs, 104 Newton iterations), counting a factorisation
