@@ -276,9 +276,14 @@ class SinglePrecisionPardisoSolver:
         return x
 
     def solve(self, pattern, data, rhs):
-        self.solves += 1
         a = pattern.symmetric_upper(data)
         a.sort_indices()
+        return self._factorised_solution(pattern, data, rhs, a)
+
+    def _factorised_solution(self, pattern, data, rhs, a):
+        """Factorise `a` (the sorted upper triangle of the symmetrised `data`) in single
+        precision and refine, or fall back to double precision (see the class docstring)."""
+        self.solves += 1
         b = np.asarray(rhs, dtype=np.float64).ravel()
         b_norm = np.linalg.norm(b)
         if b_norm == 0.0:
@@ -306,12 +311,11 @@ class SinglePrecisionPardisoSolver:
 
     def _refined(self, a, b: np.ndarray, b_norm: float):
         """Iterative refinement in double precision on the single-precision factor; None if it stalls."""
-        lower = a.T  # a CSC view: K x = a x + a^T x - diag(a) x without building K
-        diagonal = a.diagonal()
+        k_times = _symmetric_product(a)
         x = self._call(33, b.astype(np.float32)).astype(np.float64)
         previous = np.inf
         for step in range(self.MAX_REFINEMENTS + 1):
-            r = b - (a @ x + lower @ x - diagonal * x)
+            r = b - k_times(x)
             ratio = np.linalg.norm(r) / b_norm
             if not np.isfinite(ratio):
                 return None
@@ -361,21 +365,19 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
     def __init__(self):
         super().__init__()
         self.name = "pardiso-single-reuse"
-        self._factor_values32 = None  # the float32 values PARDISO's factor was computed from
-        self._factor_rows = None  # the Dirichlet rows of that matrix
+        self._factor_rows = None  # the Dirichlet rows of the matrix factorised last; None: no factor to reuse
         self._dirichlet_rows = _DirichletRows()
         self.krylov_solves = 0
         self.krylov_iterations = 0
 
     def solve(self, pattern, data, rhs):
         rows = self._dirichlet_rows(pattern, data)
-        if (self._analysed_for is pattern and self._factor_values32 is not None
+        a = pattern.symmetric_upper(data)
+        a.sort_indices()
+        if (self._analysed_for is pattern and self._factor_rows is not None
                 and np.count_nonzero(rows != self._factor_rows) <= self.MAX_CHANGED_ROWS):
-            a = pattern.symmetric_upper(data)
-            a.sort_indices()
-            b = np.asarray(rhs, dtype=np.float64).ravel()
             try:
-                x = self._gmres(a, b)
+                x = self._gmres(a, np.asarray(rhs, dtype=np.float64).ravel())
             except LinearSolverError:  # the old factor failed to solve: factorise this matrix
                 x = None
             if x is not None:
@@ -383,28 +385,21 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
                 self.krylov_solves += 1
                 return _checked(x, self.name)
         fallbacks = self.double_fallbacks
-        x = super().solve(pattern, data, rhs)
-        if self.double_fallbacks == fallbacks:  # a single-precision factor that refined
-            self._factor_values32, self._factor_rows = self._values32, rows
-        else:
-            self._factor_values32 = None
+        x = self._factorised_solution(pattern, data, rhs, a)
+        # a single-precision factor that refined is kept (its values stay in self._values32)
+        self._factor_rows = rows if self.double_fallbacks == fallbacks else None
         return x
 
     def _preconditioned(self, v: np.ndarray) -> np.ndarray:
-        """F_old^-1 v in single precision (the factor's own values passed to PARDISO)."""
-        current, self._values32 = self._values32, self._factor_values32
-        try:
-            return self._call(33, v.astype(np.float32)).astype(np.float64)
-        finally:
-            self._values32 = current
+        """F_old^-1 v in single precision (PARDISO holds the factor of self._values32)."""
+        return self._call(33, v.astype(np.float32)).astype(np.float64)
 
     def _gmres(self, a, b: np.ndarray):
         """GMRES(MAX_KRYLOV) on the tangent `a` (upper triangle) preconditioned by the old
         factor, to REFINED_RTOL; None if it misses (or would, at its mean rate after RATE_AFTER)."""
-        lower, diagonal = a.T, a.diagonal()  # K v = a v + a^T v - diag(a) v, as in _refined
-        x, iterations = _right_preconditioned_gmres(lambda v: a @ v + lower @ v - diagonal * v,
-                                                    self._preconditioned, b, self.REFINED_RTOL,
-                                                    self.MAX_KRYLOV, give_up_after=self.RATE_AFTER)
+        x, iterations = _right_preconditioned_gmres(_symmetric_product(a), self._preconditioned, b,
+                                                    self.REFINED_RTOL, self.MAX_KRYLOV,
+                                                    give_up_after=self.RATE_AFTER)
         self.krylov_iterations += iterations
         return x
 
@@ -460,6 +455,13 @@ def _right_preconditioned_gmres(k_times, precondition, b: np.ndarray, rtol: floa
             return None, j + 1
         basis[j + 1] = w / hess[j + 1, j]
     return None, m
+
+
+def _symmetric_product(a):
+    """v -> K v for the symmetric K whose upper triangle (CSR) is `a`, without building K
+    (a^T is a CSC view): K v = a v + a^T v - diag(a) v.  On the hot path of every refined solve."""
+    lower, diagonal = a.T, a.diagonal()
+    return lambda v: a @ v + lower @ v - diagonal * v
 
 
 def _symmetric_from_upper(a):
