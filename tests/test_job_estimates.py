@@ -1,7 +1,7 @@
 """The solve jobs' runtime estimates (Snakemake `runtime`, minutes): never below the measured times."""
 import pytest
 
-from endopipe.config.job_estimates import SLOWEST_RUN_AT_PAPER_DENSITY_MIN, solve_runtime_min
+from endopipe.config.job_estimates import SLOWEST_RUN_AT_PAPER_DENSITY_MIN, frame_priority, solve_runtime_min
 from endopipe.job.loadcases import CASES
 
 # the slowest run of each case measured at the paper's density on two cores (seconds)
@@ -22,3 +22,10 @@ def test_coarser_meshes_take_less_and_at_least_two_minutes(model, case):
     assert times[0] > times[1] or times[1] == 2  # a finer mesh is never estimated cheaper
     # the CI hybrid sphere compression took 68 s at size factor 2.5
     assert solve_runtime_min("suspended", "compression", 2.5) >= 68 / 60.0
+
+
+@pytest.mark.parametrize("model,case", sorted(SLOWEST_RUN_AT_PAPER_DENSITY_MIN))
+def test_a_frame_outranks_every_solve_of_its_model(model, case):
+    for size_factor in (0.5, 1.0, 3.0):
+        assert frame_priority(model, size_factor) > solve_runtime_min(model, case, size_factor)
+    assert frame_priority("suspended", 1.0) > frame_priority(model, 1.0) or model == "suspended"

@@ -61,6 +61,20 @@ def test_dry_run_of_the_default_config(repo):
     assert "results/runs/flat/shear/hybrid/status.json" in res.stdout
     assert "results/studies/af_prestrain/prestrain_-0.16/runs/suspended/tension/hybrid/status.json" in res.stdout
     assert "results/studies/mesh_convergence/size_factor_2.0/runs/suspended/compression/no_CSK/status.json" in res.stdout
+    # every frame job outranks each solve that reads it, so the main suspended mesh is built
+    # before the study solves and the longest solves start at once (Snakemake does not pass a
+    # solve's priority on to the jobs it waits for)
+    frame_priority = {**job_priorities(res.stdout, "mesh"), **job_priorities(res.stdout, "topology")}
+    solves = solve_blocks(res.stdout)
+    assert len(solves) == counts["solve"]
+    for block in solves:
+        inputs = re.search(r"input: (.*)", block).group(1).split(", ")
+        mesh, = [f for f in inputs if f.endswith(".npz")]
+        topology, = [f for f in inputs if "/topology/" in f]
+        priority = int(re.search(r"priority: (\d+)", block).group(1))
+        assert frame_priority[mesh] > priority and frame_priority[topology] > priority, block
+    assert frame_priority["results/meshes/suspended.npz"] > max(frame_priority[f"results/meshes/{m}.npz"]
+                                                                for m in ("adherent", "flat", "dome"))
 
 
 def test_dry_run_of_the_load_cases(repo):
@@ -81,6 +95,16 @@ def test_dry_run_of_the_load_cases(repo):
 def solve_blocks(stdout) -> list[str]:
     """The text of each solve job in a dry run's job listing (its input, output, ... lines)."""
     return re.findall(r"^rule solve:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M)
+
+
+def job_priorities(stdout, rule) -> dict:
+    """{each output of a `rule` job: the job's priority (0 if none)} from a dry run's job listing."""
+    out = {}
+    for block in re.findall(rf"^rule {rule}:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M):
+        found = re.search(r"priority: (\d+)", block)
+        for output in re.search(r"output: (.*)", block).group(1).split(", "):
+            out[output] = int(found.group(1)) if found else 0
+    return out
 
 
 def solve_priorities(stdout) -> dict:

@@ -13,7 +13,7 @@ from snakemake.exceptions import WorkflowError
 
 from endopipe.config import (ConfigError, canonical_json, config_digest, describe_layers, snakemake_layers,
                              validate_config, write_config)
-from endopipe.config.job_estimates import solve_runtime_min
+from endopipe.config.job_estimates import frame_priority, solve_runtime_min
 from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
 # every model, case and knockout variant there is (endopipe.names; `MODELS` below is the config's)
 from endopipe.names import CASES, MODELS as ALL_MODELS, SHEAR_REFERENCE, SOLVE_ONLY_TOPOLOGY_KEYS, VARIANTS
@@ -137,6 +137,11 @@ def frame_of(wildcards):
     """The mesh and topology a solve reads (`FRAME_TREE`)."""
     root = FRAME_TREE[(wildcards.root, wildcards.model)]
     return {"mesh": f"{root}/meshes/{wildcards.model}.npz", "topology": f"{root}/topology/{wildcards.model}.json"}
+
+
+def frame_priority_of(wildcards) -> int:
+    """A frame job's priority: above every solve that reads it (endopipe.config.job_estimates)."""
+    return frame_priority(wildcards.model, CONFIGS[wildcards.root]["mesh"]["size_factor"])
 
 
 def run_jobs(root):

@@ -13,6 +13,7 @@ rule mesh:
         config=lambda wildcards: resolved_config(wildcards.root),
         sections=config_of("mesh", frame=True),
     threads: 1
+    priority: frame_priority_of  # the frame before the solves that read it, the longest first
     conda:
         "../envs/endopipe.yaml"
     resources:

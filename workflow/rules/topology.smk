@@ -15,6 +15,7 @@ rule topology:
         config=lambda wildcards: resolved_config(wildcards.root),
         sections=config_of("topology", frame=True),  # geometry only: materials reach the solves, not the cytoskeleton
     threads: 1
+    priority: frame_priority_of  # the frame before the solves that read it, the longest first
     conda:
         "../envs/endopipe.yaml"
     resources:

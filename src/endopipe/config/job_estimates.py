@@ -33,3 +33,13 @@ def solve_runtime_min(model: str, case: str, size_factor: float) -> int:
     """Minutes to reserve for one solve of `model`/`case` at `mesh.size_factor` (at least 2)."""
     base = SLOWEST_RUN_AT_PAPER_DENSITY_MIN.get((model, case), max(SLOWEST_RUN_AT_PAPER_DENSITY_MIN.values()))
     return max(2, math.ceil(MARGIN * base * float(size_factor) ** -MESH_EXPONENT))
+
+
+def frame_priority(model: str, size_factor: float) -> int:
+    """Snakemake priority of the frame jobs (topology, mesh) of `model` at `mesh.size_factor`:
+    one above the longest solve that can read the frame.  Solve priorities are their estimates
+    (`solve_runtime_min`) and Snakemake does not pass a job's priority on to the jobs it waits
+    for, so without this a study's frame and solves ran before the main suspended mesh, and the
+    longest solves started late."""
+    return 1 + max(solve_runtime_min(model, case, size_factor) for m, case in SLOWEST_RUN_AT_PAPER_DENSITY_MIN
+                   if m == model)
