@@ -178,6 +178,7 @@ solver:
   contact_releases_per_increment: 1      # 0: nodes stay stuck to frictionless plates, pulling (~1% of the force mid-range)
   contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes
   contact_update: in_newton             # releases inside Newton near convergence, no new pass; passes: after converged passes only
+  predictor: none                       # secant: each increment starts from the last one extrapolated
 
 # ---- output of every run folder (config/README.md, "output") ----
 output:

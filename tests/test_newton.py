@@ -314,3 +314,52 @@ def test_dirichlet_from_step_start_adds_to_where_the_step_starts():
         assert res.state.u_um[2, 0] == pytest.approx(end, rel=1e-12)
         assert res.state.u_um[1, 0] == pytest.approx(0.5, rel=1e-12)  # held at step 1's midpoint
         assert res.reaction([6])[0] == pytest.approx(4.0 * (end - 0.5), rel=1e-10)
+
+
+def test_secant_predictor_is_exact_on_a_linear_path():
+    """State.extrapolated: u + ratio (u - u_prev) and R <- expm(ratio theta) R, theta the spatial
+    rotation of R R_prev^T; on u linear in lam and rotations by lam w about fixed axes applied
+    to non-trivial initial rotations, it lands on the path's state exactly (the other product
+    order, R_prev^T R, would turn the axes by R0 and miss)."""
+    from endopipe.fem.state import rotation_matrix
+
+    x0 = np.arange(9.0).reshape(3, 3)
+    a = np.array([[0.3, -0.1, 0.2], [0.0, 0.5, -0.4], [1.0, 0.2, 0.1]])
+    w = np.array([[0.4, -0.2, 0.3], [0.0, 0.0, 0.7]])
+    r0 = rotation_matrix(np.array([[0.5, 0.1, -0.3], [-0.2, 0.9, 0.4]]))
+
+    def on_path(lam):
+        return State(x0, lam * a, rotation_matrix(lam * w) @ r0)
+
+    predicted = on_path(0.5).extrapolated(on_path(0.2), (0.9 - 0.5) / (0.5 - 0.2))
+    assert np.allclose(predicted.u_um, on_path(0.9).u_um, atol=1e-14)
+    assert np.allclose(predicted.rot, on_path(0.9).rot, atol=1e-12)
+
+
+def test_secant_predictor_saves_iterations_and_lands_on_the_same_equilibria():
+    """The predictor changes only Newton's first iterate: on the hardening chain (asymmetric,
+    so no correction is exact) under a prescribed end in 8 equal increments, every increment
+    but the first starts from the extrapolation, the iterations drop, and every converged state
+    equals the one without a predictor to the solver tolerance."""
+    k, c = 10.0, 0.5
+    results = {}
+    for predictor in ("none", "secant"):
+        springs, dm, st = grounded_chain(2, k=k, cubic=c)
+        stiffer = Springs([[3, 6]], k, c, name="stiffer")
+        step = LoadStep("stretch", dirichlet=[Dirichlet([0, 1, 2], 0.0), Dirichlet([6], 2.0)], n_increments=8,
+                        max_increment=1.0 / 8)
+        opt = SolverOptions(linear_solver="superlu", predictor=predictor, keep_states=True)
+        results[predictor] = solve([springs, stiffer], dm, st, [step], opt)
+    plain, secant = results["none"], results["secant"]
+    assert [rec["predicted"] for rec in secant.increments] == [False] + [True] * 7
+    assert not any(rec["predicted"] for rec in plain.increments)
+    assert [r["load_fraction"] for r in secant.increments] == pytest.approx([r["load_fraction"] for r in plain.increments])
+    for a, b in zip(plain.states, secant.states):
+        assert np.allclose(a.u_um, b.u_um, rtol=0, atol=1e-8)
+    its = {name: sum(rec["iterations"] for rec in res.increments) for name, res in results.items()}
+    assert its["secant"] < its["none"], its
+
+
+def test_an_unknown_predictor_is_refused():
+    with pytest.raises(ValueError, match="predictor must be one of none, secant"):
+        SolverOptions(predictor="linear")

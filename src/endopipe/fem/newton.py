@@ -61,6 +61,7 @@ class IncrementOutcome:
     residual_vector: np.ndarray | None = None  # f_int - f_ext at `state`
     f_ext: np.ndarray | None = None
     constrained_dofs: np.ndarray | None = None
+    predicted: bool = False  # the first iterate was the secant predictor (SolverOptions.predictor)
 
 
 class _IncrementFailed(Exception):
@@ -299,6 +300,7 @@ class _History:
         dlam_max = step.max_increment or min(1.0, 2.0 / max(1, step.n_increments))
         cutbacks_total = 0
         mark = self._cost_mark()
+        previous = None  # (state, lam) where the step's last converged increment started
         while lam < 1.0 - 1e-12:
             dlam = min(dlam, 1.0 - lam)
             lam_new = lam + dlam
@@ -306,7 +308,9 @@ class _History:
             self.ev.start_increment(state)
             for constraint in constraints:
                 constraint.start_increment()
-            outcome = _solve_increment(self.ev, self.solver, state, loads, constraints, lam_new, opt)
+            start = self._first_iterate(state, lam, lam_new, previous)
+            outcome = _solve_increment(self.ev, self.solver, start, loads, constraints, lam_new, opt)
+            outcome.predicted = start is not state
             self.time_linear_s += outcome.time_linear_s
             if not outcome.ok:
                 cutbacks_total += 1
@@ -319,6 +323,7 @@ class _History:
                 if dlam < step.min_increment:
                     self._give_up(step, step_index, lam, lam_new, cutbacks_total, outcome, state, result)
                 continue
+            previous = (state, lam)
             state = outcome.state
             lam = lam_new
             rec = self._record(step, time_offset + step_index, lam, outcome, cutbacks_total, mark, t_inc, state, result)
@@ -330,6 +335,18 @@ class _History:
                 dlam = min(dlam * opt.growth, dlam_max)
         return state
 
+    def _first_iterate(self, state: State, lam: float, lam_new: float, previous: tuple | None) -> State:
+        """Where Newton starts the increment lam -> lam_new (`SolverOptions.predictor`): the
+        converged `state`, or with "secant" that state extrapolated along the step's last
+        converged increment (`previous`: its start state and load fraction), u + (lam_new - lam)
+        / (lam - lam_prev) (u - u_prev), if admissible.  Only the first iterate changes: the
+        increment's equations (and the stabilisation's reference, the converged state) do not."""
+        if self.opt.predictor == "none" or previous is None:
+            return state
+        state_prev, lam_prev = previous
+        predicted = state.extrapolated(state_prev, (lam_new - lam) / (lam - lam_prev))
+        return predicted if self.ev.admissible(predicted) else state
+
     def _record(self, step: LoadStep, step_index: int, lam: float, outcome: IncrementOutcome, cutbacks_total: int,
                 mark: dict, t_inc: float, state: State, result: SolveResult) -> dict:
         """The record of a converged increment (`SolveResult.increments`)."""
@@ -340,6 +357,7 @@ class _History:
             "iterations": outcome.iterations, "residual_history_pN": outcome.residual_history_pN,
             "active_set_passes": outcome.passes, "contact_updates_in_newton": outcome.updates_in_newton,
             "cutbacks": cutbacks_total,
+            "predicted": outcome.predicted,  # Newton started from the secant predictor
             "active_contacts": {k: len(v) for k, v in result.contact_active.items()},
             "wall_time_s": time.perf_counter() - t_inc,
             "stabilization_force_max_pN": self._stabilization_force_max_pN(state),

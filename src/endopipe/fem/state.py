@@ -129,3 +129,11 @@ class State:
         if self.rot.shape[0]:
             rot = rotation_matrix(du[n:].reshape(-1, 3)) @ self.rot
         return State(self.x0_um, u, rot)
+
+    def extrapolated(self, previous: "State", ratio: float) -> "State":
+        """The secant predictor: this state moved on by `ratio` times its change since
+        `previous`, u + ratio (u - u_prev) and R <- expm(ratio theta) R with theta the spatial
+        rotation vector of R R_prev^T (exact on a path linear in u and in a fixed-axis angle)."""
+        du = (self.u_um - previous.u_um).reshape(-1)
+        theta = rotation_vector(self.rot @ np.swapaxes(previous.rot, -1, -2)).reshape(-1)
+        return self.updated(ratio * np.concatenate([du, theta]))

@@ -56,6 +56,7 @@ class LoadStep:
 
 
 CONTACT_UPDATES = ("passes", "in_newton")  # SolverOptions.contact_update
+PREDICTORS = ("none", "secant")  # SolverOptions.predictor
 
 
 @dataclass
@@ -82,6 +83,9 @@ class SolverOptions:
     contact_update_rtol: float = 1e-3
     contact_update_max_in_newton: int = 10
     linear_solver: str = "pardiso-single"
+    # the first Newton iterate of an increment: "none", the last converged state; "secant", that
+    # state extrapolated along the step's last converged increment (State.extrapolated)
+    predictor: str = "none"
     length_scale_um: float = 1.0
     keep_states: bool = False
     # (translational DOFs, c pN/um), see endopipe.fem.elements.stabilization
@@ -92,6 +96,8 @@ class SolverOptions:
         if self.contact_update not in CONTACT_UPDATES:
             raise ValueError(f"SolverOptions.contact_update must be one of {', '.join(CONTACT_UPDATES)}, "
                              f"not {self.contact_update!r}")
+        if self.predictor not in PREDICTORS:
+            raise ValueError(f"SolverOptions.predictor must be one of {', '.join(PREDICTORS)}, not {self.predictor!r}")
 
 
 @dataclass

@@ -38,7 +38,8 @@ def solver_options(cfg: dict, log, model=None) -> SolverOptions:
     options = SolverOptions(rtol=s["residual_rtol"], utol=s["increment_rtol"], max_iterations=s["max_iterations"],
                             linear_solver=s["linear_solver"], log=log,
                             contact_releases_per_increment=s["contact_releases_per_increment"],
-                            contact_pass_rtol=s["contact_pass_rtol"], contact_update=s["contact_update"])
+                            contact_pass_rtol=s["contact_pass_rtol"], contact_update=s["contact_update"],
+                            predictor=s["predictor"])
     if model is not None and s["mt_stabilization_pN_per_um"] > 0 and model.floating_translation_dofs().size:
         options.stabilization = (model.floating_translation_dofs(), s["mt_stabilization_pN_per_um"])
     return options

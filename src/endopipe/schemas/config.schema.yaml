@@ -1009,6 +1009,13 @@ properties:
         - passes
         - in_newton
         default: in_newton
+      predictor:
+        description: 'Where Newton starts each increment. none (the default): at the last converged state; the prescribed increment is imposed on the constrained DOFs in the first iteration. secant: at that state extrapolated along the load step''s last converged increment, u + (dlam / dlam_prev) (u - u_prev) with rotations composed alike, if no element inverts there. Only the first iterate changes, not the equations an increment solves (docs/solver.md, "Predictor").'
+        type: string
+        enum:
+        - none
+        - secant
+        default: none
 
   # ------------------------------------------------------------------ output
   output:
