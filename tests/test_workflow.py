@@ -71,7 +71,7 @@ def test_dry_run_of_the_default_config(repo):
         inputs = re.search(r"input: (.*)", block).group(1).split(", ")
         mesh, = [f for f in inputs if f.endswith(".npz")]
         topology, = [f for f in inputs if "/topology/" in f]
-        priority = int(re.search(r"priority: (\d+)", block).group(1))
+        priority = block_priority(block)
         assert frame_priority[mesh] > priority and frame_priority[topology] > priority, block
     assert frame_priority["results/meshes/suspended.npz"] > max(frame_priority[f"results/meshes/{m}.npz"]
                                                                 for m in ("adherent", "flat", "dome"))
@@ -84,7 +84,7 @@ def test_dry_run_of_the_load_cases(repo):
     counts = job_counts(res.stdout)
     assert counts["solve"] == 32 and counts["collect_runs"] == 1 and counts["runs"] == 1  # 22 + 10 biaxial
     # the longest solves first: priority = the runtime estimate (minutes) of the model and case
-    priority = solve_priorities(res.stdout)
+    priority = job_priorities(res.stdout, "solve")
     assert len(priority) == 32
     longest = priority["results/runs/suspended/compression/no_MT/status.json"]
     assert longest == max(priority.values()) > priority["results/runs/suspended/tension/no_MT/status.json"] \
@@ -92,29 +92,26 @@ def test_dry_run_of_the_load_cases(repo):
         > priority["results/runs/flat/compression/hybrid/status.json"]
 
 
+def job_blocks(stdout, rule) -> list[str]:
+    """The text of each `rule` job in a dry run's job listing (its input, output, ... lines)."""
+    return re.findall(rf"^rule {rule}:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M)
+
+
 def solve_blocks(stdout) -> list[str]:
-    """The text of each solve job in a dry run's job listing (its input, output, ... lines)."""
-    return re.findall(r"^rule solve:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M)
+    return job_blocks(stdout, "solve")
+
+
+def block_priority(block) -> int:
+    """A job's priority from its block of the job listing (0 if it has none)."""
+    found = re.search(r"priority: (\d+)", block)
+    return int(found.group(1)) if found else 0
 
 
 def job_priorities(stdout, rule) -> dict:
-    """{each output of a `rule` job: the job's priority (0 if none)} from a dry run's job listing."""
-    out = {}
-    for block in re.findall(rf"^rule {rule}:\n(.*?)(?=^\S|\Z)", stdout, re.S | re.M):
-        found = re.search(r"priority: (\d+)", block)
-        for output in re.search(r"output: (.*)", block).group(1).split(", "):
-            out[output] = int(found.group(1)) if found else 0
-    return out
-
-
-def solve_priorities(stdout) -> dict:
-    """{status.json of a solve job: its priority} from a dry run's job listing."""
-    out = {}
-    for block in solve_blocks(stdout):
-        output = re.search(r"output: (\S+)", block).group(1)
-        found = re.search(r"priority: (\d+)", block)
-        out[output] = int(found.group(1)) if found else 0
-    return out
+    """{each output of a `rule` job: the job's priority} from a dry run's job listing (a solve
+    job has one output, its status.json)."""
+    return {output: block_priority(block) for block in job_blocks(stdout, rule)
+            for output in re.search(r"output: (.*)", block).group(1).split(", ")}
 
 
 def test_dry_run_of_a_subset(repo):
