@@ -39,6 +39,7 @@ on two cores: `MKL_NUM_THREADS=2 OMP_NUM_THREADS=2 python benchmarks/bench_felup
 
     python benchmarks/bench_felupe.py [--size-factor 1.0] [--contact both|active-set|penalty]
                                       [--linear-solvers pardiso-single pardiso pardiso-krylov]
+                                      [--endopipe-contact active_set|penalty|augmented_lagrangian]
 """
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
 from endopipe.fem.linsolve import AVAILABLE  # noqa: E402
 from endopipe.fem.materials import NeoHookean  # noqa: E402
 from endopipe.fem.newton import solve  # noqa: E402
-from endopipe.fem.steps import SolverOptions  # noqa: E402
+from endopipe.fem.steps import CONTACT_FORMULATIONS, SolverOptions  # noqa: E402
 
 GOAL_TIME_RATIO = 0.5
 GOAL_FORCE_DIFFERENCE = 0.01
@@ -149,7 +150,8 @@ def _contact_nodes(planes, active, residual):
 
 
 # ------------------------------------------------------------------------------ endopipe
-def run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver="pardiso"):
+def run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver="pardiso", contact="active_set",
+                 penalty_factor=100.0):
     t0, c0 = time.perf_counter(), time.process_time()
     x0 = mesh.points_um
     sets = []
@@ -167,7 +169,8 @@ def run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver="pardiso"):
                       rec["iterations"], rec["active_set_passes"], n_act, int((pull < 0).sum()), pull[pull < 0].sum()))
 
     t0, c0 = time.perf_counter(), time.process_time()
-    res = solve(sets, dm, st, steps, SolverOptions(linear_solver=linear_solver), on_increment=record)
+    options = SolverOptions(linear_solver=linear_solver, contact=contact, contact_penalty_factor=penalty_factor)
+    res = solve(sets, dm, st, steps, options, on_increment=record)
     t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
     return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve),
             "timing": res.timing,
@@ -382,7 +385,11 @@ def main(argv=None):
     ap.add_argument("--linear-solvers", nargs="+", default=["pardiso-single", "pardiso"], choices=AVAILABLE,
                     help="endopipe's linear solvers to time (felupe gets the load fractions of the first)")
     ap.add_argument("--penalty-multiplier", type=float, default=100.0,
-                    help="felupe ContactRigidPlane multiplier (x the mean nodal stiffness)")
+                    help="felupe ContactRigidPlane multiplier (x the mean nodal stiffness); endopipe's "
+                         "contact_penalty_factor too")
+    ap.add_argument("--endopipe-contact", default="active_set", choices=CONTACT_FORMULATIONS,
+                    help="endopipe's frictionless plates (SolverOptions.contact); penalty: the same penalty as "
+                         "felupe's (multiplier x the candidates' mean normal diagonal stiffness)")
     args = ap.parse_args(argv)
     import felupe
 
@@ -397,9 +404,11 @@ def main(argv=None):
               f"at a random F: {d:.1e}")
     ours_by_solver = {}
     for linear_solver in args.linear_solvers:
-        ours = run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver)
+        ours = run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver, args.endopipe_contact,
+                            args.penalty_multiplier)
         ours_by_solver[linear_solver] = ours
-        print(f"endopipe ({linear_solver}, {ours['timing']['factorisations']} factorisations): "
+        print(f"endopipe ({linear_solver}, contact {args.endopipe_contact}, "
+              f"{ours['timing']['factorisations']} factorisations): "
               f"{len(ours['curve'])} increments ({ours['iterations']} iterations), {ours['solve_s']:.1f} s "
               f"({ours['cpu_s']:.1f} s CPU); load fractions {', '.join(f'{v:.4f}' for v in ours['curve'][:, 0])}",
               flush=True)

@@ -44,6 +44,7 @@ sys.path.insert(0, str(ROOT / "src"))
 from endopipe.config import load_config  # noqa: E402
 from endopipe.frame.mesh import write_mesh  # noqa: E402
 from endopipe.frame.topology import write_topology  # noqa: E402
+from endopipe.fem.newton import SolverError  # noqa: E402
 from endopipe.job.run import run_job  # noqa: E402
 from endopipe.names import MAIN_LOAD_STEPS  # noqa: E402
 
@@ -69,7 +70,10 @@ def run(job: str, cfg: dict, work: Path, key: str, value) -> dict:
     cfg["output"]["state_series"] = False
     out = work / "runs" / f"{key}={value}" / job
     t0 = time.perf_counter()
-    summary = run_job(model, case, variant, cfg, mesh, topo, out)
+    try:
+        summary = run_job(model, case, variant, cfg, mesh, topo, out)
+    except SolverError as exc:
+        return {"failed": str(exc).split(". Partial curve")[0], "wall_s": time.perf_counter() - t0}
     wall = time.perf_counter() - t0
     status = json.loads((out / "status.json").read_text())
     curve = pd.read_csv(out / "curve.csv")
@@ -128,7 +132,7 @@ def main(argv=None):
     values = [_value(v) for v in args.values]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        totals = {v: [0, 0] for v in values}  # iterations, increments
+        totals = {v: [0, 0, 0] for v in values}  # iterations, increments, failed jobs
         for job in args.jobs:
             frame(job.split("/")[0], cfg, work)  # built once, before any process reads it
             if args.concurrent:
@@ -137,8 +141,14 @@ def main(argv=None):
                     results = {v: f.result() for v, f in futures.items()}
             else:
                 results = {v: run(job, cfg, work, args.key, v) for v in values}
+            for p, r in results.items():
+                if "failed" in r:
+                    totals[p][2] += 1
+                    print(f"{job:32s} {args.key}={p!s:12s} FAILED after {r['wall_s']:.1f} s: {r['failed']}", flush=True)
             ref = results[values[0]]
             for p, r in results.items():
+                if "failed" in r or "failed" in ref:
+                    continue
                 c = r["cost"]
                 totals[p][0] += r["iterations"]
                 totals[p][1] += c["increments"]
@@ -154,9 +164,9 @@ def main(argv=None):
                       f"linear solves {c['linear_solve_s']:.1f} s)  force curve vs {values[0]} "
                       f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e} "
                       f"({q_name})" + ("" if pull is None else f"  plate pulling force {pull:.1f} pN"), flush=True)
-        for p, (it, inc) in totals.items():
-            print(f"RESULT {args.key}={p}: {it} Newton iterations in {inc} increments, {it / inc:.2f} per increment "
-                  "(goal <= 3)")
+        for p, (it, inc, failed) in totals.items():
+            print(f"RESULT {args.key}={p}: {it} Newton iterations in {inc} increments, {it / max(inc, 1):.2f} per "
+                  "increment (goal <= 3)" + (f"; {failed} job(s) FAILED, not counted" if failed else ""))
 
 
 if __name__ == "__main__":

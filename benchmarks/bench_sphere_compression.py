@@ -12,6 +12,7 @@ solve, total time and peak memory.  Usage:
 
     python benchmarks/bench_sphere_compression.py [--size-factor 1.0] [--solver pardiso-single]
     MKL_NUM_THREADS=2 python benchmarks/bench_sphere_compression.py   # PARDISO on both cores
+    python benchmarks/bench_sphere_compression.py --contact penalty --curve-csv penalty.csv
 
 The solver settings are SolverOptions' defaults (the pipeline's), the linear solver `--solver`.
 """
@@ -34,7 +35,7 @@ from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
 from endopipe.frame.mesh import build_mesh  # noqa: E402
 from endopipe.fem.contact import RigidPlane, plane_force  # noqa: E402
 from endopipe.fem.newton import solve  # noqa: E402
-from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions  # noqa: E402
+from endopipe.fem.steps import CONTACT_FORMULATIONS, Dirichlet, LoadStep, SolverOptions  # noqa: E402
 from endopipe.fem.state import DofMap, State  # noqa: E402
 
 
@@ -72,16 +73,31 @@ def main(argv=None):
     ap.add_argument("--size-factor", type=float, default=1.0)
     ap.add_argument("--order", type=int, default=2, choices=(1, 2))
     ap.add_argument("--solver", default=SolverOptions().linear_solver)
+    ap.add_argument("--contact", default=SolverOptions().contact, choices=CONTACT_FORMULATIONS,
+                    help="how the frictionless plates keep nodes out (SolverOptions.contact)")
+    ap.add_argument("--penalty-factor", type=float, default=SolverOptions().contact_penalty_factor,
+                    help="penalty and augmented_lagrangian: k = this x the candidates' mean normal stiffness")
+    ap.add_argument("--penetration-tol", type=float, default=SolverOptions().contact_penetration_tol_um,
+                    help="augmented_lagrangian: the multipliers' tolerance (um)")
+    ap.add_argument("--curve-csv", help="write the force curve (load_fraction, force_top_pN) here")
+    ap.add_argument("--fixed-increments", type=int, metavar="N",
+                    help="N equal increments, none grown (so that two runs share their load fractions)")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
     mesh, dm, st, sets, steps, planes, support_nodes, t_mesh = sphere_compression_problem(cfg, args.size_factor, args.order)
+    if args.fixed_increments:
+        steps[0].n_increments = args.fixed_increments
+        steps[0].max_increment = 1.0 / args.fixed_increments
     curve = []
     def progress(rec, s, r):
         curve.append((rec["load_fraction"], plane_force(r, planes[0])[2]))
         print(f"  increment {len(curve)}: plate travel {rec['load_fraction']:.4f}, {rec['iterations']} iterations, "
               f"{rec['wall_time_s']:.1f} s", flush=True)
 
-    res = solve(sets, dm, st, steps, SolverOptions(linear_solver=args.solver), on_increment=progress)
+    options = SolverOptions(linear_solver=args.solver, contact=args.contact, contact_penalty_factor=args.penalty_factor,
+                            contact_penetration_tol_um=args.penetration_tol,
+                            growth=1.0 if args.fixed_increments else SolverOptions().growth)
+    res = solve(sets, dm, st, steps, options, on_increment=progress)
     n_iter = sum(r["iterations"] for r in res.increments)
     t = res.timing
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
@@ -90,18 +106,23 @@ def main(argv=None):
     f_bot = plane_force(res, planes[1])[2]
     print(f"mesh: {len(mesh.tets)} tet{mesh.tets.shape[1]} ({args.size_factor=}), {len(mesh.points_um)} nodes, "
           f"meshing {t_mesh:.1f} s")
-    print(f"DOFs: {dm.n_dofs}   linear solver: {args.solver}, {t['factorisations']} factorisations")
+    print(f"DOFs: {dm.n_dofs}   linear solver: {args.solver}, {t['factorisations']} factorisations   "
+          f"contact: {args.contact}" + ("" if args.contact == "active_set" else
+                                        f" (penalty factor {args.penalty_factor:g}, deepest penetration at 50% "
+                                        f"{res.increments[-1]['contact_penetration_max_um']:.2e} um)"))
     print(f"increments: {len(res.increments)}   Newton iterations: {n_iter}")
     print(f"time per iteration: assembly {t['assembly_s'] / n_iter:.3f} s, linear solve "
           f"{t['linear_solve_s'] / n_iter:.3f} s, other {(t['total_s'] - t['assembly_s'] - t['linear_solve_s']) / n_iter:.3f} s")
     print(f"assembly share of the iteration time: {t['assembly_s'] / t['total_s']:.2f}")
     print(f"total solve time: {t['total_s']:.1f} s   peak memory (RSS): {peak_mb:.0f} MB")
     print(f"plate forces at 50%: top {f_top:.2f} pN, bottom {f_bot:.2f} pN; max support reaction {reac:.2e} pN")
-    print(f"RESULT continuum sphere, {dm.n_dofs} DOFs, {args.solver}, MKL threads {os.environ['MKL_NUM_THREADS']}: "
+    print(f"RESULT continuum sphere, {dm.n_dofs} DOFs, {args.solver}, contact {args.contact}, MKL threads {os.environ['MKL_NUM_THREADS']}: "
           f"{t['total_s']:.1f} s wall (goal at 40k DOFs: <= 60 s on 2 cores)")
     print("curve (fraction of plate travel, top plate force pN):")
     for lam, f in curve:
         print(f"  {lam:.4f} {f:10.3f}")
+    if args.curve_csv:
+        np.savetxt(args.curve_csv, np.array(curve), delimiter=",", header="load_fraction,force_top_pN", comments="")
     return 0
 
 

@@ -177,6 +177,10 @@ solver:
   max_iterations: 25
   contact_releases_per_increment: 1      # 0: nodes stay stuck to frictionless plates, pulling (~1% of the force mid-range)
   contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes
+  contact: active_set                   # penalty, augmented_lagrangian: frictionless plates push back with a spring
+  contact_penalty_factor: 100.0         # the spring: this x the candidates' mean normal stiffness (penetration = node force / k)
+  contact_penalty_smoothing_um: 0.0     # C1 rounding of the penalty's kink over this width
+  contact_penetration_tol_um: 1.0e-4    # augmented_lagrangian: passes until the multipliers settle to this
   contact_update: in_newton             # releases inside Newton near convergence, no new pass; passes: after converged passes only
   predictor: none                       # secant: each increment starts from the last one extrapolated
 

@@ -536,7 +536,160 @@ def test_in_newton_gives_the_passes_answer_on_the_ball_pressed_and_unloaded():
     assert sum(r["in_newton"] for r in passes) == 0
 
 
-# ---- 5. the pseudo-viscous stabilisation on a coarse cell ---------------------------------------
+# ---- 5. penalty contact (SolverOptions.contact = "penalty") ---------------------------------------
+
+
+SPRINGS_MEAN_DIAGONAL = 5.5  # (k_B + k_BC + k_C + k_BC) / 2: the penalty k is contact_penalty_factor x this
+
+
+def _pressed_springs(**options):
+    """The two springs pressed by the frictionless plate from z = 1.2 to 0.8 in one increment."""
+    sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
+    plate = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8)
+    opt = SolverOptions(linear_solver="superlu", **{"contact": "penalty", **options})
+    return solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=1)], opt), plate
+
+
+def test_penalty_plate_gives_the_closed_form_of_its_springs():
+    """Penalty k on the two springs (K u + k (z_B - 0.8) e_B = 0 once C has left the plate):
+    u_C = k_BC u_B / (k_C + k_BC) = 0.8 u_B and (k_B + k_BC + k - 0.8 k_BC) u_B = -0.2 k, so
+    u_B = -0.2 k / (2.8 + k), the plate force -k (0.2 + u_B) = -0.56 k / (2.8 + k) (-> -0.56 pN,
+    the active set's, as k grows) and B's penetration 0.56 / (2.8 + k) um.  The force law is
+    piecewise linear, so the semi-smooth Newton step ends in finitely many iterations: here
+    two (both nodes in, then B alone)."""
+    for k in (1e2, 1e3, 1e6):
+        res, plate = _pressed_springs(contact_penalty_factor=k / SPRINGS_MEAN_DIAGONAL)
+        u_b = -0.2 * k / (2.8 + k)
+        assert set(res.contact_active["plate"]) == {0}
+        np.testing.assert_allclose(res.state.x_um[:, 2], [1.0 + u_b, 0.95 + 0.8 * u_b], rtol=0, atol=1e-12)
+        assert plane_force(res, plate)[2] == pytest.approx(-0.56 * k / (2.8 + k), rel=1e-9)
+        assert plane_pulling_force_pN(res, plate) == 0.0
+        rec = res.increments[-1]
+        assert rec["contact_penetration_max_um"] == pytest.approx(0.56 / (2.8 + k), rel=1e-9)
+        assert rec["iterations"] == 2 and rec["active_set_passes"] == 1
+        assert 2 in res.constrained_dofs.tolist() and 5 not in res.constrained_dofs.tolist()  # B's z, not C's
+
+
+def test_penalty_stiffness_is_the_derivative_of_its_force():
+    """PenaltyPlanes.forces: -df/du against central differences of f, for the sharp law away
+    from its kink and for the rounded law inside and outside its band (w = 0.01 um)."""
+    from endopipe.fem.contact import PenaltyPlanes
+
+    x0 = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    # plate at z = 1 from above: penetrations 0.02, 0.003, -0.002, -0.02 um
+    u = np.array([[0, 0, 0.02], [0, 0, 0.003], [0, 0, -0.002], [0, 0, -0.02]])
+    for w in (0.0, 0.01):
+        opt = SolverOptions(contact="penalty", contact_penalty_factor=1e4, contact_penalty_smoothing_um=w)
+        penalty = PenaltyPlanes([RigidPlane("p", [0, 1, 2, 3], 2, -1, 1.0, 1.0)], {}, {}, opt)
+        penalty.calibrate(np.ones(12))  # k = 1e4 pN/um
+        state = State.initial(x0, 0).updated(u.reshape(-1))
+        dofs, f, stiffness = penalty.forces(0.0, state)
+        h = 1e-7
+        for i, dof in enumerate(dofs):
+            du = np.zeros(12)
+            du[dof] = h
+            fp = penalty.forces(0.0, state.updated(du))[1][i]
+            fm = penalty.forces(0.0, state.updated(-du))[1][i]
+            assert stiffness[i] == pytest.approx(-(fp - fm) / (2 * h), rel=1e-6, abs=1e-6), (w, i)
+        assert np.all(f <= 0.0)  # side -1: the plate pushes down, never pulls
+        if w == 0.0:
+            np.testing.assert_allclose(f, [-200.0, -30.0, 0.0, 0.0])
+        else:  # outside the band the sharp law; inside k (p + w/2)^2 / (2 w)
+            np.testing.assert_allclose(f, [-200.0, -1e4 * 0.008**2 / 0.02, -1e4 * 0.003**2 / 0.02, 0.0])
+
+
+def test_penalty_rounding_is_continuous_and_pushes_kw_over_8_at_the_plate():
+    """The rounded law k (p + w/2)^2 / (2 w): k w / 8 at p = 0, equal to the sharp law k p and
+    its slope k at p = w/2, and 0 with slope 0 at p = -w/2."""
+    from endopipe.fem.contact import PenaltyPlanes
+
+    k, w = 1e4, 0.01
+    opt = SolverOptions(contact="penalty", contact_penalty_factor=k, contact_penalty_smoothing_um=w)
+    penalty = PenaltyPlanes([RigidPlane("p", [0], 2, -1, 1.0, 1.0)], {}, {}, opt)
+    penalty.calibrate(np.array([0.0, 0.0, -1.0]))  # k = factor x |K_zz|
+    f, df = penalty._force_law(0, np.array([0.0, 0.5 * w - 1e-12, 0.5 * w + 1e-12, -0.5 * w + 1e-12, -0.5 * w - 1e-12]))
+    np.testing.assert_allclose(f, [k * w / 8, k * w / 2, k * w / 2, 0.0, 0.0], atol=1e-6)
+    np.testing.assert_allclose(df, [k / 2, k, k, 0.0, 0.0], atol=1e-5)
+
+
+def test_penalty_plate_force_tends_to_the_active_sets_as_the_penalty_grows():
+    """The eighth ball (linear tets, 130 nodes) pressed by 0.2 um: the penalty plate's force
+    differs from the exact active set's by O(1/k) (the plate stands F_node / k closer): each
+    tenfold k cuts the difference by about ten, and no node pulls."""
+    R = 5.0
+    es, dm, st, sym, surface = ball_problem(R, 170.0, 368.3, h_fine=0.25, h_coarse=1.5, r_fine=0.5, order=1)
+    plate = RigidPlane("top", surface, 2, -1, R, R - 0.2)
+    step = LoadStep("down", dirichlet=[sym], contacts=[plate], n_increments=2)
+    exact = plane_force(solve([es], dm, st, [step], SolverOptions(linear_solver="pardiso")), plate)[2]
+    errors = []
+    for factor in (10.0, 100.0, 1000.0):
+        res = solve([es], dm, st, [step], SolverOptions(linear_solver="pardiso", contact="penalty",
+                                                         contact_penalty_factor=factor))
+        assert plane_pulling_force_pN(res, plate) == 0.0
+        errors.append(abs(plane_force(res, plate)[2] - exact) / abs(exact))
+    print("relative force differences", errors)
+    assert errors[0] < 0.05
+    assert 5.0 < errors[0] / errors[1] < 20.0 and 5.0 < errors[1] / errors[2] < 20.0
+
+
+def test_augmented_lagrangian_reaches_the_active_set_answer_with_a_soft_penalty():
+    """contact "augmented_lagrangian" on the two springs with k = 10 pN/um, so soft that the
+    plain penalty keeps both nodes in (B 0.044 um deep): the Uzawa passes end on the active
+    set's closed form (C released at z = 0.79, B on the plate, plate force -0.56 pN) to the
+    penetration tolerance, with the multiplier of C back at 0."""
+    tol = 1e-6
+    factor = 10.0 / SPRINGS_MEAN_DIAGONAL
+    plain, plate = _pressed_springs(contact_penalty_factor=factor)
+    assert set(plain.contact_active["plate"]) == {0, 1}
+    res, plate = _pressed_springs(contact="augmented_lagrangian", contact_penalty_factor=factor,
+                                  contact_penetration_tol_um=tol)
+    assert set(res.contact_active["plate"]) == {0}
+    np.testing.assert_allclose(res.state.x_um[:, 2], [0.8, 0.79], rtol=0, atol=20 * tol)
+    assert plane_force(res, plate)[2] == pytest.approx(-0.56, abs=10.0 * 20 * tol)
+    rec = res.increments[-1]
+    assert rec["contact_penetration_max_um"] <= 20 * tol
+    assert 3 <= rec["active_set_passes"] <= 30
+
+
+def test_augmented_lagrangian_ball_force_is_the_active_sets_to_the_tolerance():
+    """The eighth ball pressed by 0.2 um in two increments: with k = 1e3 pN/um, where the plain
+    penalty is 1.9% off, the augmented Lagrangian's plate force equals the exact active set's
+    to 1e-4 of it (tolerance 1e-5 um) at every increment, and its contact patch is the same."""
+    R = 5.0
+    es, dm, st, sym, surface = ball_problem(R, 170.0, 368.3, h_fine=0.25, h_coarse=1.5, r_fine=0.5, order=1)
+    plate = RigidPlane("top", surface, 2, -1, R, R - 0.2)
+    step = LoadStep("down", dirichlet=[sym], contacts=[plate], n_increments=2, max_increment=0.5)
+    runs = {}
+    for contact in ("active_set", "augmented_lagrangian"):
+        seen = []
+        opt = SolverOptions(linear_solver="pardiso", contact=contact, contact_penalty_factor=10.0,
+                            contact_penetration_tol_um=1e-5)
+        solve([es], dm, st, [step], opt, on_increment=lambda rec, s, r: seen.append(
+            (rec["load_fraction"], plane_force(r, plate)[2], set(r.contact_active["top"]))))
+        runs[contact] = seen
+    assert [lam for lam, _, _ in runs["active_set"]] == [lam for lam, _, _ in runs["augmented_lagrangian"]]
+    for (_, exact, nodes), (_, force, touching) in zip(runs["active_set"], runs["augmented_lagrangian"]):
+        assert force == pytest.approx(exact, rel=1e-4)
+        assert touching == nodes
+
+
+def test_penalty_leaves_held_plates_to_the_active_set_and_refuses_bad_options():
+    """contact "penalty" is for frictionless plates: a held plate keeps its active set (C stays
+    on it, pulled, as in test_held_plate_keeps_every_node_it_reached_and_may_pull); an unknown
+    formulation or a penalty <= 0 is refused by name."""
+    sets, dm, st, held = z_nodes(SPRINGS_Z0, SPRINGS_K)
+    plate = RigidPlane("plate", [0, 1], 2, -1, 1.2, 0.8, "held")
+    res = solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=1)],
+                SolverOptions(linear_solver="superlu", contact="penalty"))
+    np.testing.assert_allclose(res.state.x_um[:, 2], [0.8, 0.8], atol=1e-12)
+    assert res.residual[5] == pytest.approx(0.05, abs=1e-9)
+    with pytest.raises(ValueError, match="SolverOptions.contact must be one of active_set, penalty, augmented_lagrangian"):
+        SolverOptions(contact="lagrange")
+    with pytest.raises(ValueError, match="contact_penalty_factor must be > 0"):
+        _pressed_springs(contact_penalty_factor=0.0)
+
+
+# ---- 6. the pseudo-viscous stabilisation on a coarse cell ---------------------------------------
 
 
 def test_stabilization_is_negligible_against_the_plate_force(coarse_sphere_frame):

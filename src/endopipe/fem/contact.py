@@ -27,6 +27,15 @@ Protocol of a constraint set (duck-typed):
         `settle`, but its releases are tentative until a pass converges; True if the set
         changed (Newton then goes on with it in the same pass).
 
+A constraint set may also contribute forces (`PenaltyPlanes`, `SolverOptions.contact`
+"penalty"):
+
+    forces(lam, state) -> (dofs, force_pN, stiffness_pN_per_um) or None
+        the forces f_c it exerts on the body at `dofs` and their stiffness -d f_c / du on
+        the diagonal; Newton solves f_int - f_ext - f_c = 0.
+    touching_dofs() -> dofs
+        the DOFs it acts on at the last `settle` (reported like prescribed ones).
+
 Sign convention: the reaction r = f_int - f_ext at a contact DOF is the force the plate exerts
 on the body; a plate with `side` s pushes where s r > 0 and pulls where s r < 0.
 """
@@ -234,6 +243,143 @@ class PlaneContacts:
                 history[("releases", plane.name, node)] = releases + 1
                 changed = True
         return changed
+
+
+class PenaltyPlanes:
+    """Frictionless rigid plates by a penalty or an augmented Lagrangian (`SolverOptions.contact`
+    "penalty", "augmented_lagrangian"): a constraint set that prescribes nothing and exerts
+    forces instead (see the protocol above).
+
+    A candidate node at gap g = s (x[axis] - position) has penetration p = -g (> 0 through the
+    plate).  It is pushed back along the plate normal with f = max(0, lambda + k p), lambda >= 0
+    its multiplier (pN; optionally with the kink rounded, `_force_law`).  The penalty k (pN/um)
+    is `contact_penalty_factor` times the mean normal diagonal stiffness of the plate's
+    candidate nodes in the tangent where the step starts (`calibrate`; felupe's scaling of
+    its `ContactRigidPlane`), so it follows the mesh and the materials.  The force is a spring but at its kink, where Newton's tangent
+    switches between k and 0 (a semi-smooth Newton step), so the contact set changes inside
+    Newton without releases or anti-cycling rules, and no node can pull on a plate.
+
+    - "penalty": lambda = 0.  A node pressed with F stands p = F / k inside the plate (reported
+      per increment as `contact_penetration_max_um`).
+    - "augmented_lagrangian" (Uzawa; Wriggers, Computational Contact Mechanics, 2006, sec.
+      6.3.3): after a converged pass every multiplier becomes its node's force, lambda <-
+      max(0, lambda + k p), and another pass runs while some multiplier changed by more than
+      k `contact_penetration_tol_um`; at the fixed point p = 0 where lambda > 0 and p <= 0
+      where lambda = 0, the active set's conditions, to that tolerance.  The multipliers are
+      kept from increment to increment of a step (undone with a cut-back), so each increment
+      starts with the forces of the last.
+
+    `active_sets` holds, after every converged pass, the nodes the plates push (plane name ->
+    {node: None}).
+    """
+
+    def __init__(self, planes, active_sets: dict, planes_by_name: dict, options):
+        self.planes = list(planes)
+        for plane in self.planes:
+            if plane.mode != "frictionless":
+                raise ValueError(f"RigidPlane {plane.name!r}: a penalty contact is frictionless, not {plane.mode!r}")
+            active_sets.setdefault(plane.name, {})
+            planes_by_name[plane.name] = plane
+        self.active_sets = active_sets
+        self.factor = float(options.contact_penalty_factor)
+        if not self.factor > 0.0:
+            raise ValueError(f"SolverOptions.contact_penalty_factor must be > 0, not {options.contact_penalty_factor!r}")
+        self.stiffness_pN_per_um = None  # per plate, from `calibrate`
+        self.smoothing_um = float(options.contact_penalty_smoothing_um)
+        self.augmented = options.contact == "augmented_lagrangian"
+        self.tol_um = float(options.contact_penetration_tol_um)
+        self.multipliers_pN = [np.zeros(plane.nodes.size) for plane in self.planes]
+        self._backup = [m.copy() for m in self.multipliers_pN]
+        self.penetration_max_um = 0.0  # at the last `settle`
+
+    @property
+    def calibrated(self) -> bool:
+        return self.stiffness_pN_per_um is not None
+
+    def calibrate(self, tangent_diagonal: np.ndarray) -> None:
+        """Fix each plate's penalty k = `contact_penalty_factor` x the mean |K_ii| over its
+        candidate nodes' normal DOFs i (pN/um), from the body's tangent diagonal."""
+        diagonal = np.abs(np.asarray(tangent_diagonal, dtype=float))
+        self.stiffness_pN_per_um = []
+        for plane in self.planes:
+            mean = float(diagonal[3 * plane.nodes + plane.axis].mean()) if plane.nodes.size else 0.0
+            if not mean > 0.0:
+                raise ValueError(f"RigidPlane {plane.name!r}: its candidate nodes have no normal stiffness "
+                                 "to scale the penalty by")
+            self.stiffness_pN_per_um.append(self.factor * mean)
+
+    def _effective_depths_um(self, lam: float, state):
+        """For each plate: its index, candidate nodes' penetration p = -g plus lambda / k (um;
+        the argument of the force law), and p itself."""
+        if not self.calibrated:
+            raise RuntimeError("PenaltyPlanes: calibrate() with the tangent diagonal before the first force")
+        for i, (plane, multipliers) in enumerate(zip(self.planes, self.multipliers_pN)):
+            depth = -plane.side * (state.x_um[plane.nodes, plane.axis] - plane.position(lam))
+            yield i, plane, depth + multipliers / self.stiffness_pN_per_um[i], depth
+
+    def _force_law(self, i: int, depth_um: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f / side, df/dp) at plate i's effective penetration d = p + lambda / k: k max(d, 0), or with a
+        rounding width w > 0 (`contact_penalty_smoothing_um`) the C1 law k (d + w/2)^2 / (2 w)
+        for |d| < w/2 (0 below), whose force differs from k max(d, 0) by at most k w / 8 (at
+        d = 0)."""
+        k, w = self.stiffness_pN_per_um[i], self.smoothing_um
+        if w <= 0.0:
+            return k * np.maximum(depth_um, 0.0), np.where(depth_um > 0.0, k, 0.0)
+        s = np.clip(depth_um + 0.5 * w, 0.0, w)  # 0 .. w across the band
+        force = np.where(depth_um >= 0.5 * w, k * depth_um, k * s * s / (2.0 * w))
+        stiffness = np.where(depth_um >= 0.5 * w, k, k * s / w)
+        return force, stiffness
+
+    # protocol -------------------------------------------------------------------------------
+    def start_step(self, state) -> None:
+        pass
+
+    def start_increment(self) -> None:
+        self._backup = [m.copy() for m in self.multipliers_pN]
+
+    def restore(self) -> None:
+        self.multipliers_pN = [m.copy() for m in self._backup]
+
+    def prescribed(self, lam: float, state, taken: set) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros(0, dtype=np.int64), np.zeros(0)
+
+    def activate(self, lam: float, state) -> bool:
+        return False
+
+    def update(self, lam: float, state, residual: np.ndarray) -> bool:
+        return False
+
+    def settle(self, lam: float, state, residual: np.ndarray) -> bool:
+        """After a converged pass: record the pushed nodes as the plates' active sets and the
+        deepest penetration; with "augmented_lagrangian" set every multiplier to its node's
+        force, and ask for another pass (True) if one changed by more than k
+        `contact_penetration_tol_um`."""
+        self.penetration_max_um = 0.0
+        change_um = 0.0
+        for i, plane, effective, depth in self._effective_depths_um(lam, state):
+            force = self._force_law(i, effective)[0]
+            self.active_sets[plane.name] = {int(node): None for node in plane.nodes[force > 0.0]}
+            self.penetration_max_um = max(self.penetration_max_um, float(depth.max(initial=0.0)))
+            if self.augmented:
+                change_um = max(change_um, float(np.abs(force - self.multipliers_pN[i]).max(initial=0.0))
+                                / self.stiffness_pN_per_um[i])
+                self.multipliers_pN[i] = force
+        return change_um > self.tol_um
+
+    def forces(self, lam: float, state) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(axis DOFs of the candidate nodes, the plates' forces on them (pN), -df/du (pN/um))."""
+        dofs, force, stiffness = [], [], []
+        for i, plane, effective, _ in self._effective_depths_um(lam, state):
+            f, df = self._force_law(i, effective)
+            dofs.append(3 * plane.nodes + plane.axis)
+            force.append(plane.side * f)
+            stiffness.append(df)
+        return np.concatenate(dofs), np.concatenate(force), np.concatenate(stiffness)
+
+    def touching_dofs(self) -> np.ndarray:
+        """The axis DOFs of the nodes in contact at the last `settle`."""
+        dofs = [3 * np.array(sorted(self.active_sets[p.name]), dtype=np.int64) + p.axis for p in self.planes]
+        return np.concatenate(dofs) if dofs else np.zeros(0, dtype=np.int64)
 
 
 # forces of a solved history ---------------------------------------------------------------------

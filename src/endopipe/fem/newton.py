@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from endopipe.fem.assembly import SparsePattern, assemble_vector
-from endopipe.fem.contact import PlaneContacts
+from endopipe.fem.contact import PenaltyPlanes, PlaneContacts
 from endopipe.fem.elements import declared_load_parameters
 from endopipe.fem.elements.stabilization import PseudoViscousStabilization
 from endopipe.fem.linsolve import LinearSolverError, make_linear_solver
@@ -42,6 +42,11 @@ class SolverError(RuntimeError):
         self.load_fraction = load_fraction
         self.residual = residual
         self.result = result
+
+    def __reduce__(self):
+        """Picklable (e.g. raised in a worker process): the same message, step, load fraction,
+        residual and result."""
+        return (type(self), (str(self), self.step, self.load_fraction, self.residual, self.result))
 
 
 @dataclass
@@ -62,6 +67,7 @@ class IncrementOutcome:
     f_ext: np.ndarray | None = None
     constrained_dofs: np.ndarray | None = None
     predicted: bool = False  # the first iterate was the secant predictor (SolverOptions.predictor)
+    contact_penetration_max_um: float = 0.0  # deepest penetration of a penalty plate (SolverOptions.contact)
 
 
 class _IncrementFailed(Exception):
@@ -200,7 +206,12 @@ def _step_constraints(step: LoadStep, result: SolveResult, opt: SolverOptions) -
     """The constraint sets of `step` (its contact plates), their active sets kept in `result`."""
     if not step.contacts:
         return []
-    return [PlaneContacts(step.contacts, result.contact_active, result.contact_planes, opt)]
+    penalised = [p for p in step.contacts if opt.contact != "active_set" and p.mode == "frictionless"]
+    exact = [p for p in step.contacts if p not in penalised]
+    sets = [PlaneContacts(exact, result.contact_active, result.contact_planes, opt)] if exact else []
+    if penalised:
+        sets.append(PenaltyPlanes(penalised, result.contact_active, result.contact_planes, opt))
+    return sets
 
 
 def _targets(loads: _StepLoads, constraints: list, lam: float, state: State) -> tuple[np.ndarray, np.ndarray]:
@@ -358,6 +369,7 @@ class _History:
             "active_set_passes": outcome.passes, "contact_updates_in_newton": outcome.updates_in_newton,
             "cutbacks": cutbacks_total,
             "predicted": outcome.predicted,  # Newton started from the secant predictor
+            "contact_penetration_max_um": outcome.contact_penetration_max_um,  # penalty plates
             "active_contacts": {k: len(v) for k, v in result.contact_active.items()},
             "wall_time_s": time.perf_counter() - t_inc,
             "stabilization_force_max_pN": self._stabilization_force_max_pN(state),
@@ -470,6 +482,8 @@ class _Increment:
         self.loads, self.constraints, self.lam = loads, constraints, lam
         self.load = loads.load_at(lam)
         self.f_ext = loads.f_ext_at(lam)
+        # constraint sets that exert forces (penalty plates) rather than prescribe DOFs
+        self.force_sets = [c for c in constraints if hasattr(c, "forces")]
         self.history: list = []  # |R_free| of every iterate of every pass (pN)
         self.iterations = 0
         self.updates_in_newton = 0  # contact-set changes made inside Newton ("in_newton")
@@ -488,12 +502,34 @@ class _Increment:
                 loose = False  # the set has settled: converge fully with it
                 continue
             if not changed:
+                touching = [c.touching_dofs() for c in self.force_sets]
                 return IncrementOutcome(ok=True, time_linear_s=self.time_linear_s, residual_pN=self.history[-1],
                                         state=state, iterations=self.iterations, residual_history_pN=self.history,
                                         passes=pass_no + 1, updates_in_newton=self.updates_in_newton,
-                                        residual_vector=r, f_ext=self.f_ext, constrained_dofs=prescribed.dofs)
+                                        residual_vector=r, f_ext=self.f_ext,
+                                        constrained_dofs=np.concatenate([prescribed.dofs, *touching]),
+                                        contact_penetration_max_um=max(
+                                            [c.penetration_max_um for c in self.force_sets], default=0.0))
         raise _IncrementFailed(f"contact active set did not settle in {opt.max_active_set_passes} passes",
                                self.history[-1] if self.history else np.nan)
+
+    def _evaluate(self, state: State, with_tangent: bool = True) -> tuple:
+        """(f_int - f_ext, the forces f_c of the force-exerting constraint sets, |f_int|_abs,
+        the tangent data with their stiffness -df_c/du on its diagonal); Newton's equations
+        are f_int - f_ext - f_c = 0."""
+        f_int, f_abs, data = self.ev.evaluate(state, self.load, with_tangent)
+        f_c = np.zeros(self.ev.n)
+        for constraint in self.force_sets:
+            if not constraint.calibrated:  # the step's first evaluation, where the step starts
+                constraint.calibrate(data[self.ev.pattern.diagonal_position])
+                if self.opt.log:
+                    self.opt.log("contact penalty k: " + ", ".join(
+                        f"{p.name} {k:.4g} pN/um" for p, k in zip(constraint.planes, constraint.stiffness_pN_per_um)))
+            dofs, force, stiffness = constraint.forces(self.lam, state)
+            np.add.at(f_c, dofs, force)
+            if data is not None:
+                np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
+        return f_int - self.f_ext, f_c, f_abs, data
 
     def _prescribed(self, state: State) -> _Prescribed:
         dofs, values = _targets(self.loads, self.constraints, self.lam, state)
@@ -507,7 +543,7 @@ class _Increment:
         """Newton iterations with the constraint sets as they are (but for nodes they activate
         on the way and, with contact_update "in_newton", for releases near convergence, see the
         class docstring); (state, residual f_int - f_ext, prescribed DOFs) once converged."""
-        opt, ev = self.opt, self.ev
+        opt = self.opt
         rtol = opt.contact_pass_rtol if loose else opt.rtol
         prescribed = self._prescribed(state)
         last_du_ok = False
@@ -515,18 +551,17 @@ class _Increment:
         cached = None  # evaluation of the state accepted by the line search
         it = 0  # iterations since the pass started or the contact set last changed inside it
         while it < opt.max_iterations:
-            f_int, f_abs, data = cached if cached is not None else ev.evaluate(state, self.load)
+            r, f_c, f_abs, data = cached if cached is not None else self._evaluate(state)
             cached = None
-            r = f_int - self.f_ext
             if not np.all(np.isfinite(r)) or not np.all(np.isfinite(data)):
                 raise _IncrementFailed("non-finite residual or tangent")
-            r_free, f_ref, res = self._free_residual(r, f_abs, prescribed)
+            r_free, f_ref, res = self._free_residual(r, f_c, f_abs, prescribed)
             tol = rtol * f_ref + opt.atol_pN
             self.history.append(res)
             if self._update_in_newton(state, r, prescribed, res, f_ref):
                 # the set changed in this iterate: Newton goes on from here with the new set
                 prescribed = self._prescribed(state)
-                r_free, f_ref, res = self._free_residual(r, f_abs, prescribed)
+                r_free, f_ref, res = self._free_residual(r, f_c, f_abs, prescribed)
                 tol = rtol * f_ref + opt.atol_pN
                 self.history.append(res)
                 it, last_du_ok = 0, False
@@ -554,10 +589,12 @@ class _Increment:
                 last_du_ok = False
         raise _IncrementFailed(self._no_convergence_reason(state, du, r_free, tol), self.history[-1])
 
-    def _free_residual(self, r: np.ndarray, f_abs: np.ndarray, prescribed: _Prescribed) -> tuple[np.ndarray, float, float]:
-        """(R on the free DOFs, the force scale F_ref of the convergence test (pN), |R_free| (pN))."""
-        r_free = np.where(prescribed.mask, 0.0, r)
-        f_ref = max(np.linalg.norm(np.where(prescribed.mask, r, 0.0)) + np.linalg.norm(self.f_ext),
+    def _free_residual(self, r: np.ndarray, f_c: np.ndarray, f_abs: np.ndarray,
+                       prescribed: _Prescribed) -> tuple[np.ndarray, float, float]:
+        """(R = f_int - f_ext - f_c on the free DOFs, the force scale F_ref of the convergence
+        test (pN), |R_free| (pN)); the penalty plates' forces f_c count as reactions in F_ref."""
+        r_free = np.where(prescribed.mask, 0.0, r - f_c)
+        f_ref = max(np.linalg.norm(np.where(prescribed.mask, r, 0.0)) + np.linalg.norm(f_c) + np.linalg.norm(self.f_ext),
                     np.linalg.norm(f_abs))
         return r_free, f_ref, float(np.linalg.norm(r_free))
 
@@ -614,8 +651,8 @@ class _Increment:
                 if ls == opt.max_line_search or first_iteration:
                     trial = cand
                     break
-                evaluated = ev.evaluate(cand, self.load)
-                r_vec = np.where(prescribed.mask, 0.0, evaluated[0] - self.f_ext)
+                evaluated = self._evaluate(cand)
+                r_vec = np.where(prescribed.mask, 0.0, evaluated[0] - evaluated[1])
                 r_try = np.linalg.norm(r_vec)
                 if np.isfinite(r_try) and (r_try <= max(res, tol)
                                            or abs(float(du_free @ r_vec)) <= opt.line_search_slope * slope0):

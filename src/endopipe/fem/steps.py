@@ -17,7 +17,8 @@ the previous step to the step's own value, q(lam) = q_start + lam (q_end - q_sta
   declares (prestrain_scale: 1); before the first step it has its family's initial value
   (prestrain_scale: 0), so a first step ramps the prestress in.
 - `contacts`: `endopipe.fem.contact.RigidPlane`s, rigid plates normal to a coordinate axis,
-  moving linearly over the step, in contact with a set of candidate nodes through an active set.
+  moving linearly over the step, in contact with a set of candidate nodes through an active set
+  (or, for frictionless plates with `SolverOptions.contact` "penalty", a penalty spring).
 
 The algorithm that runs a history is `endopipe.fem.newton.solve`; it returns a `SolveResult`.
 """
@@ -55,6 +56,7 @@ class LoadStep:
     min_increment: float = 1e-4
 
 
+CONTACT_FORMULATIONS = ("active_set", "penalty", "augmented_lagrangian")  # SolverOptions.contact
 CONTACT_UPDATES = ("passes", "in_newton")  # SolverOptions.contact_update
 PREDICTORS = ("none", "secant")  # SolverOptions.predictor
 
@@ -71,6 +73,16 @@ class SolverOptions:
     easy_iterations: int = 4  # converged in at most this many -> grow the increment
     growth: float = 1.5
     max_active_set_passes: int = 30
+    # frictionless plates: "active_set", a penetrating node's axis displacement is prescribed
+    # (endopipe.fem.contact.PlaneContacts); "penalty", it is pushed back by a spring k =
+    # contact_penalty_factor x the mean normal diagonal stiffness of the plate's candidate
+    # nodes where the step starts; "augmented_lagrangian", the same with multipliers updated
+    # in passes until they change by less than k contact_penetration_tol_um
+    # (endopipe.fem.contact.PenaltyPlanes; held and bonded plates stay active sets)
+    contact: str = "active_set"
+    contact_penalty_factor: float = 100.0
+    contact_penalty_smoothing_um: float = 0.0  # width of the C1 rounding of the penalty's kink
+    contact_penetration_tol_um: float = 1.0e-4
     contact_tol_um: float = 1e-9
     contact_reactivation_um: float = 1e-4
     contact_releases_per_increment: int = 1  # releases of a node activated in the same increment (0: none)
@@ -96,6 +108,9 @@ class SolverOptions:
         if self.contact_update not in CONTACT_UPDATES:
             raise ValueError(f"SolverOptions.contact_update must be one of {', '.join(CONTACT_UPDATES)}, "
                              f"not {self.contact_update!r}")
+        if self.contact not in CONTACT_FORMULATIONS:
+            raise ValueError(f"SolverOptions.contact must be one of {', '.join(CONTACT_FORMULATIONS)}, "
+                             f"not {self.contact!r}")
         if self.predictor not in PREDICTORS:
             raise ValueError(f"SolverOptions.predictor must be one of {', '.join(PREDICTORS)}, not {self.predictor!r}")
 

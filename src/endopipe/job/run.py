@@ -39,7 +39,10 @@ def solver_options(cfg: dict, log, model=None) -> SolverOptions:
                             linear_solver=s["linear_solver"], log=log,
                             contact_releases_per_increment=s["contact_releases_per_increment"],
                             contact_pass_rtol=s["contact_pass_rtol"], contact_update=s["contact_update"],
-                            predictor=s["predictor"])
+                            predictor=s["predictor"], contact=s["contact"],
+                            contact_penalty_factor=s["contact_penalty_factor"],
+                            contact_penalty_smoothing_um=s["contact_penalty_smoothing_um"],
+                            contact_penetration_tol_um=s["contact_penetration_tol_um"])
     if model is not None and s["mt_stabilization_pN_per_um"] > 0 and model.floating_translation_dofs().size:
         options.stabilization = (model.floating_translation_dofs(), s["mt_stabilization_pN_per_um"])
     return options

@@ -1002,6 +1002,32 @@ properties:
         default: 1.0e-06
         exclusiveMinimum: 0
         exclusiveMaximum: 1
+      contact:
+        description: 'How frictionless rigid plates (the suspended and adherent compressions) keep nodes out. active_set (the default): a node that penetrates joins the plate''s active set and its displacement along the plate normal is prescribed to follow the plate; released when the plate would pull (contact_releases_per_increment, contact_update). penalty: a node at penetration g > 0 is pushed back by a force k g along the normal, k = contact_penalty_pN_per_um; no active-set passes or releases (a semi-smooth Newton step where a node touches), and no node can pull, at the price of a penetration of its contact force / k, k from contact_penalty_factor (reported per increment as contact_penetration_max_um). augmented_lagrangian: the same spring, with each node''s force kept as a multiplier and the pass repeated until the multipliers settle to contact_penetration_tol_um (Uzawa), so the penetration goes to that tolerance. Held and bonded plates stay active sets either way (docs/solver.md, "Contact").'
+        type: string
+        enum:
+        - active_set
+        - penalty
+        - augmented_lagrangian
+        default: active_set
+      contact_penalty_factor:
+        description: 'Penalty of solver.contact penalty and augmented_lagrangian: each plate''s spring k (pN/um per node) is this factor times the mean normal diagonal stiffness of its candidate nodes in the tangent where the load step starts (felupe''s scaling of its rigid-plane contact), so it follows mesh and materials. A node pressed with force F stands F / k inside the plate with penalty; larger factors are more accurate and stiffer for Newton.'
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e+6
+        default: 100.0
+      contact_penalty_smoothing_um:
+        description: 'Width w (um) over which solver.contact penalty rounds its kink at the plate (C1): the force is k (p + w/2)^2 / (2 w) for penetrations |p| < w/2, so a node touching the plate (p = 0) is pushed with k w / 8 and Newton does not chatter on nodes at the edge of the contact zone. 0 = the sharp law k max(p, 0).'
+        type: number
+        minimum: 0
+        maximum: 0.1
+        default: 0.0
+      contact_penetration_tol_um:
+        description: 'solver.contact augmented_lagrangian: passes update the multipliers (each node''s force) until none changes by more than the penalty k times this (um), the penetration left.'
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0
+        default: 1.0e-4
       contact_update:
         description: 'When the contact active set releases the nodes a frictionless plate pulls (nodes that penetrate join it after every Newton iterate either way). passes: after a converged Newton pass, which then starts a new pass. in_newton (the default): also at a Newton iterate whose free residual is at most 1e-3 of the force scale of the convergence test, and Newton goes on with the new set in the same pass; such a release is undone, without using up contact_releases_per_increment, if the node comes back through the plate before the pass converges; at most 10 such changes per increment, then passes; the converged pass is checked as with passes, so both end on the same contact conditions. On the CI contact jobs 23% fewer Newton iterations (41% with contact_releases_per_increment 1, then with no node pulling), as many as contact_pass_rtol 1e-3; other increments, so contact results move within the load-step sensitivity (benchmarks/RESULTS.md section 7).'
         type: string
