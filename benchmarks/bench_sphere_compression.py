@@ -80,6 +80,9 @@ def main(argv=None):
     ap.add_argument("--penetration-tol", type=float, default=SolverOptions().contact_penetration_tol_um,
                     help="augmented_lagrangian: the multipliers' tolerance (um)")
     ap.add_argument("--curve-csv", help="write the force curve (load_fraction, force_top_pN) here")
+    ap.add_argument("--easy-iterations", type=int, default=SolverOptions().easy_iterations,
+                    help="an increment converged in at most this many Newton iterations (per contact set) is "
+                         "followed by a larger one (SolverOptions.easy_iterations)")
     ap.add_argument("--fixed-increments", type=int, metavar="N",
                     help="N equal increments, none grown (so that two runs share their load fractions)")
     args = ap.parse_args(argv)
@@ -96,7 +99,8 @@ def main(argv=None):
 
     options = SolverOptions(linear_solver=args.solver, contact=args.contact, contact_penalty_factor=args.penalty_factor,
                             contact_penetration_tol_um=args.penetration_tol,
-                            growth=1.0 if args.fixed_increments else SolverOptions().growth)
+                            growth=1.0 if args.fixed_increments else SolverOptions().growth,
+                            easy_iterations=args.easy_iterations)
     res = solve(sets, dm, st, steps, options, on_increment=progress)
     n_iter = sum(r["iterations"] for r in res.increments)
     t = res.timing
