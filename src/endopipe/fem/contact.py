@@ -28,9 +28,12 @@ Protocol of a constraint set (duck-typed):
         changed (Newton then goes on with it in the same pass).
 
 A constraint set may also contribute forces (`PenaltyPlanes`, `SolverOptions.contact`
-"penalty"):
+"penalty", "augmented_lagrangian"):
 
-    forces(lam, state) -> (dofs, force_pN, stiffness_pN_per_um) or None
+    calibrated, calibrate(tangent_diagonal)
+        False until Newton has given it the diagonal of the body's tangent at the step's first
+        evaluation (where the step starts), from which it scales its stiffness.
+    forces(lam, state) -> (dofs, force_pN, stiffness_pN_per_um)
         the forces f_c it exerts on the body at `dofs` and their stiffness -d f_c / du on
         the diagonal; Newton solves f_int - f_ext - f_c = 0.
     touching_dofs() -> dofs
@@ -255,9 +258,10 @@ class PenaltyPlanes:
     its multiplier (pN; optionally with the kink rounded, `_force_law`).  The penalty k (pN/um)
     is `contact_penalty_factor` times the mean normal diagonal stiffness of the plate's
     candidate nodes in the tangent where the step starts (`calibrate`; felupe's scaling of
-    its `ContactRigidPlane`), so it follows the mesh and the materials.  The force is a spring but at its kink, where Newton's tangent
-    switches between k and 0 (a semi-smooth Newton step), so the contact set changes inside
-    Newton without releases or anti-cycling rules, and no node can pull on a plate.
+    its `ContactRigidPlane`), so it follows the mesh and the materials.  The force is a spring
+    but at its kink, where Newton's tangent switches between k and 0 (a semi-smooth Newton
+    step), so the contact set changes inside Newton without releases or anti-cycling rules, and
+    no node can pull on a plate.
 
     - "penalty": lambda = 0.  A node pressed with F stands p = F / k inside the plate (reported
       per increment as `contact_penetration_max_um`).

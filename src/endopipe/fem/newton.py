@@ -6,9 +6,10 @@ sets (`endopipe.fem.contact`: rigid plates) only through their protocol.  A nume
 stabilisation (`SolverOptions.stabilization`) joins the element sets as one more
 (`endopipe.fem.elements.stabilization`).
 
-Residual R(u) = f_int(u) - f_ext.  Convergence of an iteration: |R_free| <= rtol F_ref + atol
-with F_ref = max(|R_constrained| + |f_ext|, |f_int|_abs) (reactions, loads, or the internal
-force scale of a self-equilibrated prestress), and either |du| <= utol max(|u|, length_scale)
+Residual R(u) = f_int(u) - f_ext - f_c(u), f_c the forces of constraint sets that exert them
+(penalty plates; their stiffness joins the tangent).  Convergence of an iteration: |R_free| <=
+rtol F_ref + atol with F_ref = max(|R_constrained| + |f_c| + |f_ext|, |f_int|_abs) (reactions,
+loads, or the internal force scale of a self-equilibrated prestress), and either |du| <= utol max(|u|, length_scale)
 or the work of the correction |du . R| <= etol times the increment's largest (a buckled
 microtubule's nearly neutral modes move a lot under vanishing forces).
 Dirichlet conditions are imposed on the full matrix by zeroing rows/columns (the pattern never
@@ -513,11 +514,11 @@ class _Increment:
         raise _IncrementFailed(f"contact active set did not settle in {opt.max_active_set_passes} passes",
                                self.history[-1] if self.history else np.nan)
 
-    def _evaluate(self, state: State, with_tangent: bool = True) -> tuple:
+    def _evaluate(self, state: State) -> tuple:
         """(f_int - f_ext, the forces f_c of the force-exerting constraint sets, |f_int|_abs,
         the tangent data with their stiffness -df_c/du on its diagonal); Newton's equations
         are f_int - f_ext - f_c = 0."""
-        f_int, f_abs, data = self.ev.evaluate(state, self.load, with_tangent)
+        f_int, f_abs, data = self.ev.evaluate(state, self.load)
         f_c = np.zeros(self.ev.n)
         for constraint in self.force_sets:
             if not constraint.calibrated:  # the step's first evaluation, where the step starts
@@ -527,8 +528,7 @@ class _Increment:
                         f"{p.name} {k:.4g} pN/um" for p, k in zip(constraint.planes, constraint.stiffness_pN_per_um)))
             dofs, force, stiffness = constraint.forces(self.lam, state)
             np.add.at(f_c, dofs, force)
-            if data is not None:
-                np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
+            np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
         return f_int - self.f_ext, f_c, f_abs, data
 
     def _prescribed(self, state: State) -> _Prescribed:
