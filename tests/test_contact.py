@@ -555,8 +555,9 @@ def test_penalty_plate_gives_the_closed_form_of_its_springs():
     u_C = k_BC u_B / (k_C + k_BC) = 0.8 u_B and (k_B + k_BC + k - 0.8 k_BC) u_B = -0.2 k, so
     u_B = -0.2 k / (2.8 + k), the plate force -k (0.2 + u_B) = -0.56 k / (2.8 + k) (-> -0.56 pN,
     the active set's, as k grows) and B's penetration 0.56 / (2.8 + k) um.  The force law is
-    piecewise linear, so the semi-smooth Newton step ends in finitely many iterations: here
-    two (both nodes in, then B alone)."""
+    piecewise linear, so Newton ends in finitely many iterations: two (both nodes in the first
+    tangent, B alone in the second), the line search never failing, so that the direction is
+    never solved again for its contact status (contact_status_rounds 0 gives the same)."""
     for k in (1e2, 1e3, 1e6):
         res, plate = _pressed_springs(contact_penalty_factor=k / SPRINGS_MEAN_DIAGONAL)
         u_b = -0.2 * k / (2.8 + k)
@@ -568,6 +569,8 @@ def test_penalty_plate_gives_the_closed_form_of_its_springs():
         assert rec["contact_penetration_max_um"] == pytest.approx(0.56 / (2.8 + k), rel=1e-9)
         assert rec["iterations"] == 2 and rec["active_set_passes"] == 1
         assert 2 in res.constrained_dofs.tolist() and 5 not in res.constrained_dofs.tolist()  # B's z, not C's
+        plain, _ = _pressed_springs(contact_penalty_factor=k / SPRINGS_MEAN_DIAGONAL, contact_status_rounds=0)
+        assert plain.increments[-1]["residual_history_pN"] == rec["residual_history_pN"]
 
 
 def test_penalty_stiffness_is_the_derivative_of_its_force():

@@ -30,6 +30,9 @@ Protocol of a constraint set (duck-typed):
 A constraint set may also contribute forces (`PenaltyPlanes`, `SolverOptions.contact`
 "penalty", "augmented_lagrangian"):
 
+    status(lam, state) -> bool array; forces(lam, state, status)
+        which of its DOFs carry a force, and its forces and stiffness with that status taken
+        as given (Newton's primal-dual active-set direction, `SolverOptions.contact_status_rounds`).
     calibrated, calibrate(tangent_diagonal)
         False until Newton has given it the diagonal of the body's tangent at the step's first
         evaluation (where the step starts), from which it scales its stiffness.
@@ -370,11 +373,26 @@ class PenaltyPlanes:
                 self.multipliers_pN[i] = force
         return change_um > self.tol_um
 
-    def forces(self, lam: float, state) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(axis DOFs of the candidate nodes, the plates' forces on them (pN), -df/du (pN/um))."""
+    def status(self, lam: float, state) -> np.ndarray:
+        """Which candidate nodes the plates push at `state` (bool, in the order of `forces`)."""
+        return np.concatenate([self._force_law(i, effective)[0] > 0.0
+                               for i, _, effective, _ in self._effective_depths_um(lam, state)])
+
+    def forces(self, lam: float, state, status: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(axis DOFs of the candidate nodes, the plates' forces on them (pN), -df/du (pN/um)).
+
+        With `status` (bool per candidate, as `status` returns): each node on the branch given,
+        whatever its penetration, the sharp law's branches extended linearly (k d where True,
+        0 where False): the linear model of a Newton step that assumes that contact status."""
         dofs, force, stiffness = [], [], []
+        start = 0
         for i, plane, effective, _ in self._effective_depths_um(lam, state):
             f, df = self._force_law(i, effective)
+            if status is not None:
+                on = status[start:start + plane.nodes.size]
+                start += plane.nodes.size
+                k = self.stiffness_pN_per_um[i]
+                f, df = np.where(on, k * effective, 0.0), np.where(on, k, 0.0)
             dofs.append(3 * plane.nodes + plane.axis)
             force.append(plane.side * f)
             stiffness.append(df)

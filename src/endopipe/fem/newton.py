@@ -519,6 +519,8 @@ class _Increment:
         the tangent data with their stiffness -df_c/du on its diagonal); Newton's equations
         are f_int - f_ext - f_c = 0."""
         f_int, f_abs, data = self.ev.evaluate(state, self.load)
+        if self.force_sets:  # the body's own parts, for `_consistent_status`
+            self._body = (state, f_int - self.f_ext, data.copy())
         f_c = np.zeros(self.ev.n)
         for constraint in self.force_sets:
             if not constraint.calibrated:  # the step's first evaluation, where the step starts
@@ -530,6 +532,39 @@ class _Increment:
             np.add.at(f_c, dofs, force)
             np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
         return f_int - self.f_ext, f_c, f_abs, data
+
+    def _consistent_status(self, state: State, du: np.ndarray, prescribed: _Prescribed, res: float,
+                           body: tuple) -> np.ndarray:
+        """For the penalty plates, when the line search found no better state along the Newton
+        direction du: a direction whose contact status is the one its own step reaches (a
+        primal-dual active-set step, Hintermueller, Ito & Kunisch, SIAM J. Optim. 13, 2002).
+        While the state after the full step would change which nodes the plates push, solve
+        again with the tangent and the linearised forces of the status it predicts, at most
+        `contact_status_rounds` times; `du` itself if nothing changes.  Without it a node just
+        off a plate, whose tangent has no contact stiffness, is sent through it by the step,
+        the line search finds nothing better, and Newton cycles (`benchmarks/RESULTS.md`,
+        section 12).  `body`: (state, f_int - f_ext, tangent data) of the body alone.  Only
+        the direction changes; the residual and the convergence test are the force law's."""
+        if self.opt.contact_status_rounds <= 0:
+            return du
+        body_state, r_body, data_body = body
+        if body_state is not state:
+            raise RuntimeError("the body's evaluation is not that of the current iterate")
+        used = [c.status(self.lam, state) for c in self.force_sets]
+        for _ in range(self.opt.contact_status_rounds):
+            trial = state.updated(du)
+            predicted = [c.status(self.lam, trial) for c in self.force_sets]
+            if all(np.array_equal(a, b) for a, b in zip(used, predicted)):
+                break
+            data = data_body.copy()
+            f_c = np.zeros(self.ev.n)
+            for constraint, status in zip(self.force_sets, predicted):
+                dofs, force, stiffness = constraint.forces(self.lam, state, status)
+                np.add.at(f_c, dofs, force)
+                np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
+            du = self._correction(data, np.where(prescribed.mask, 0.0, r_body - f_c), prescribed, res)
+            used = predicted
+        return du
 
     def _prescribed(self, state: State) -> _Prescribed:
         dofs, values = _targets(self.loads, self.constraints, self.lam, state)
@@ -571,13 +606,28 @@ class _Increment:
                 return state, r, prescribed
             elif not prescribed.pending and it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
                 return state, r, prescribed
+            body = self._body if self.force_sets else None  # the body's own evaluation at `state`
             du = self._correction(data, r_free, prescribed, res)
-            prescribed.du_um = np.zeros_like(prescribed.du_um)
+            pending_du = prescribed.du_um
+            prescribed.du_um = np.zeros_like(pending_du)
             du_free = np.where(prescribed.mask, 0.0, du)
             slope0 = abs(float(du_free @ r_free))
             last_work = slope0
             first_work = max(first_work, slope0)
-            alpha, state, cached = self._line_search(state, du, du_free, slope0, prescribed, res, tol, it == 0)
+            alpha, trial, cached, accepted = self._line_search(state, du, du_free, slope0, prescribed, res, tol, it == 0)
+            if not accepted and self.force_sets:
+                # no better state along du: solve again with the contact status the step predicts
+                prescribed.du_um = pending_du
+                du_status = self._consistent_status(state, du, prescribed, res, body)
+                prescribed.du_um = np.zeros_like(pending_du)
+                if du_status is not du:
+                    du = du_status
+                    du_free = np.where(prescribed.mask, 0.0, du)
+                    slope0 = abs(float(du_free @ r_free))
+                    last_work = slope0
+                    first_work = max(first_work, slope0)
+                    alpha, trial, cached, _ = self._line_search(state, du, du_free, slope0, prescribed, res, tol, False)
+            state = trial
             self.iterations += 1
             it += 1
             u_norm = np.linalg.norm(state.u_um)
@@ -636,20 +686,22 @@ class _Increment:
         return du
 
     def _line_search(self, state: State, du: np.ndarray, du_free: np.ndarray, slope0: float, prescribed: _Prescribed,
-                     res: float, tol: float, first_iteration: bool) -> tuple[float, State, tuple | None]:
-        """(alpha, the accepted state, its evaluation if made), backing off inadmissible states.
+                     res: float, tol: float, first_iteration: bool) -> tuple[float, State, tuple | None, bool]:
+        """(alpha, the accepted state, its evaluation if made, whether a step met the test
+        below: False when the last halving was taken for want of one), backing off
+        inadmissible states.
 
         A step is accepted when it lowers the residual norm or the slope du . R (Crisfield's
         energy criterion: the residual norm of slender beams rises in the first iterate
         although Newton converges).  A partial step is completed on the prescribed DOFs.
         """
         opt, ev = self.opt, self.ev
-        alpha, trial, cached = 1.0, None, None
+        alpha, trial, cached, accepted = 1.0, None, None, True
         for ls in range(opt.max_line_search + 1):
             cand = state.updated(alpha * du)
             if ev.admissible(cand):
                 if ls == opt.max_line_search or first_iteration:
-                    trial = cand
+                    trial, accepted = cand, first_iteration
                     break
                 evaluated = self._evaluate(cand)
                 r_vec = np.where(prescribed.mask, 0.0, evaluated[0] - evaluated[1])
@@ -667,7 +719,7 @@ class _Increment:
             cached = None
             if not ev.admissible(trial):
                 raise _IncrementFailed("inadmissible state while imposing prescribed displacements", res)
-        return alpha, trial, cached
+        return alpha, trial, cached, accepted
 
     def _no_convergence_reason(self, state: State, du: np.ndarray, r_free: np.ndarray, tol: float) -> str:
         worst = int(np.argmax(np.abs(du)))

@@ -83,6 +83,9 @@ class SolverOptions:
     contact_penalty_factor: float = 100.0
     contact_penalty_smoothing_um: float = 0.0  # width of the C1 rounding of the penalty's kink
     contact_penetration_tol_um: float = 1.0e-4
+    # penalty plates: when the line search finds no better state along a Newton direction, it
+    # is solved again with the contact status its step predicts, at most this many times (0: off)
+    contact_status_rounds: int = 10
     contact_tol_um: float = 1e-9
     contact_reactivation_um: float = 1e-4
     contact_releases_per_increment: int = 1  # releases of a node activated in the same increment (0: none)
