@@ -676,6 +676,21 @@ def test_augmented_lagrangian_ball_force_is_the_active_sets_to_the_tolerance():
         assert touching == nodes
 
 
+def test_the_penalty_config_keys_reach_the_solver_options():
+    """solver.contact, contact_penalty_factor, contact_penalty_smoothing_um and
+    contact_penetration_tol_um (config) -> SolverOptions; the default stays the active set."""
+    from endopipe.config import load_config
+    from endopipe.job.run import solver_options
+
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    assert solver_options(cfg, lambda msg: None).contact == "active_set" == SolverOptions().contact
+    cfg["solver"].update(contact="augmented_lagrangian", contact_penalty_factor=7.0,
+                         contact_penalty_smoothing_um=0.002, contact_penetration_tol_um=3e-5)
+    opt = solver_options(cfg, lambda msg: None)
+    assert (opt.contact, opt.contact_penalty_factor, opt.contact_penalty_smoothing_um,
+            opt.contact_penetration_tol_um) == ("augmented_lagrangian", 7.0, 0.002, 3e-5)
+
+
 def test_penalty_leaves_held_plates_to_the_active_set_and_refuses_bad_options():
     """contact "penalty" is for frictionless plates: a held plate keeps its active set (C stays
     on it, pulled, as in test_held_plate_keeps_every_node_it_reached_and_may_pull); an unknown

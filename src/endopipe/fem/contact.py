@@ -30,15 +30,15 @@ Protocol of a constraint set (duck-typed):
 A constraint set may also contribute forces (`PenaltyPlanes`, `SolverOptions.contact`
 "penalty", "augmented_lagrangian"):
 
+    forces(lam, state) -> (dofs, force_pN, stiffness_pN_per_um)
+        the forces f_c it exerts on the body at `dofs` and their stiffness -d f_c / du on
+        the diagonal; Newton solves f_int - f_ext - f_c = 0.
     status(lam, state) -> bool array; forces(lam, state, status)
-        which of its DOFs carry a force, and its forces and stiffness with that status taken
+        which of those DOFs carry a force, and its forces and stiffness with a status taken
         as given (Newton's primal-dual active-set direction, `SolverOptions.contact_status_rounds`).
     calibrated, calibrate(tangent_diagonal)
         False until Newton has given it the diagonal of the body's tangent at the step's first
         evaluation (where the step starts), from which it scales its stiffness.
-    forces(lam, state) -> (dofs, force_pN, stiffness_pN_per_um)
-        the forces f_c it exerts on the body at `dofs` and their stiffness -d f_c / du on
-        the diagonal; Newton solves f_int - f_ext - f_c = 0.
     touching_dofs() -> dofs
         the DOFs it acts on at the last `settle` (reported like prescribed ones).
 
