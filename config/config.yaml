@@ -182,6 +182,7 @@ solver:
   contact_penalty_smoothing_um: 0.0     # C1 rounding of the penalty's kink over this width
   contact_penetration_tol_um: 1.0e-4    # augmented_lagrangian: passes until the multipliers settle to this
   contact_update: in_newton             # releases inside Newton near convergence, no new pass; passes: after converged passes only
+  contact_update_on_cycle: cap          # passes: stop in-Newton changes where the contact set cycles (docs/solver.md)
   predictor: none                       # secant: each increment starts from the last one extrapolated
 
 # ---- output of every run folder (config/README.md, "output") ----

@@ -476,6 +476,9 @@ def test_the_config_key_reaches_the_solver_options():
     assert opt.linear_solver == "pardiso-single" == SolverOptions().linear_solver
     cfg["solver"]["contact_update"] = "passes"
     assert solver_options(cfg, lambda msg: None).contact_update == "passes"
+    assert cfg["solver"]["contact_update_on_cycle"] == "cap" == SolverOptions().contact_update_on_cycle
+    cfg["solver"]["contact_update_on_cycle"] = "passes"
+    assert solver_options(cfg, lambda msg: None).contact_update_on_cycle == "passes"
 
 
 def test_in_newton_with_no_changes_left_is_the_passes_solver():
@@ -537,6 +540,44 @@ def test_in_newton_gives_the_passes_answer_on_the_ball_pressed_and_unloaded():
 
 
 # ---- 5. penalty contact (SolverOptions.contact = "penalty") ---------------------------------------
+
+
+def _snapping_pair(rule):
+    """Two nodes at z = 1 coupled by K = [[1, -2], [-2, 1]] (indefinite: a structure past its
+    limit point), pressed by a frictionless plate from z = 1 to 0.9 in one increment.  No
+    contact set is consistent: on the plate both pull (r = K u = (0.1, 0.1) pN), released both
+    spring back through it (u = 0), one released is pushed to z = 0.8 by the other.  Inside
+    Newton the set cycles: release both, both come back through the plate, are re-activated
+    and pull again."""
+    sets, dm, st, held = z_nodes([1.0, 1.0], [[1.0, -2.0], [-2.0, 1.0]])
+    plate = RigidPlane("plate", [0, 1], 2, -1, 1.0, 0.9)
+    opt = SolverOptions(linear_solver="superlu", contact_update="in_newton", contact_update_on_cycle=rule)
+    return solve(sets, dm, st, [LoadStep("press", dirichlet=[held], contacts=[plate], n_increments=1)], opt), plate
+
+
+def test_a_cycling_contact_set_goes_on_with_passes_at_its_first_repeat():
+    """contact_update_on_cycle "passes": the snapping pair's set {A, B} is left once inside
+    Newton; when Newton meets it again, it is not left again and the increment goes on with
+    passes, where "cap" goes round the cycle until the 10 changes are used up (23 against 5
+    iterations here).  Both end where the anti-cycling rule of the passes puts them: on the
+    plate, pulling 0.1 pN each, the same state to the last bit.  On the two springs, whose set
+    never repeats, the rule changes nothing."""
+    cap, plate = _snapping_pair("cap")
+    stop, _ = _snapping_pair("passes")
+    assert cap.increments[-1]["contact_updates_in_newton"] == SolverOptions().contact_update_max_in_newton == 10
+    assert stop.increments[-1]["contact_updates_in_newton"] == 1
+    assert stop.increments[-1]["iterations"] < cap.increments[-1]["iterations"] / 3
+    for res in (cap, stop):
+        assert set(res.contact_active["plate"]) == {0, 1}
+        np.testing.assert_allclose(res.residual[[2, 5]], [0.1, 0.1], rtol=1e-12)
+        assert plane_pulling_force_pN(res, plate) == pytest.approx(0.2, rel=1e-12)
+    np.testing.assert_array_equal(stop.state.u_um, cap.state.u_um)
+    springs_cap, _ = _springs("in_newton", 1, contact_update_on_cycle="cap")
+    springs_stop, _ = _springs("in_newton", 1, contact_update_on_cycle="passes")
+    for key in ("iterations", "active_set_passes", "residual_history_pN", "contact_updates_in_newton"):
+        assert springs_stop.increments[-1][key] == springs_cap.increments[-1][key], key
+    with pytest.raises(ValueError, match="contact_update_on_cycle must be one of passes, cap"):
+        SolverOptions(contact_update_on_cycle="stop")
 
 
 SPRINGS_MEAN_DIAGONAL = 5.5  # (k_B + k_BC + k_C + k_BC) / 2: the penalty k is contact_penalty_factor x this

@@ -26,6 +26,9 @@ Protocol of a constraint set (duck-typed):
         at a Newton iterate near convergence (`SolverOptions.contact_update` "in_newton"): as
         `settle`, but its releases are tentative until a pass converges; True if the set
         changed (Newton then goes on with it in the same pass).
+    active_signature() -> hashable
+        the set as it stands, so that Newton recognises a set it has met before in the
+        increment (`SolverOptions.contact_update_on_cycle`).
 
 A constraint set may also contribute forces (`PenaltyPlanes`, `SolverOptions.contact`
 "penalty", "augmented_lagrangian"):
@@ -180,6 +183,9 @@ class PlaneContacts:
         inside it (`contact_update_max_in_newton` per increment).
         """
         return self._revise(lam, state, residual, tentative=True)
+
+    def active_signature(self) -> tuple:
+        return tuple((plane.name, frozenset(self.active_sets[plane.name])) for plane in self.planes)
 
     # active-set updates ---------------------------------------------------------------------
     def _revise(self, lam: float, state, residual: np.ndarray, tentative: bool) -> bool:
@@ -355,6 +361,9 @@ class PenaltyPlanes:
 
     def update(self, lam: float, state, residual: np.ndarray) -> bool:
         return False
+
+    def active_signature(self) -> tuple:
+        return ()  # `update` never changes anything
 
     def settle(self, lam: float, state, residual: np.ndarray) -> bool:
         """After a converged pass: record the pushed nodes as the plates' active sets and the

@@ -473,8 +473,11 @@ class _Increment:
       `PlaneContacts.update`); the iterate in which the set changed is never converged, the
       iteration budget and the energy criterion start again from it.  After
       `contact_update_max_in_newton` such changes in one increment (cycling) the increment
-      goes on with passes only.  The converged pass is confirmed by `settle` as with "passes",
-      so both end on the same complementarity conditions.
+      goes on with passes only; with `contact_update_on_cycle` "passes" also as soon as a
+      change would leave a set that an earlier change of the increment left (the set cycles:
+      a node released while pulling comes back through the plate, and again).  The converged
+      pass is confirmed by `settle` as with "passes", so both end on the same complementarity
+      conditions.
     """
 
     def __init__(self, ev: _Evaluator, solver, loads: _StepLoads, constraints: list, lam: float,
@@ -488,6 +491,7 @@ class _Increment:
         self.history: list = []  # |R_free| of every iterate of every pass (pN)
         self.iterations = 0
         self.updates_in_newton = 0  # contact-set changes made inside Newton ("in_newton")
+        self.left_in_newton: set = set()  # the contact sets those changes left (active_signature)
         self.time_linear_s = 0.0
 
     def run(self, state: State) -> IncrementOutcome:
@@ -521,17 +525,26 @@ class _Increment:
         f_int, f_abs, data = self.ev.evaluate(state, self.load)
         if self.force_sets:  # the body's own parts, for `_consistent_status`
             self._body = (state, f_int - self.f_ext, data.copy())
-        f_c = np.zeros(self.ev.n)
         for constraint in self.force_sets:
             if not constraint.calibrated:  # the step's first evaluation, where the step starts
                 constraint.calibrate(data[self.ev.pattern.diagonal_position])
                 if self.opt.log:
                     self.opt.log("contact penalty k: " + ", ".join(
                         f"{p.name} {k:.4g} pN/um" for p, k in zip(constraint.planes, constraint.stiffness_pN_per_um)))
-            dofs, force, stiffness = constraint.forces(self.lam, state)
+        f_c = self._add_contact_terms(state, data)
+        return f_int - self.f_ext, f_c, f_abs, data
+
+    def _add_contact_terms(self, state: State, data: np.ndarray, statuses: list | None = None) -> np.ndarray:
+        """The forces f_c of the force-exerting constraint sets at `state` (with `statuses`, for
+        those contact statuses taken as given); their stiffness is added to the diagonal of the
+        tangent `data` in place."""
+        f_c = np.zeros(self.ev.n)
+        for k, constraint in enumerate(self.force_sets):
+            status = None if statuses is None else statuses[k]
+            dofs, force, stiffness = constraint.forces(self.lam, state, status)
             np.add.at(f_c, dofs, force)
             np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
-        return f_int - self.f_ext, f_c, f_abs, data
+        return f_c
 
     def _consistent_status(self, state: State, du: np.ndarray, prescribed: _Prescribed, res: float,
                            body: tuple) -> np.ndarray:
@@ -557,11 +570,7 @@ class _Increment:
             if all(np.array_equal(a, b) for a, b in zip(used, predicted)):
                 break
             data = data_body.copy()
-            f_c = np.zeros(self.ev.n)
-            for constraint, status in zip(self.force_sets, predicted):
-                dofs, force, stiffness = constraint.forces(self.lam, state, status)
-                np.add.at(f_c, dofs, force)
-                np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
+            f_c = self._add_contact_terms(state, data, predicted)
             du = self._correction(data, np.where(prescribed.mask, 0.0, r_body - f_c), prescribed, res)
             used = predicted
         return du
@@ -610,11 +619,16 @@ class _Increment:
             du = self._correction(data, r_free, prescribed, res)
             pending_du = prescribed.du_um
             prescribed.du_um = np.zeros_like(pending_du)
-            du_free = np.where(prescribed.mask, 0.0, du)
-            slope0 = abs(float(du_free @ r_free))
-            last_work = slope0
-            first_work = max(first_work, slope0)
-            alpha, trial, cached, accepted = self._line_search(state, du, du_free, slope0, prescribed, res, tol, it == 0)
+
+            def searched(du, first_iteration):
+                """The line search along du, and the work |du . R| it starts from (energy criterion)."""
+                nonlocal first_work, last_work
+                du_free = np.where(prescribed.mask, 0.0, du)
+                last_work = slope0 = abs(float(du_free @ r_free))
+                first_work = max(first_work, slope0)
+                return self._line_search(state, du, du_free, slope0, prescribed, res, tol, first_iteration)
+
+            alpha, trial, cached, accepted = searched(du, it == 0)
             if not accepted and self.force_sets:
                 # no better state along du: solve again with the contact status the step predicts
                 prescribed.du_um = pending_du
@@ -622,11 +636,7 @@ class _Increment:
                 prescribed.du_um = np.zeros_like(pending_du)
                 if du_status is not du:
                     du = du_status
-                    du_free = np.where(prescribed.mask, 0.0, du)
-                    slope0 = abs(float(du_free @ r_free))
-                    last_work = slope0
-                    first_work = max(first_work, slope0)
-                    alpha, trial, cached, _ = self._line_search(state, du, du_free, slope0, prescribed, res, tol, False)
+                    alpha, trial, cached, _ = searched(du, False)
             state = trial
             self.iterations += 1
             it += 1
@@ -660,8 +670,12 @@ class _Increment:
                 or self.updates_in_newton >= opt.contact_update_max_in_newton
                 or res_pN > opt.contact_update_rtol * f_ref_pN + opt.atol_pN):
             return False
+        before = tuple(constraint.active_signature() for constraint in self.constraints)
+        if opt.contact_update_on_cycle == "passes" and before in self.left_in_newton:
+            return False  # the set cycles: the increment goes on with passes, as at the cap
         if not any([constraint.update(self.lam, state, r) for constraint in self.constraints]):
             return False
+        self.left_in_newton.add(before)
         self.updates_in_newton += 1
         return True
 

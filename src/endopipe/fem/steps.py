@@ -58,6 +58,7 @@ class LoadStep:
 
 CONTACT_FORMULATIONS = ("active_set", "penalty", "augmented_lagrangian")  # SolverOptions.contact
 CONTACT_UPDATES = ("passes", "in_newton")  # SolverOptions.contact_update
+CONTACT_CYCLE_RULES = ("passes", "cap")  # SolverOptions.contact_update_on_cycle
 PREDICTORS = ("none", "secant")  # SolverOptions.predictor
 
 
@@ -97,6 +98,10 @@ class SolverOptions:
     contact_update: str = "in_newton"
     contact_update_rtol: float = 1e-3
     contact_update_max_in_newton: int = 10
+    # an in-Newton change that would leave a contact set the increment has already left once
+    # inside Newton (the set cycles): "passes", none is made and the increment goes on with
+    # passes from there, as at the cap; "cap", changes go on until contact_update_max_in_newton
+    contact_update_on_cycle: str = "cap"
     linear_solver: str = "pardiso-single"
     # the first Newton iterate of an increment: "none", the last converged state; "secant", that
     # state extrapolated along the step's last converged increment (State.extrapolated)
@@ -114,6 +119,9 @@ class SolverOptions:
         if self.contact not in CONTACT_FORMULATIONS:
             raise ValueError(f"SolverOptions.contact must be one of {', '.join(CONTACT_FORMULATIONS)}, "
                              f"not {self.contact!r}")
+        if self.contact_update_on_cycle not in CONTACT_CYCLE_RULES:
+            raise ValueError(f"SolverOptions.contact_update_on_cycle must be one of {', '.join(CONTACT_CYCLE_RULES)}, "
+                             f"not {self.contact_update_on_cycle!r}")
         if self.predictor not in PREDICTORS:
             raise ValueError(f"SolverOptions.predictor must be one of {', '.join(PREDICTORS)}, not {self.predictor!r}")
 

@@ -39,6 +39,7 @@ def solver_options(cfg: dict, log, model=None) -> SolverOptions:
                             linear_solver=s["linear_solver"], log=log,
                             contact_releases_per_increment=s["contact_releases_per_increment"],
                             contact_pass_rtol=s["contact_pass_rtol"], contact_update=s["contact_update"],
+                            contact_update_on_cycle=s["contact_update_on_cycle"],
                             predictor=s["predictor"], contact=s["contact"],
                             contact_penalty_factor=s["contact_penalty_factor"],
                             contact_penalty_smoothing_um=s["contact_penalty_smoothing_um"],

@@ -1035,6 +1035,13 @@ properties:
         - passes
         - in_newton
         default: in_newton
+      contact_update_on_cycle:
+        description: 'With contact_update in_newton: what happens when a change inside Newton would leave a contact set that an earlier change of the same increment already left (the set cycles: a node released while the plate pulls on it comes back through the plate, is activated again and pulls again). cap (the default): the changes go on until the 10 per increment are used up, then passes. passes: no such change is made, Newton converges with the set as it is and the increment goes on with passes from there, as at the cap, without the repeated rounds of the cycle in between (docs/solver.md, "Contact changes inside Newton").'
+        type: string
+        enum:
+        - cap
+        - passes
+        default: cap
       predictor:
         description: 'Where Newton starts each increment. none (the default): at the last converged state; the prescribed increment is imposed on the constrained DOFs in the first iteration. secant: at that state extrapolated along the load step''s last converged increment, u + (dlam / dlam_prev) (u - u_prev) with rotations composed alike, if no element inverts there. Only the first iterate changes, not the equations an increment solves (docs/solver.md, "Predictor").'
         type: string

@@ -151,8 +151,7 @@ class MembraneElementSet:
     def _tension_state(C):
         """0 taut, 1 wrinkled, 2 slack at each point (module docstring), and c1 = max eigenvalue of C."""
         I = C[..., 0, 0] + C[..., 1, 1]
-        J = C[..., 0, 0] * C[..., 1, 1] - C[..., 0, 1] * C[..., 1, 0]
-        s = np.sqrt((C[..., 0, 0] - C[..., 1, 1]) ** 2 + 4.0 * C[..., 0, 1] * C[..., 1, 0])  # = sqrt(I^2 - 4J), no cancellation
+        s = np.sqrt((C[..., 0, 0] - C[..., 1, 1]) ** 2 + 4.0 * C[..., 0, 1] * C[..., 1, 0])  # = sqrt(I^2 - 4 det C), no cancellation
         c1 = 0.5 * (I + s)
         c2 = 0.5 * (I - s)
         # the wrinkled branch divides by s = c1 - c2; where c1 is within 1e-8 of 1 (the
