@@ -539,9 +539,6 @@ def test_in_newton_gives_the_passes_answer_on_the_ball_pressed_and_unloaded():
     assert sum(r["in_newton"] for r in passes) == 0
 
 
-# ---- 5. penalty contact (SolverOptions.contact = "penalty") ---------------------------------------
-
-
 def _snapping_pair(rule):
     """Two nodes at z = 1 coupled by K = [[1, -2], [-2, 1]] (indefinite: a structure past its
     limit point), pressed by a frictionless plate from z = 1 to 0.9 in one increment.  No
@@ -556,7 +553,7 @@ def _snapping_pair(rule):
 
 
 def test_a_cycling_contact_set_goes_on_with_passes_at_its_first_repeat():
-    """contact_update_on_cycle "passes": the snapping pair's set {A, B} is left once inside
+    """contact_update_on_cycle "passes": the snapping pair's set {0, 1} is left once inside
     Newton; when Newton meets it again, it is not left again and the increment goes on with
     passes, where "cap" goes round the cycle until the 10 changes are used up (23 against 5
     iterations here).  Both end where the anti-cycling rule of the passes puts them: on the
@@ -578,6 +575,9 @@ def test_a_cycling_contact_set_goes_on_with_passes_at_its_first_repeat():
         assert springs_stop.increments[-1][key] == springs_cap.increments[-1][key], key
     with pytest.raises(ValueError, match="contact_update_on_cycle must be one of passes, cap"):
         SolverOptions(contact_update_on_cycle="stop")
+
+
+# ---- 5. penalty contact (SolverOptions.contact = "penalty") ---------------------------------------
 
 
 SPRINGS_MEAN_DIAGONAL = 5.5  # (k_B + k_BC + k_C + k_BC) / 2: the penalty k is contact_penalty_factor x this
