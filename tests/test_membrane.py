@@ -354,6 +354,19 @@ def test_wrinkling_membrane_tangent_and_energy_gradient(case, Fh):
         assert np.abs(f).max() == 0.0 and np.abs(K).max() == 0.0
 
 
+def test_tension_state_output_names_the_branch_of_the_relaxed_energy():
+    """outputs()["tension_state"]: 0 taut, 1 wrinkled, 2 slack at every point of the three
+    homogeneous states above (c1 c2^2 = 2.11 and 0.64, c1 = 0.81); 0 everywhere for the plain
+    law, which has no branches."""
+    x, conn = _mesh("tri6")
+    es, _ = make_set(x, conn, layers=[CM], wrinkling=True)
+    plain, _ = make_set(x, conn, layers=[CM])
+    for Fh, expected in ((TAUT, 0), (WRINKLED, 1), (SLACK, 2)):
+        st = deformed(x, Fh)
+        np.testing.assert_array_equal(es.outputs(st)["tension_state"], expected)
+        np.testing.assert_array_equal(plain.outputs(st)["tension_state"], 0)
+
+
 def test_wrinkled_strip_carries_the_uniaxial_tension_only():
     """A sheet stretched l = 1.25 in x and held at width 0.8 (narrower than its natural width
     l^-1/2 = 0.894) is wrinkled: the x force is that of free uniaxial tension,

@@ -281,7 +281,8 @@ class MembraneElementSet:
         areal_stretch (n_elem, n_qp): dA/dA0 = sqrt(det C); principal_stretches (n_elem, n_qp, 2)
         ascending; tension_pN_per_um (n_elem, n_qp, 2): principal tensions per current length
         T_1 = mu_t (l1/l2 - (l1 l2)^-3), same order; thickness_stretch (n_elem, n_qp) = 1/sqrt(det C);
-        reference_area_um2 (n_elem,).
+        reference_area_um2 (n_elem,); tension_state (n_elem, n_qp): 0 taut, 1 wrinkled, 2 slack
+        (module docstring; 0 everywhere without wrinkling).
         """
         F = self.surface_gradient(state)
         C = F.swapaxes(-1, -2) @ F
@@ -296,4 +297,5 @@ class MembraneElementSet:
             "tension_pN_per_um": tension,
             "thickness_stretch": 1.0 / js,
             "reference_area_um2": self.reference_area_um2.copy(),
+            "tension_state": self._tension_state(C)[0] if self.wrinkling else np.zeros(js.shape, dtype=np.int64),
         }
