@@ -60,9 +60,9 @@ class _TimedSolver:
     def __init__(self, inner, clock: _Clock):
         self.inner, self.clock, self.name = inner, clock, inner.name
 
-    def solve(self, pattern, data, rhs):
+    def solve(self, pattern, data, rhs, rtol=None):
         t0 = time.perf_counter()
-        x = self.inner.solve(pattern, data, rhs)
+        x = self.inner.solve(pattern, data, rhs, rtol=rtol)
         self.clock.solve_spans_s.append((t0, time.perf_counter()))
         self.clock.last_system = (pattern, data.copy(), np.array(rhs, copy=True))
         return x

@@ -35,7 +35,7 @@ from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
 from endopipe.frame.mesh import build_mesh  # noqa: E402
 from endopipe.fem.contact import RigidPlane, plane_force  # noqa: E402
 from endopipe.fem.newton import solve  # noqa: E402
-from endopipe.fem.steps import CONTACT_FORMULATIONS, Dirichlet, LoadStep, SolverOptions  # noqa: E402
+from endopipe.fem.steps import CONTACT_FORMULATIONS, PREDICTORS, Dirichlet, LoadStep, SolverOptions  # noqa: E402
 from endopipe.fem.state import DofMap, State  # noqa: E402
 
 
@@ -83,6 +83,10 @@ def main(argv=None):
     ap.add_argument("--easy-iterations", type=int, default=SolverOptions().easy_iterations,
                     help="an increment converged in at most this many Newton iterations (per contact set) is "
                          "followed by a larger one (SolverOptions.easy_iterations)")
+    ap.add_argument("--predictor", default=SolverOptions().predictor, choices=PREDICTORS,
+                    help="the first Newton iterate of an increment (SolverOptions.predictor)")
+    ap.add_argument("--linear-forcing", type=float, default=SolverOptions().linear_forcing,
+                    help="inexact Newton: solve each direction only to this relative residual (SolverOptions.linear_forcing)")
     ap.add_argument("--fixed-increments", type=int, metavar="N",
                     help="N equal increments, none grown (so that two runs share their load fractions)")
     args = ap.parse_args(argv)
@@ -100,7 +104,8 @@ def main(argv=None):
     options = SolverOptions(linear_solver=args.solver, contact=args.contact, contact_penalty_factor=args.penalty_factor,
                             contact_penetration_tol_um=args.penetration_tol,
                             growth=1.0 if args.fixed_increments else SolverOptions().growth,
-                            easy_iterations=args.easy_iterations)
+                            easy_iterations=args.easy_iterations, predictor=args.predictor,
+                            linear_forcing=args.linear_forcing)
     res = solve(sets, dm, st, steps, options, on_increment=progress)
     n_iter = sum(r["iterations"] for r in res.increments)
     t = res.timing

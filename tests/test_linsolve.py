@@ -136,3 +136,36 @@ def test_unknown_solver_and_singular_matrix():
     data = pattern.assemble_matrix_data([np.zeros_like(ke)])
     with pytest.raises(LinearSolverError):
         make_linear_solver("superlu").solve(pattern, data, b)
+
+
+@pytest.mark.parametrize("name", ["pardiso-single", "pardiso-single-reuse"])
+def test_refined_solvers_stop_at_the_accuracy_the_caller_asks_for(name):
+    """solve(..., rtol): a refined solve stops once ||b - K x|| <= rtol ||b|| (an inexact Newton
+    step), with fewer refinement steps than to the full 1e-12, and never stops before 1e-12
+    when asked for more.  Condition number 3.6e6: one float32 solve leaves about 1e-4."""
+    pattern, data, b = weakly_grounded_chain(1e-6)
+    loose, full, beyond = make_linear_solver(name), make_linear_solver(name), make_linear_solver(name)
+    x = loose.solve(pattern, data, b, rtol=1e-6)
+    ratio = np.linalg.norm(pattern.matrix(data) @ x - b) / np.linalg.norm(b)
+    assert 1e-12 < ratio <= 1e-6
+    full.solve(pattern, data, b)
+    assert loose.refinement_steps < full.refinement_steps
+    x = beyond.solve(pattern, data, b, rtol=1e-20)
+    assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1e-11 * np.linalg.norm(b)
+    assert beyond.refinement_steps == full.refinement_steps and beyond.double_fallbacks == 0
+
+
+def test_single_precision_reuse_gmres_stops_at_the_accuracy_the_caller_asks_for():
+    """GMRES on the old factor: to rtol = 1e-4 it needs fewer iterations than to 1e-12, and the
+    true residual meets what was asked."""
+    pattern, ke, b = chain_system()
+    iterations = {}
+    for rtol in (None, 1e-4):
+        solver = make_linear_solver("pardiso-single-reuse")
+        solver.solve(pattern, pattern.assemble_matrix_data([ke]), b)
+        data = pattern.assemble_matrix_data([ke * np.linspace(1.0, 1.2, len(ke))[:, None, None]])
+        x = solver.solve(pattern, data, b, rtol=rtol)
+        assert solver.krylov_solves == 1
+        assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1.01 * (rtol or 1e-12) * np.linalg.norm(b)
+        iterations[rtol] = solver.krylov_iterations
+    assert iterations[1e-4] < iterations[None], iterations

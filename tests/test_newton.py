@@ -363,3 +363,53 @@ def test_secant_predictor_saves_iterations_and_lands_on_the_same_equilibria():
 def test_an_unknown_predictor_is_refused():
     with pytest.raises(ValueError, match="predictor must be one of none, secant"):
         SolverOptions(predictor="linear")
+
+
+class _InexactSolver:
+    """SuperLU, then an error added that leaves exactly ||b - K x|| = rtol ||b|| (as an
+    inexact linear solver may); records the rtol Newton asked for at every solve."""
+
+    name = "inexact"
+
+    def __init__(self):
+        from endopipe.fem.linsolve import SuperLUSolver
+
+        self.exact = SuperLUSolver()
+        self.asked = []
+        self.solves = self.factorisations = 0
+
+    def solve(self, pattern, data, rhs, rtol=None):
+        self.asked.append(rtol)
+        self.solves += 1
+        x = self.exact.solve(pattern, data, rhs)
+        if rtol is None:
+            return x
+        direction = np.ones_like(rhs) / np.sqrt(rhs.size)  # the error e: K e = rtol ||b|| direction
+        return x + self.exact.solve(pattern, data, rtol * np.linalg.norm(rhs) * direction)
+
+
+@pytest.mark.parametrize("forcing", [0.0, 1e-3, 0.05])
+def test_inexact_newton_directions_reach_the_same_equilibria(monkeypatch, forcing):
+    """linear_forcing eta: every Newton direction is solved only to
+    min(max(eta ||b||, tol / 10), ||b|| / 10) (0: to the solver's full accuracy, rtol None).
+    With a solver that errs by exactly that much, the hardening chain still converges to its
+    closed-form equilibrium, to the Newton tolerance, in every increment."""
+    from endopipe.fem import newton
+
+    solver = _InexactSolver()
+    monkeypatch.setattr(newton, "make_linear_solver", lambda name: solver)
+    k, c = 10.0, 0.5
+    springs, dm, st = grounded_chain(2, k=k, cubic=c)
+    stiffer = Springs([[3, 6]], k, c, name="stiffer")
+    step = LoadStep("stretch", dirichlet=[Dirichlet([0, 1, 2], 0.0), Dirichlet([6], 2.0)], n_increments=4)
+    res = solve([springs, stiffer], dm, st, [step], SolverOptions(linear_forcing=forcing))
+    poly = np.polynomial.Polynomial([0.0, 1.0, 0.0, c])
+    roots = (poly - 2.0 * poly(np.polynomial.Polynomial([2.0, -1.0]))).roots()
+    d1 = float(roots[np.abs(roots.imag) < 1e-12].real[0])
+    assert res.state.u_um[1, 0] == pytest.approx(d1, rel=1e-6)
+    assert res.reaction([6])[0] == pytest.approx(k * poly(d1), rel=1e-6)
+    if forcing == 0.0:
+        assert solver.asked == [None] * solver.solves
+    else:
+        assert all(forcing <= rtol <= 0.1 for rtol in solver.asked), solver.asked
+        assert max(solver.asked) > forcing  # near convergence only tol / 10 is asked for

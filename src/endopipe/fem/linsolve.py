@@ -1,8 +1,11 @@
 """Sparse direct solvers behind one interface.
 
-`make_linear_solver(name)` returns an object with `solve(pattern, data, rhs) -> x`, where
-`data` is the CSR data of the full (Dirichlet-modified) tangent on `pattern`
-(`endopipe.fem.assembly.SparsePattern`).  Solvers:
+`make_linear_solver(name)` returns an object with `solve(pattern, data, rhs, rtol=None) -> x`,
+where `data` is the CSR data of the full (Dirichlet-modified) tangent on `pattern`
+(`endopipe.fem.assembly.SparsePattern`).  `rtol`, when given, is the accuracy the caller needs,
+||b - K x|| <= rtol ||b|| (an inexact Newton step, `SolverOptions.linear_forcing`): the refined
+and Krylov solvers stop there (never before their own floor, 1e-12 for the refined ones), the
+direct ones ignore it.  Solvers:
 
 - "pardiso": MKL PARDISO, real symmetric indefinite (mtype -2, Bunch-Kaufman pivoting with
   perturbation) on the upper triangle of (K + K^T)/2.  The symbolic analysis (fill-reducing
@@ -52,7 +55,7 @@ class SuperLUSolver:
         self.solves = 0
         self.factorisations = 0  # every solve factorises
 
-    def solve(self, pattern, data, rhs):
+    def solve(self, pattern, data, rhs, rtol=None):
         self.solves += 1
         self.factorisations += 1
         a = pattern.matrix(data).tocsc()
@@ -103,7 +106,7 @@ class PardisoSolver:
             return pattern.symmetric_upper(data)
         return pattern.matrix(data)
 
-    def solve(self, pattern, data, rhs):
+    def solve(self, pattern, data, rhs, rtol=None):
         a = self._matrix(pattern, data)
         a.sort_indices()
         s = self._solver
@@ -193,7 +196,7 @@ class KrylovPardisoSolver:
         self.krylov_solves = 0
         self.krylov_iterations = 0
 
-    def solve(self, pattern, data, rhs):
+    def solve(self, pattern, data, rhs, rtol=None):
         self.solves += 1
         b = np.asarray(rhs, dtype=np.float64)
         constrained = self._dirichlet_rows(pattern, data)
@@ -201,7 +204,7 @@ class KrylovPardisoSolver:
         # which GMRES would need as many iterations to resolve: factorise at once
         if self._pattern is pattern and np.array_equal(constrained, self._constrained):
             a = pattern.symmetric_upper(data)
-            x = self._gmres(a, b)
+            x = self._gmres(a, b, self.rtol if rtol is None else max(rtol, self.rtol))
             if x is not None:
                 self.krylov_solves += 1
                 return _checked(x, self.name)
@@ -210,12 +213,12 @@ class KrylovPardisoSolver:
         self.factorisations += 1
         return x
 
-    def _gmres(self, a, b: np.ndarray):
+    def _gmres(self, a, b: np.ndarray, rtol: float):
         """GMRES(max_krylov) on the symmetrised tangent `a` (upper triangle), preconditioned by
         the last factorisation; None if it misses rtol."""
         k = _symmetric_from_upper(a)
         x, iterations = _right_preconditioned_gmres(k.__matmul__, self._direct.solve_with_factorisation, b,
-                                                    self.rtol, self.max_krylov)
+                                                    rtol, self.max_krylov)
         self.krylov_iterations += iterations
         return x
 
@@ -275,12 +278,16 @@ class SinglePrecisionPardisoSolver:
             raise LinearSolverError(f"PARDISO (single precision), phase {phase}: MKL error {error.value}")
         return x
 
-    def solve(self, pattern, data, rhs):
+    def solve(self, pattern, data, rhs, rtol=None):
         a = pattern.symmetric_upper(data)
         a.sort_indices()
-        return self._factorised_solution(pattern, data, rhs, a)
+        return self._factorised_solution(pattern, data, rhs, a, rtol)
 
-    def _factorised_solution(self, pattern, data, rhs, a):
+    def _target(self, rtol) -> float:
+        """The relative residual a solve stops at: the caller's rtol, never below REFINED_RTOL."""
+        return self.REFINED_RTOL if rtol is None else max(float(rtol), self.REFINED_RTOL)
+
+    def _factorised_solution(self, pattern, data, rhs, a, rtol=None):
         """Factorise `a` (the sorted upper triangle of the symmetrised `data`) in single
         precision and refine, or fall back to double precision (see the class docstring)."""
         self.solves += 1
@@ -298,7 +305,7 @@ class SinglePrecisionPardisoSolver:
                 self._analysed_for = pattern
             self._call(22, np.zeros(b.size, dtype=np.float32))
             self.factorisations += 1
-            x = self._refined(a, b, b_norm)
+            x = self._refined(a, b, b_norm, self._target(rtol))
         except LinearSolverError:
             # e.g. a zero pivot in single precision: the double-precision factorisation decides
             self._analysed_for = None
@@ -309,8 +316,9 @@ class SinglePrecisionPardisoSolver:
             return self._double.solve(pattern, data, rhs)
         return _checked(x, self.name)
 
-    def _refined(self, a, b: np.ndarray, b_norm: float):
-        """Iterative refinement in double precision on the single-precision factor; None if it stalls."""
+    def _refined(self, a, b: np.ndarray, b_norm: float, target: float):
+        """Iterative refinement in double precision on the single-precision factor, to
+        ||r|| <= target ||b||; None if it stalls."""
         k_times = _symmetric_product(a)
         x = self._call(33, b.astype(np.float32)).astype(np.float64)
         previous = np.inf
@@ -319,11 +327,11 @@ class SinglePrecisionPardisoSolver:
             ratio = np.linalg.norm(r) / b_norm
             if not np.isfinite(ratio):
                 return None
-            if ratio <= self.REFINED_RTOL:
+            if ratio <= target:
                 return x
             if ratio > self.STALL_RATIO * previous or step == self.MAX_REFINEMENTS:
                 # stalled (or out of steps): accept only at working precision
-                return x if ratio <= self.ACCEPTABLE_RTOL else None
+                return x if ratio <= max(self.ACCEPTABLE_RTOL, target) else None
             previous = ratio
             x = x + self._call(33, r.astype(np.float32)).astype(np.float64)
             self.refinement_steps += 1
@@ -361,6 +369,9 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
     MAX_KRYLOV = 40
     MAX_CHANGED_ROWS = 40  # Dirichlet rows that may differ from the factorised matrix's
     RATE_AFTER = 8  # from this iteration on, a solve whose mean rate would miss gives up
+    # a solve that took more GMRES iterations than this leaves the factor stale: the next solve
+    # factorises (a factorisation costs about 20 triangular solves on the continuum sphere)
+    STALE_AFTER = 10
 
     def __init__(self):
         super().__init__()
@@ -370,22 +381,25 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
         self.krylov_solves = 0
         self.krylov_iterations = 0
 
-    def solve(self, pattern, data, rhs):
+    def solve(self, pattern, data, rhs, rtol=None):
         rows = self._dirichlet_rows(pattern, data)
         a = pattern.symmetric_upper(data)
         a.sort_indices()
         if (self._analysed_for is pattern and self._factor_rows is not None
                 and np.count_nonzero(rows != self._factor_rows) <= self.MAX_CHANGED_ROWS):
+            before = self.krylov_iterations
             try:
-                x = self._gmres(a, np.asarray(rhs, dtype=np.float64).ravel())
+                x = self._gmres(a, np.asarray(rhs, dtype=np.float64).ravel(), self._target(rtol))
             except LinearSolverError:  # the old factor failed to solve: factorise this matrix
                 x = None
             if x is not None:
                 self.solves += 1
                 self.krylov_solves += 1
+                if self.krylov_iterations - before > self.STALE_AFTER:
+                    self._factor_rows = None  # stale: the next solve factorises
                 return _checked(x, self.name)
         fallbacks = self.double_fallbacks
-        x = self._factorised_solution(pattern, data, rhs, a)
+        x = self._factorised_solution(pattern, data, rhs, a, rtol)
         # a single-precision factor that refined is kept (its values stay in self._values32)
         self._factor_rows = rows if self.double_fallbacks == fallbacks else None
         return x
@@ -394,11 +408,12 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
         """F_old^-1 v in single precision (PARDISO holds the factor of self._values32)."""
         return self._call(33, v.astype(np.float32)).astype(np.float64)
 
-    def _gmres(self, a, b: np.ndarray):
+    def _gmres(self, a, b: np.ndarray, target: float):
         """GMRES(MAX_KRYLOV) on the tangent `a` (upper triangle) preconditioned by the old
-        factor, to REFINED_RTOL; None if it misses (or would, at its mean rate after RATE_AFTER)."""
+        factor, to ||r|| <= target ||b||; None if it misses (or would, at its mean rate after
+        RATE_AFTER)."""
         x, iterations = _right_preconditioned_gmres(_symmetric_product(a), self._preconditioned, b,
-                                                    self.REFINED_RTOL, self.MAX_KRYLOV,
+                                                    target, self.MAX_KRYLOV,
                                                     give_up_after=self.RATE_AFTER)
         self.krylov_iterations += iterations
         return x

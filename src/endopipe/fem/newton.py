@@ -546,7 +546,7 @@ class _Increment:
             np.add.at(data, self.ev.pattern.diagonal_position[dofs], stiffness)
         return f_c
 
-    def _consistent_status(self, state: State, du: np.ndarray, prescribed: _Prescribed, res: float,
+    def _consistent_status(self, state: State, du: np.ndarray, prescribed: _Prescribed, res: float, tol: float,
                            body: tuple) -> np.ndarray:
         """For the penalty plates, when the line search found no better state along the Newton
         direction du: a direction whose contact status is the one its own step reaches (a
@@ -571,7 +571,7 @@ class _Increment:
                 break
             data = data_body.copy()
             f_c = self._add_contact_terms(state, data, predicted)
-            du = self._correction(data, np.where(prescribed.mask, 0.0, r_body - f_c), prescribed, res)
+            du = self._correction(data, np.where(prescribed.mask, 0.0, r_body - f_c), prescribed, res, tol)
             used = predicted
         return du
 
@@ -616,7 +616,7 @@ class _Increment:
             elif not prescribed.pending and it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
                 return state, r, prescribed
             body = self._body if self.force_sets else None  # the body's own evaluation at `state`
-            du = self._correction(data, r_free, prescribed, res)
+            du = self._correction(data, r_free, prescribed, res, tol)
             pending_du = prescribed.du_um
             prescribed.du_um = np.zeros_like(pending_du)
 
@@ -632,7 +632,7 @@ class _Increment:
             if not accepted and self.force_sets:
                 # no better state along du: solve again with the contact status the step predicts
                 prescribed.du_um = pending_du
-                du_status = self._consistent_status(state, du, prescribed, res, body)
+                du_status = self._consistent_status(state, du, prescribed, res, tol, body)
                 prescribed.du_um = np.zeros_like(pending_du)
                 if du_status is not du:
                     du = du_status
@@ -679,8 +679,11 @@ class _Increment:
         self.updates_in_newton += 1
         return True
 
-    def _correction(self, data: np.ndarray, r_free: np.ndarray, prescribed: _Prescribed, res: float) -> np.ndarray:
-        """du from K du = -r on free DOFs, du = du_c on constrained ones."""
+    def _correction(self, data: np.ndarray, r_free: np.ndarray, prescribed: _Prescribed, res: float,
+                    tol: float) -> np.ndarray:
+        """du from K du = -r on free DOFs, du = du_c on constrained ones; with linear_forcing
+        eta > 0 solved only to ||K du + r|| <= min(max(eta ||b||, tol / 10), ||b|| / 10)
+        (SolverOptions), tol the Newton tolerance (pN)."""
         ev = self.ev
         diag = np.abs(data[ev.pattern.diagonal_position]).mean() or 1.0
         rhs = -r_free
@@ -690,9 +693,13 @@ class _Increment:
             rhs -= np.where(prescribed.mask, 0.0, ev.pattern.matrix(data) @ moved)
         rhs[prescribed.dofs] = diag * prescribed.du_um
         mod = ev.pattern.dirichlet_data(data, prescribed.mask, diag)
+        rtol = None
+        if self.opt.linear_forcing > 0.0:
+            b_norm = max(float(np.linalg.norm(rhs)), 1e-300)
+            rtol = min(max(self.opt.linear_forcing, 0.1 * tol / b_norm), 0.1)
         t0 = time.perf_counter()
         try:
-            du = self.solver.solve(ev.pattern, mod, rhs)
+            du = self.solver.solve(ev.pattern, mod, rhs, rtol=rtol)
         except LinearSolverError as exc:
             raise _IncrementFailed(str(exc), res) from None
         self.time_linear_s += time.perf_counter() - t0

@@ -103,6 +103,11 @@ class SolverOptions:
     # passes from there, as at the cap; "cap", changes go on until contact_update_max_in_newton
     contact_update_on_cycle: str = "cap"
     linear_solver: str = "pardiso-single"
+    # inexact Newton (Dembo, Eisenstat & Steihaug, SIAM J. Numer. Anal. 19, 1982): 0, every
+    # Newton direction is solved to the linear solver's full accuracy; eta > 0, to
+    # ||K du + R|| <= min(max(eta ||b||, 0.1 x the Newton tolerance), 0.1 ||b||) (b the right-hand
+    # side), which the refined and Krylov solvers stop at (endopipe.fem.linsolve)
+    linear_forcing: float = 0.0
     # the first Newton iterate of an increment: "none", the last converged state; "secant", that
     # state extrapolated along the step's last converged increment (State.extrapolated)
     predictor: str = "none"
@@ -122,6 +127,8 @@ class SolverOptions:
         if self.contact_update_on_cycle not in CONTACT_CYCLE_RULES:
             raise ValueError(f"SolverOptions.contact_update_on_cycle must be one of {', '.join(CONTACT_CYCLE_RULES)}, "
                              f"not {self.contact_update_on_cycle!r}")
+        if not 0.0 <= self.linear_forcing < 1.0:
+            raise ValueError(f"SolverOptions.linear_forcing must be >= 0 and < 1, not {self.linear_forcing!r}")
         if self.predictor not in PREDICTORS:
             raise ValueError(f"SolverOptions.predictor must be one of {', '.join(PREDICTORS)}, not {self.predictor!r}")
 

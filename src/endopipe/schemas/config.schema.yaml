@@ -954,6 +954,12 @@ properties:
         - pardiso-unsymmetric
         - superlu
         default: pardiso-single
+      linear_forcing:
+        description: 'Inexact Newton (Dembo, Eisenstat and Steihaug 1982). 0 (the default): every Newton direction is solved to the linear solver''s full accuracy (1e-12 of the right-hand side for pardiso-single). eta > 0: only to ||K du + R|| <= eta ||b||, but never more accurately than a tenth of the Newton tolerance needs and never less than 0.1 ||b||; pardiso-single then stops its refinement there, pardiso-single-reuse and pardiso-krylov their GMRES, the direct solvers ignore it. Newton''s residual test is unchanged, so a run converges to the same tolerance (benchmarks/RESULTS.md, section 14).'
+        type: number
+        minimum: 0
+        maximum: 0.5
+        default: 0.0
       residual_rtol:
         description: 'Convergence: norm of the free residual relative to the reaction/load/internal-force scale (1).'
         type: number
@@ -984,6 +990,12 @@ properties:
         minimum: 0
         maximum: 0.01
         default: 1.0e-4
+      membrane_wrinkling_smoothing_strain:
+        description: 'Half-width delta (Green-Lagrange strain) of the band over which the tension-field membrane''s relaxed energy is rounded (C2) at its taut/wrinkled and wrinkled/slack boundaries, where the exact energy''s tangent jumps and Newton converges only linearly while points cross them (benchmarks/RESULTS.md, section 14). The tension across the wrinkles is then at most about 3/8 mu_t delta; the energy is exact outside the bands. 0 = the exact relaxed energy. No effect with materials.membrane.wrinkling false.'
+        type: number
+        minimum: 0
+        maximum: 0.05
+        default: 0.0
       max_iterations:
         description: Newton iterations per increment before a cut-back (1).
         type: integer
