@@ -175,7 +175,6 @@ solver:
   mt_stabilization_pN_per_um: 1.0         # pseudo-viscous force on centrosome + MT inner nodes; logged
   sphere_tilt_stabilization_pN_per_um: 1.0  # the same on the sphere's top pole (x, y) between plates/pipettes
   truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
-  membrane_wrinkling_smoothing_strain: 0.0  # rounds the tension-field membrane's branches (C2); 0 = exact
   max_iterations: 25
   contact_releases_per_increment: 1      # 0: nodes stay stuck to frictionless plates, pulling (~1% of the force mid-range)
   contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes

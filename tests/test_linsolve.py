@@ -169,3 +169,20 @@ def test_single_precision_reuse_gmres_stops_at_the_accuracy_the_caller_asks_for(
         assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1.01 * (rtol or 1e-12) * np.linalg.norm(b)
         iterations[rtol] = solver.krylov_iterations
     assert iterations[1e-4] < iterations[None], iterations
+
+
+def test_single_precision_reuse_factorises_after_a_gmres_solve_that_went_stale():
+    """A GMRES solve on the old factor that needed more than STALE_AFTER iterations (a tangent
+    drifted 2x across the chain) is kept, but the next solve factorises instead of running
+    GMRES on that factor again; one that needed few leaves the factor in use."""
+    pattern, ke, b = chain_system()
+    for drift, factorises_next in ((1.01, False), (2.0, True)):
+        solver = make_linear_solver("pardiso-single-reuse")
+        solver.solve(pattern, pattern.assemble_matrix_data([ke]), b)
+        data = pattern.assemble_matrix_data([ke * np.linspace(1.0, drift, len(ke))[:, None, None]])
+        solver.solve(pattern, data, b)
+        assert solver.krylov_solves == 1 and solver.factorisations == 1
+        assert (solver.krylov_iterations > solver.STALE_AFTER) == factorises_next
+        x = solver.solve(pattern, data, b)
+        assert solver.factorisations == 1 + factorises_next
+        assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1.01e-12 * np.linalg.norm(b)

@@ -413,3 +413,9 @@ def test_inexact_newton_directions_reach_the_same_equilibria(monkeypatch, forcin
     else:
         assert all(forcing <= rtol <= 0.1 for rtol in solver.asked), solver.asked
         assert max(solver.asked) > forcing  # near convergence only tol / 10 is asked for
+
+
+@pytest.mark.parametrize("forcing", [-1e-3, 1.0])
+def test_a_linear_forcing_outside_0_1_is_refused(forcing):
+    with pytest.raises(ValueError, match="linear_forcing must be >= 0 and < 1"):
+        SolverOptions(linear_forcing=forcing)

@@ -137,8 +137,7 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
         layers.append((mat["cortex"]["shear_modulus_Pa"], mat["cortex"]["thickness_um"]))
     tris = np.asarray(mesh["surface_tris"], dtype=np.int64)
     sets.append(MembraneElementSet("membrane", tris, x0, dofmap.solid_element_dofs(tris), layers=layers,
-                                   wrinkling=mat["membrane"]["wrinkling"],
-                                   wrinkling_smoothing_strain=cfg["solver"]["membrane_wrinkling_smoothing_strain"]))
+                                   wrinkling=mat["membrane"]["wrinkling"]))
 
     # --- cytoskeleton -------------------------------------------------------------------------
     family_sets = {}

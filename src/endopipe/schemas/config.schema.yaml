@@ -990,12 +990,6 @@ properties:
         minimum: 0
         maximum: 0.01
         default: 1.0e-4
-      membrane_wrinkling_smoothing_strain:
-        description: 'Half-width delta (Green-Lagrange strain) of the band over which the tension-field membrane''s relaxed energy is rounded (C2) at its taut/wrinkled and wrinkled/slack boundaries, where the exact energy''s tangent jumps and Newton converges only linearly while points cross them (benchmarks/RESULTS.md, section 14). The tension across the wrinkles is then at most about 3/8 mu_t delta; the energy is exact outside the bands. 0 = the exact relaxed energy. No effect with materials.membrane.wrinkling false.'
-        type: number
-        minimum: 0
-        maximum: 0.05
-        default: 0.0
       max_iterations:
         description: Newton iterations per increment before a cut-back (1).
         type: integer

@@ -55,43 +55,15 @@ c1 = 1).  In the wrinkled state W_w is written through I = tr C and J = det C,
 c1 = (I + s) / 2 with s = sqrt(I^2 - 4 J) > 0, so that P = g_I 2F + g_J 2J Q and
 A = g_II 2F(x)2F + g_IJ (2F(x)2JQ + 2JQ(x)2F) + g_JJ 2JQ(x)2JQ + g_I 2 d_ik d_ab + g_J d2J,
 d2J_iakb = 4 J Q_ia Q_kb + 2 J ((d_ik - Pi_ik) Cinv_ba - Q_ib Q_ka).
-
-Smoothing (option `wrinkling_smoothing_strain` = delta > 0, off by default).  The relaxed
-energy is only C1: its tangent jumps across both boundaries (by ~mu_t in the compressed
-direction at the taut/wrinkled one, by 3/4 mu_t at the slack one), and Newton converges
-linearly while points cross them.  The relaxed energy can be written W(c1e, c2e) with
-c1e = max(c1, 1) and c2e = max(c2, c1e^-1/2); the smoothed energy rounds both max over
-|t| < w (C2, never below the max):
-
-    max(t, 0) ~ w R(t / w),   R(u) = (u + 1)^3 (3 - u) / 16 on |u| < 1 (0 below, u above),
-
-with w = 2 delta tanh(s / (2 delta)) in units of C (delta in Green-Lagrange strain,
-s = c1 - c2): the band shrinks to nothing at the isotropic point c1 = c2, where a function
-of the ordered eigenvalues would not be differentiable.  Outside the bands W_s is the
-relaxed energy exactly; inside, c1e and c2e exceed their max by at most 3 w / 16, so the
-tension across the wrinkles is at most about 3/8 mu_t delta (mu_t 3.3 pN/um, delta 0.01:
-0.012 pN/um).  Its derivatives in (I, J) are propagated by `jets.Jet2`.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from endopipe.fem.elements.jets import Jet2
 from endopipe.fem.elements.solid import _check_common
 from endopipe.fem.elements.quadrature import shape_functions, tri_rule
 
 DEFAULT_DEGREE = {"tri3": 1, "tri6": 2}
-
-
-def rounded_ramp(t: Jet2, width: Jet2) -> Jet2:
-    """max(t, 0) rounded over |t| < width, C2 and never below it: width R(t / width), with
-    R(u) = (u + 1)^3 (3 - u) / 16 on |u| < 1 (module docstring, "Smoothing")."""
-    u = (t / width).v
-    inside = np.abs(u) < 1.0
-    R = np.where(inside, (u + 1.0) ** 3 * (3.0 - u) / 16.0, np.maximum(u, 0.0))
-    dR = np.where(inside, (u + 1.0) ** 2 * (2.0 - u) / 4.0, (u >= 1.0).astype(float))
-    d2R = np.where(inside, 0.75 * (1.0 - u * u), 0.0)
-    return width * (t / width).apply(R, dR, d2R)
 
 
 def _check_layers(name, layers):
@@ -117,20 +89,12 @@ class MembraneElementSet:
     name: label; conn (n_elem, 6) VTK-ordered tri6 or (n_elem, 3) tri3; x0_um (n_nodes, 3)
     global reference coordinates; dofs (n_elem, 3 nen) from `DofMap.solid_element_dofs(conn)`;
     layers: [(shear_modulus_Pa, thickness_um), ...]; quadrature_degree default 2 (3 points)
-    for tri6 and 1 (centroid) for tri3; wrinkling: the relaxed (tension-field) energy;
-    wrinkling_smoothing_strain: delta >= 0 of its rounding (0 = the exact relaxed energy; it
-    has no effect without wrinkling).  Formulas in the module docstring.
+    for tri6 and 1 (centroid) for tri3.  Formulas in the module docstring.
     """
 
-    def __init__(self, name, conn, x0_um, dofs, layers, quadrature_degree=None, wrinkling=False,
-                 wrinkling_smoothing_strain=0.0):
+    def __init__(self, name, conn, x0_um, dofs, layers, quadrature_degree=None, wrinkling=False):
         self.name = str(name)
         self.wrinkling = bool(wrinkling)
-        delta = float(wrinkling_smoothing_strain)
-        if not np.isfinite(delta) or delta < 0.0:
-            raise ValueError(f"MembraneElementSet {self.name!r}: wrinkling_smoothing_strain must be >= 0, "
-                             f"got {wrinkling_smoothing_strain!r}")
-        self.smoothing_c = 2.0 * delta  # the band in units of C = 1 + 2 E
         self.kind, self.conn, x0, self.dofs = _check_common(name, conn, x0_um, dofs, 2, 3, "MembraneElementSet")
         self.layers = _check_layers(self.name, layers)
         self.mu_t_pN_per_um = float(np.sum(self.layers[:, 0] * self.layers[:, 1]))
@@ -179,14 +143,9 @@ class MembraneElementSet:
             w = 0.5 * self.mu_t_pN_per_um * (C[..., 0, 0] + C[..., 1, 1] + np.where(c > 0, 1.0 / c, np.nan) - 3.0)
         if not self.wrinkling:
             return w
-        branch = self._law_branch(C)
-        _, c1 = self._tension_state(C)
-        w_relaxed = 0.5 * self.mu_t_pN_per_um * (c1 + 2.0 / np.sqrt(np.maximum(c1, 1e-300)) - 3.0)
-        if self.smoothing_c > 0.0 and np.any(branch == 1):
-            at = branch == 1
-            w_relaxed = w_relaxed.copy()
-            w_relaxed[at] = self._smoothed_energy_jet(*(v[at] for v in self._invariants(F))).v
-        return np.where(branch == 0, w, np.where(branch == 1, w_relaxed, 0.0))
+        state, c1 = self._tension_state(C)
+        w_wrinkled = 0.5 * self.mu_t_pN_per_um * (c1 + 2.0 / np.sqrt(np.maximum(c1, 1e-300)) - 3.0)
+        return np.where(state == 0, w, np.where(state == 1, w_wrinkled, 0.0))
 
     @staticmethod
     def _tension_state(C):
@@ -201,27 +160,23 @@ class MembraneElementSet:
         state = np.where(c1 * c2 * c2 >= 1.0, 0, np.where(c1 > 1.0 + 1e-8, 1, 2))
         return state, c1
 
-    def _law_branch(self, C):
-        """Which formula evaluates each point: 0 the taut law, 1 the relaxed (wrinkled or,
-        with smoothing, rounded) energy, 2 none (W = 0).  Without smoothing these are the
-        tension states; with it, points within the rounding band go to branch 1."""
-        if self.smoothing_c == 0.0:
-            return self._tension_state(C)[0]
-        I = C[..., 0, 0] + C[..., 1, 1]
-        s = np.sqrt((C[..., 0, 0] - C[..., 1, 1]) ** 2 + 4.0 * C[..., 0, 1] * C[..., 1, 0])
-        c1, c2 = 0.5 * (I + s), 0.5 * (I - s)
-        width = self.smoothing_c * np.tanh(s / self.smoothing_c)
-        taut = (c1 - 1.0 >= width) & (c2 - c1**-0.5 >= width)
-        # s < 1e-8: within round-off of the stress-free state, where the band has shrunk to
-        # nothing and the energy is below 1e-16 mu_t (as for the exact law, _tension_state)
-        none = (c1 - 1.0 <= -width) | (~taut & (s < 1e-8))
-        return np.where(taut, 0, np.where(none, 2, 1))
-
-    @staticmethod
-    def _invariant_stress_and_tangent(F, J, g_I, g_J, g_II, g_IJ, g_JJ):
-        """P (m, 3, 2) and A (m, 3, 2, 3, 2) of an energy g(I, J) of I = tr C, J = det C, from its
-        first and second partial derivatives (module docstring)."""
-        Cinv = np.linalg.inv(F.swapaxes(-1, -2) @ F)
+    def _wrinkled_stress_and_tangent(self, F):
+        """P (m, 3, 2) and A (m, 3, 2, 3, 2) of the wrinkled energy W_w(c1(I, J)) (docstring)."""
+        mu = self.mu_t_pN_per_um
+        C = F.swapaxes(-1, -2) @ F
+        I = C[:, 0, 0] + C[:, 1, 1]
+        J = C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] * C[:, 1, 0]
+        s = np.sqrt((C[:, 0, 0] - C[:, 1, 1]) ** 2 + 4.0 * C[:, 0, 1] * C[:, 1, 0])
+        c1 = 0.5 * (I + s)
+        w1 = 0.5 * mu * (1.0 - c1**-1.5)
+        w2 = 0.75 * mu * c1**-2.5
+        c_I, c_J = 0.5 * (1.0 + I / s), -1.0 / s
+        c_II, c_IJ, c_JJ = -2.0 * J / s**3, I / s**3, -2.0 / s**3
+        g_I, g_J = w1 * c_I, w1 * c_J
+        g_II = w2 * c_I**2 + w1 * c_II
+        g_IJ = w2 * c_I * c_J + w1 * c_IJ
+        g_JJ = w2 * c_J**2 + w1 * c_JJ
+        Cinv = np.linalg.inv(C)
         Q = F @ Cinv
         Pi = Q @ F.swapaxes(-1, -2)
         dI = 2.0 * F
@@ -237,45 +192,6 @@ class MembraneElementSet:
                                                      - np.einsum("mib,mka->miakb", Q, Q))
         A += g_J[:, None, None, None, None] * d2J
         return P, A
-
-    @staticmethod
-    def _invariants(F):
-        """I = tr C, J = det C and s = c1 - c2 = sqrt(I^2 - 4 J) (written without cancellation)."""
-        C = F.swapaxes(-1, -2) @ F
-        I = C[..., 0, 0] + C[..., 1, 1]
-        J = C[..., 0, 0] * C[..., 1, 1] - C[..., 0, 1] * C[..., 1, 0]
-        s = np.sqrt((C[..., 0, 0] - C[..., 1, 1]) ** 2 + 4.0 * C[..., 0, 1] * C[..., 1, 0])
-        return I, J, s
-
-    def _wrinkled_stress_and_tangent(self, F):
-        """P (m, 3, 2) and A (m, 3, 2, 3, 2) of the wrinkled energy W_w(c1(I, J)) (docstring)."""
-        mu = self.mu_t_pN_per_um
-        I, J, s = self._invariants(F)
-        c1 = 0.5 * (I + s)
-        w1 = 0.5 * mu * (1.0 - c1**-1.5)
-        w2 = 0.75 * mu * c1**-2.5
-        c_I, c_J = 0.5 * (1.0 + I / s), -1.0 / s
-        c_II, c_IJ, c_JJ = -2.0 * J / s**3, I / s**3, -2.0 / s**3
-        return self._invariant_stress_and_tangent(
-            F, J, w1 * c_I, w1 * c_J, w2 * c_I**2 + w1 * c_II, w2 * c_I * c_J + w1 * c_IJ, w2 * c_J**2 + w1 * c_JJ)
-
-    def _smoothed_energy_jet(self, I, J, s):
-        """W_s(I, J) with its gradient and Hessian in (I, J), a `Jet2` (module docstring,
-        "Smoothing"); s = sqrt(I^2 - 4 J) > 0 given without cancellation."""
-        jI, jJ = Jet2.variable(I, 0), Jet2.variable(J, 1)
-        js = (jI * jI - 4.0 * jJ).apply(s, 0.5 / s, -0.25 / s**3)  # sqrt, its value kept exact
-        c1, c2 = 0.5 * (jI + js), 0.5 * (jI - js)
-        width = self.smoothing_c * (js / self.smoothing_c).tanh()
-        c1e = 1.0 + rounded_ramp(c1 - 1.0, width)
-        natural = c1e.power(-0.5)
-        c2e = natural + rounded_ramp(c2 - natural, width)
-        return 0.5 * self.mu_t_pN_per_um * (c1e + c2e + (c1e * c2e).reciprocal() - 3.0)
-
-    def _smoothed_stress_and_tangent(self, F):
-        """P (m, 3, 2) and A (m, 3, 2, 3, 2) of the rounded relaxed energy W_s (docstring)."""
-        I, J, s = self._invariants(F)
-        W = self._smoothed_energy_jet(I, J, s)
-        return self._invariant_stress_and_tangent(F, J, W.g[:, 0], W.g[:, 1], W.H[:, 0, 0], W.H[:, 0, 1], W.H[:, 1, 1])
 
     def stress_and_tangent(self, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """P (..., 3, 2) in pN/um and A (..., 3, 2, 3, 2) of the module docstring (reference form)."""
@@ -314,7 +230,7 @@ class MembraneElementSet:
         Q = F @ Cinv
         P = mu * (F - Q * ic[..., None, None])
         if self.wrinkling:
-            tstate = self._law_branch(C)
+            tstate, _ = self._tension_state(C)
             if np.any(tstate != 0):
                 # taut points keep the fast contraction below; the others are replaced
                 P = np.where((tstate == 0)[..., None, None], P, 0.0)
@@ -339,8 +255,7 @@ class MembraneElementSet:
         for i in range(3):
             ke5[:, :, i, :, i] += Gab
         if self.wrinkling and e_w.size:
-            relaxed = self._smoothed_stress_and_tangent if self.smoothing_c > 0.0 else self._wrinkled_stress_and_tangent
-            Pw, Aw = relaxed(F[e_w, q_w])
+            Pw, Aw = self._wrinkled_stress_and_tangent(F[e_w, q_w])
             Dw = D[e_w, q_w]  # (m, a, alpha)
             dAw = dA_full[e_w, q_w]
             fw = np.einsum("mab,mib->mai", Dw, Pw) * dAw[:, None, None]
