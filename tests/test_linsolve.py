@@ -1,4 +1,6 @@
 """The linear solvers on one small sparse system (endopipe.fem.linsolve)."""
+import os
+
 import numpy as np
 import pytest
 
@@ -186,3 +188,25 @@ def test_single_precision_reuse_factorises_after_a_gmres_solve_that_went_stale()
         x = solver.solve(pattern, data, b)
         assert solver.factorisations == 1 + factorises_next
         assert np.linalg.norm(pattern.matrix(data) @ x - b) <= 1.01e-12 * np.linalg.norm(b)
+
+
+def test_pardiso_solvers_do_not_search_the_file_system_for_mkl(monkeypatch):
+    """Making a PARDISO solver tells pypardiso where libmkl_rt is (PYPARDISO_MKL_RT, from the
+    mkl package's file list), so that no PyPardisoSolver() searches sys.prefix/lib recursively
+    for it (0.9 s each, two per Newton solve); the library it loads is that one."""
+    import glob
+
+    from endopipe.fem.linsolve import _mkl_runtime_library
+
+    path = _mkl_runtime_library()
+    if path is None:
+        pytest.skip("MKL does not come from the mkl package here")
+    monkeypatch.delenv("PYPARDISO_MKL_RT", raising=False)
+
+    def searched(*args, **kwargs):
+        raise AssertionError(f"searched the file system for MKL: glob{args}")
+
+    monkeypatch.setattr(glob, "glob", searched)
+    solver = make_linear_solver("pardiso-single")
+    assert solver.name == "pardiso-single"  # not the SuperLU fallback
+    assert os.path.samefile(solver._handle.libmkl._name, path)

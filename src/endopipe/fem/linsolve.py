@@ -39,6 +39,9 @@ The default is chosen by measurement (docs/solver.md, benchmarks/bench_linear_so
 """
 from __future__ import annotations
 
+import functools
+import os
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -46,6 +49,37 @@ import scipy.sparse.linalg as spla
 
 class LinearSolverError(RuntimeError):
     """The factorisation failed or returned a non-finite solution."""
+
+
+@functools.lru_cache(maxsize=1)
+def _mkl_runtime_library() -> str | None:
+    """The path of MKL's runtime library (libmkl_rt) installed with the `mkl` package, from
+    the package's file list; None if that is not where MKL comes from."""
+    from importlib import metadata
+
+    try:
+        files = metadata.files("mkl") or []
+    except metadata.PackageNotFoundError:
+        return None
+    found = sorted((str(f.locate()) for f in files if f.name.startswith("libmkl_rt")), key=len)
+    return next((os.path.realpath(p) for p in found if os.path.exists(p)), None)
+
+
+def _import_pypardiso():
+    """pypardiso, told where libmkl_rt is (PYPARDISO_MKL_RT) unless the environment says so.
+
+    Where libmkl_rt is not on the linker's path (a pip-installed mkl), every
+    PyPardisoSolver() -- and pypardiso's import, which makes one -- otherwise searches the
+    whole of sys.prefix/lib for it: 0.9 s each on the 2-core machine, two per Newton solve and
+    one per process, about 7 s of every pipeline job (benchmarks/RESULTS.md, section 14).
+    """
+    if "PYPARDISO_MKL_RT" not in os.environ:
+        path = _mkl_runtime_library()
+        if path is not None:
+            os.environ["PYPARDISO_MKL_RT"] = path
+    import pypardiso
+
+    return pypardiso
 
 
 class SuperLUSolver:
@@ -87,7 +121,7 @@ class PardisoSolver:
     REUSE_TOLERANCE_EXPONENT = 6
 
     def __init__(self, symmetric: bool = True, reuse_factorization: bool = False):
-        import pypardiso  # noqa: F401  (import error -> caller falls back)
+        pypardiso = _import_pypardiso()  # import error -> caller falls back
 
         self.symmetric = symmetric
         self.reuse = reuse_factorization
@@ -245,7 +279,7 @@ class SinglePrecisionPardisoSolver:
     def __init__(self):
         import ctypes
 
-        import pypardiso  # noqa: F401  (import error -> caller falls back)
+        pypardiso = _import_pypardiso()  # import error -> caller falls back
 
         self.name = "pardiso-single"
         self._ctypes = ctypes
