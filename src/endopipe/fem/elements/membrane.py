@@ -258,11 +258,18 @@ class MembraneElementSet:
             Pw, Aw = self._wrinkled_stress_and_tangent(F[e_w, q_w])
             Dw = D[e_w, q_w]  # (m, a, alpha)
             dAw = dA_full[e_w, q_w]
-            fw = np.einsum("mab,mib->mai", Dw, Pw) * dAw[:, None, None]
-            # ke_(a i)(b k) = D_a,alpha A_i alpha k beta D_b,beta dA
-            kw = np.einsum("mac,micke,mbe->maibk", Dw, Aw, Dw) * dAw[:, None, None, None, None]
-            np.add.at(fe, e_w, fw.reshape(len(e_w), n))
-            np.add.at(ke5, e_w, kw)
+            m = len(e_w)
+            fw = np.matmul(Dw, Pw.swapaxes(-1, -2)) * dAw[:, None, None]  # (m, a, i)
+            # ke_(a i)(b k) = D_a,alpha A_i alpha k beta D_b,beta dA, as two batched products
+            # (a three-operand einsum here took 60% of the membrane's evaluation)
+            DA = np.matmul(Dw, Aw.transpose(0, 2, 1, 3, 4).reshape(m, 2, 18))  # (m, a, (i k beta))
+            kw = np.matmul(DA.reshape(m, -1, 2) * dAw[:, None, None], Dw.swapaxes(-1, -2))  # (m, (a i k), b)
+            kw = kw.reshape(m, nen, 3, 3, nen).transpose(0, 1, 2, 4, 3)  # (m, a, i, b, k)
+            fw = fw.reshape(m, n)
+            for q in range(nq):  # an element appears at most once per quadrature point
+                at = q_w == q
+                fe[e_w[at]] += fw[at]
+                ke5[e_w[at]] += kw[at]
         return fe, ke
 
     def energy(self, state, load=None) -> float:
