@@ -40,6 +40,8 @@ on two cores: `MKL_NUM_THREADS=2 OMP_NUM_THREADS=2 python benchmarks/bench_felup
     python benchmarks/bench_felupe.py [--size-factor 1.0] [--contact both|active-set|penalty]
                                       [--linear-solvers pardiso-single pardiso pardiso-krylov]
                                       [--endopipe-contact active_set|penalty|augmented_lagrangian]
+                                      [--endopipe-predictor none|secant] [--endopipe-linear-forcing ETA]
+                                      [--fixed-increments N]
 """
 from __future__ import annotations
 
@@ -66,7 +68,7 @@ from endopipe.fem.elements.solid import SolidElementSet  # noqa: E402
 from endopipe.fem.linsolve import AVAILABLE  # noqa: E402
 from endopipe.fem.materials import NeoHookean  # noqa: E402
 from endopipe.fem.newton import solve  # noqa: E402
-from endopipe.fem.steps import CONTACT_FORMULATIONS, SolverOptions  # noqa: E402
+from endopipe.fem.steps import CONTACT_FORMULATIONS, PREDICTORS, SolverOptions  # noqa: E402
 
 GOAL_TIME_RATIO = 0.5
 GOAL_FORCE_DIFFERENCE = 0.01
@@ -151,7 +153,7 @@ def _contact_nodes(planes, active, residual):
 
 # ------------------------------------------------------------------------------ endopipe
 def run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver="pardiso", contact="active_set",
-                 penalty_factor=100.0):
+                 penalty_factor=100.0, predictor="none", linear_forcing=0.0, growth=None):
     t0, c0 = time.perf_counter(), time.process_time()
     x0 = mesh.points_um
     sets = []
@@ -169,7 +171,9 @@ def run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver="pardiso", cont
                       rec["iterations"], rec["active_set_passes"], n_act, int((pull < 0).sum()), pull[pull < 0].sum()))
 
     t0, c0 = time.perf_counter(), time.process_time()
-    options = SolverOptions(linear_solver=linear_solver, contact=contact, contact_penalty_factor=penalty_factor)
+    options = SolverOptions(linear_solver=linear_solver, contact=contact, contact_penalty_factor=penalty_factor,
+                            predictor=predictor, linear_forcing=linear_forcing,
+                            growth=SolverOptions().growth if growth is None else growth)
     res = solve(sets, dm, st, steps, options, on_increment=record)
     t_solve, c_solve = time.perf_counter() - t0, time.process_time() - c0
     return {"setup_s": t_setup, "solve_s": t_solve, "cpu_s": c_setup + c_solve, "curve": np.array(curve),
@@ -390,11 +394,20 @@ def main(argv=None):
     ap.add_argument("--endopipe-contact", default="active_set", choices=CONTACT_FORMULATIONS,
                     help="endopipe's frictionless plates (SolverOptions.contact); penalty: the same penalty as "
                          "felupe's (multiplier x the candidates' mean normal diagonal stiffness)")
+    ap.add_argument("--endopipe-predictor", default="none", choices=PREDICTORS,
+                    help="endopipe's first iterate of an increment (SolverOptions.predictor)")
+    ap.add_argument("--endopipe-linear-forcing", type=float, default=0.0,
+                    help="endopipe's inexact Newton (SolverOptions.linear_forcing)")
+    ap.add_argument("--fixed-increments", type=int, metavar="N",
+                    help="endopipe in N equal increments, none grown (felupe then gets the same load fractions)")
     args = ap.parse_args(argv)
     import felupe
 
     cfg = load_config(args.config)
     mesh, dm, st, _, steps, planes, support_nodes, t_mesh = sphere_compression_problem(cfg, args.size_factor, 2)
+    if args.fixed_increments:
+        steps[0].n_increments = args.fixed_increments
+        steps[0].max_increment = 1.0 / args.fixed_increments
     print(f"continuum sphere: {len(mesh.tets)} tet10, {dm.n_dofs} DOFs (size_factor {args.size_factor}), meshing "
           f"{t_mesh:.1f} s; felupe {felupe.__version__}")
     for part in ("cytoplasm", "nucleus"):
@@ -405,7 +418,8 @@ def main(argv=None):
     ours_by_solver = {}
     for linear_solver in args.linear_solvers:
         ours = run_endopipe(cfg, mesh, steps, planes, dm, st, linear_solver, args.endopipe_contact,
-                            args.penalty_multiplier)
+                            args.penalty_multiplier, args.endopipe_predictor, args.endopipe_linear_forcing,
+                            1.0 if args.fixed_increments else None)
         ours_by_solver[linear_solver] = ours
         print(f"endopipe ({linear_solver}, contact {args.endopipe_contact}, "
               f"{ours['timing']['factorisations']} factorisations): "

@@ -13,6 +13,8 @@ solve, total time and peak memory.  Usage:
     python benchmarks/bench_sphere_compression.py [--size-factor 1.0] [--solver pardiso-single]
     MKL_NUM_THREADS=2 python benchmarks/bench_sphere_compression.py   # PARDISO on both cores
     python benchmarks/bench_sphere_compression.py --contact penalty --curve-csv penalty.csv
+    MKL_NUM_THREADS=2 python benchmarks/bench_sphere_compression.py --contact penalty \
+        --predictor secant --linear-forcing 1e-3 --fixed-increments 10     # the goal's figure
 
 The solver settings are SolverOptions' defaults (the pipeline's), the linear solver `--solver`.
 """
