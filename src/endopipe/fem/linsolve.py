@@ -28,8 +28,8 @@ direct ones ignore it.  Solvers:
   as "pardiso"'s.
 - "pardiso-single-reuse": as "pardiso-single", but a solve first runs GMRES preconditioned by the
   last single-precision factor, to the same 1e-12 of the right-hand side, and factorises only
-  when GMRES would miss that in MAX_KRYLOV iterations or more than MAX_CHANGED_ROWS Dirichlet
-  rows (contact) changed.  A triangular solve costs 1/20-1/60 of a factorisation, so a few dozen
+  when GMRES would miss that in MAX_KRYLOV iterations, more than MAX_CHANGED_ROWS Dirichlet
+  rows (contact) changed, or the solve before needed more than STALE_AFTER GMRES iterations.  A triangular solve costs 1/20-1/60 of a factorisation, so a few dozen
   GMRES iterations are cheaper than one, and Newton's iterates are those of "pardiso-single" (to
   round-off).  Opt-in: it pays on the continuum sphere, not on the cell models.
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
@@ -70,8 +70,8 @@ def _import_pypardiso():
 
     Where libmkl_rt is not on the linker's path (a pip-installed mkl), every
     PyPardisoSolver() -- and pypardiso's import, which makes one -- otherwise searches the
-    whole of sys.prefix/lib for it: 0.9 s each on the 2-core machine, two per Newton solve and
-    one per process, about 7 s of every pipeline job (benchmarks/RESULTS.md, section 14).
+    whole of sys.prefix/lib for it: measured 0.9 s each, two per Newton solve and one per
+    process, 4-10 s of a CI job (benchmarks/RESULTS.md, section 14).
     """
     if "PYPARDISO_MKL_RT" not in os.environ:
         path = _mkl_runtime_library()
@@ -389,9 +389,10 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
     preconditioner: Carson and Higham, SIAM J. Sci. Comput. 40 (2018) A817).  When it misses
     that in MAX_KRYLOV iterations (or would, at its mean rate after RATE_AFTER), when more than
     MAX_CHANGED_ROWS Dirichlet rows (contact) changed since the factorisation, or when the
-    pattern changed, the matrix is factorised and refined as by "pardiso-single".  Every
-    solution is as accurate as "pardiso-single"'s, so Newton takes the same iterates (to
-    round-off); only the number of factorisations changes (`factorisations`, `krylov_solves`,
+    pattern changed, the matrix is factorised and refined as by "pardiso-single"; after a
+    GMRES solve that needed more than STALE_AFTER iterations, so is the next one.  Every
+    solution is as accurate as "pardiso-single"'s (both stop at the caller's rtol, if given),
+    so Newton takes the same iterates (to round-off); only the number of factorisations changes (`factorisations`, `krylov_solves`,
     `krylov_iterations`).  The continuum sphere's tangents qualify, the cell models' do not
     (filaments going slack or taut, contact): benchmarks/RESULTS.md, section 9.
     """
