@@ -127,7 +127,9 @@ def main(argv=None):
     print(f"assembly share of the iteration time: {t['assembly_s'] / t['total_s']:.2f}")
     print(f"total solve time: {t['total_s']:.1f} s   peak memory (RSS): {peak_mb:.0f} MB")
     print(f"plate forces at 50%: top {f_top:.2f} pN, bottom {f_bot:.2f} pN; max support reaction {reac:.2e} pN")
-    print(f"RESULT continuum sphere, {dm.n_dofs} DOFs, {args.solver}, contact {args.contact}, MKL threads {os.environ['MKL_NUM_THREADS']}: "
+    print(f"RESULT continuum sphere, {dm.n_dofs} DOFs, {args.solver}, contact {args.contact}, predictor {args.predictor}, "
+          f"linear forcing {args.linear_forcing:g}, {len(res.increments)} increments"
+          f"{' (fixed)' if args.fixed_increments else ''}, MKL threads {os.environ['MKL_NUM_THREADS']}: "
           f"{t['total_s']:.1f} s wall (goal at 40k DOFs: <= 60 s on 2 cores)")
     print("curve (fraction of plate travel, top plate force pN):")
     for lam, f in curve:

@@ -1,7 +1,7 @@
 """Run every benchmark of endopipe, one after the other, and print all their figures.
 
 Each benchmark runs as its own process from the repository root (single-threaded
-BLAS/MKL), its output streamed as it comes; the `RESULT` lines (the figures with a goal)
+BLAS/MKL; the continuum sphere's goal run on both MKL threads), its output streamed as it comes; the `RESULT` lines (the figures with a goal)
 are repeated in a summary at the end, with each benchmark's wall time.
 
     python benchmarks/run_all.py            # full: default mesh densities (about 30 min here)
@@ -23,9 +23,12 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
+GOAL_SETTINGS = ["--contact", "penalty", "--predictor", "secant", "--linear-forcing", "1e-3", "--fixed-increments", "10"]
 # name -> (script, full arguments, quick arguments)
 BENCHMARKS = {
     "sphere_compression": ("bench_sphere_compression.py", [], ["--size-factor", "2.5"]),
+    # the goal's figure (40k DOFs in 60 s on 2 cores): the opt-in settings that meet it
+    "sphere_compression_goal": ("bench_sphere_compression.py", GOAL_SETTINGS, ["--size-factor", "2.5", *GOAL_SETTINGS]),
     "linear_solvers": ("bench_linear_solvers.py", [], ["--size-factor", "2.5"]),
     "iteration_floor": ("bench_iteration_floor.py", [], ["--size-factor", "2.5"]),
     "felupe": ("bench_felupe.py", [], ["--size-factor", "2.5"]),
@@ -33,6 +36,8 @@ BENCHMARKS = {
     "solver_readings": ("bench_solver_readings.py", [], ["--jobs", "flat/compression/hybrid"]),
     "pipeline": ("bench_pipeline.py", ["--config", "ci"], ["--config", "ci", "--target", "collect_frame"]),
 }
+# benchmarks whose goal is stated on both cores (MKL threads); the others run single-threaded
+TWO_THREADS = {"sphere_compression_goal"}
 # the whole default workflow takes hours on two cores: only with --default-pipeline
 DEFAULT_PIPELINE = ("bench_pipeline.py", ["--config", "default"])
 
@@ -59,7 +64,9 @@ def main(argv=None):
         print(f"\n===== {name}: {' '.join(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c for c in cmd[1:])}",
               flush=True)
         t0 = time.perf_counter()
-        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        threads = "2" if name in TWO_THREADS else "1"
+        run_env = {**env, "OMP_NUM_THREADS": threads, "MKL_NUM_THREADS": threads}
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=run_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         results = []
         for line in proc.stdout:
             print(line, end="", flush=True)
