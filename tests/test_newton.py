@@ -58,6 +58,14 @@ def grounded_chain(n_springs, k, cubic=0.0, **kw):
     return Springs(pairs, k, cubic, **kw), dm, State.initial(x0, 0)
 
 
+def stiffer_chain_stretch_um(c):
+    """(d1, f) of the hardening chain whose second spring is doubled, its end at 2 um: the
+    equilibrium k f(d1) = 2 k f(2 - d1), f(d) = d + c d^3, is the real root of a cubic in d1."""
+    poly = np.polynomial.Polynomial([0.0, 1.0, 0.0, c])
+    roots = (poly - 2.0 * poly(np.polynomial.Polynomial([2.0, -1.0]))).roots()
+    return float(roots[np.abs(roots.imag) < 1e-12].real[0]), poly
+
+
 def test_force_controlled_chain_matches_series_springs():
     springs, dm, st = grounded_chain(4, k=10.0)
     fixed = Dirichlet([0, 1, 2], 0.0)
@@ -90,10 +98,7 @@ def test_hardening_chain_under_prescribed_end(linear_solver):
     stiffer = Springs([[3, 6]], k, c, name="stiffer")  # in parallel with spring 1 -> 2: 2 k
     springs, dm, st = grounded_chain(2, k=k, cubic=c)
     res = solve([springs, stiffer], dm, st, [step], SolverOptions(linear_solver=linear_solver))
-    # equilibrium k f(d1) = 2 k f(2 - d1): the real root of a cubic in d1
-    poly = np.polynomial.Polynomial([0.0, 1.0, 0.0, c])
-    roots = (poly - 2.0 * poly(np.polynomial.Polynomial([2.0, -1.0]))).roots()
-    d1 = float(roots[np.abs(roots.imag) < 1e-12].real[0])
+    d1, poly = stiffer_chain_stretch_um(c)
     assert res.state.u_um[1, 0] == pytest.approx(d1, rel=1e-8)
     assert res.reaction([6])[0] == pytest.approx(k * poly(d1), rel=1e-8)
     floor = 1e-12 * k * poly(d1)  # round-off of the residual
@@ -403,9 +408,7 @@ def test_inexact_newton_directions_reach_the_same_equilibria(monkeypatch, forcin
     stiffer = Springs([[3, 6]], k, c, name="stiffer")
     step = LoadStep("stretch", dirichlet=[Dirichlet([0, 1, 2], 0.0), Dirichlet([6], 2.0)], n_increments=4)
     res = solve([springs, stiffer], dm, st, [step], SolverOptions(linear_forcing=forcing))
-    poly = np.polynomial.Polynomial([0.0, 1.0, 0.0, c])
-    roots = (poly - 2.0 * poly(np.polynomial.Polynomial([2.0, -1.0]))).roots()
-    d1 = float(roots[np.abs(roots.imag) < 1e-12].real[0])
+    d1, poly = stiffer_chain_stretch_um(c)
     assert res.state.u_um[1, 0] == pytest.approx(d1, rel=1e-6)
     assert res.reaction([6])[0] == pytest.approx(k * poly(d1), rel=1e-6)
     if forcing == 0.0:
