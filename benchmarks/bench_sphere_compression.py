@@ -85,6 +85,8 @@ def main(argv=None):
     ap.add_argument("--easy-iterations", type=int, default=SolverOptions().easy_iterations,
                     help="an increment converged in at most this many Newton iterations (per contact set) is "
                          "followed by a larger one (SolverOptions.easy_iterations)")
+    ap.add_argument("--penalty-smoothing", type=float, default=SolverOptions().contact_penalty_smoothing_um,
+                    help="penalty: width (um) of the C1 rounding of its kink (SolverOptions.contact_penalty_smoothing_um)")
     ap.add_argument("--predictor", default=SolverOptions().predictor, choices=PREDICTORS,
                     help="the first Newton iterate of an increment (SolverOptions.predictor)")
     ap.add_argument("--linear-forcing", type=float, default=SolverOptions().linear_forcing,
@@ -105,6 +107,7 @@ def main(argv=None):
 
     options = SolverOptions(linear_solver=args.solver, contact=args.contact, contact_penalty_factor=args.penalty_factor,
                             contact_penetration_tol_um=args.penetration_tol,
+                            contact_penalty_smoothing_um=args.penalty_smoothing,
                             growth=1.0 if args.fixed_increments else SolverOptions().growth,
                             easy_iterations=args.easy_iterations, predictor=args.predictor,
                             linear_forcing=args.linear_forcing)
