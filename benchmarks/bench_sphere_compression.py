@@ -91,6 +91,8 @@ def main(argv=None):
                     help="the first Newton iterate of an increment (SolverOptions.predictor)")
     ap.add_argument("--linear-forcing", type=float, default=SolverOptions().linear_forcing,
                     help="inexact Newton: solve each direction only to this relative residual (SolverOptions.linear_forcing)")
+    ap.add_argument("--correction-estimate", action="store_true",
+                    help="converge on the next correction estimated with the last factor (SolverOptions.correction_estimate)")
     ap.add_argument("--fixed-increments", type=int, metavar="N",
                     help="N equal increments, none grown (so that two runs share their load fractions)")
     args = ap.parse_args(argv)
@@ -110,7 +112,7 @@ def main(argv=None):
                             contact_penalty_smoothing_um=args.penalty_smoothing,
                             growth=1.0 if args.fixed_increments else SolverOptions().growth,
                             easy_iterations=args.easy_iterations, predictor=args.predictor,
-                            linear_forcing=args.linear_forcing)
+                            linear_forcing=args.linear_forcing, correction_estimate=args.correction_estimate)
     res = solve(sets, dm, st, steps, options, on_increment=progress)
     n_iter = sum(r["iterations"] for r in res.increments)
     t = res.timing
@@ -131,7 +133,8 @@ def main(argv=None):
     print(f"total solve time: {t['total_s']:.1f} s   peak memory (RSS): {peak_mb:.0f} MB")
     print(f"plate forces at 50%: top {f_top:.2f} pN, bottom {f_bot:.2f} pN; max support reaction {reac:.2e} pN")
     print(f"RESULT continuum sphere, {dm.n_dofs} DOFs, {args.solver}, contact {args.contact}, predictor {args.predictor}, "
-          f"linear forcing {args.linear_forcing:g}, {len(res.increments)} increments"
+          f"linear forcing {args.linear_forcing:g}, correction estimate {args.correction_estimate}, "
+          f"{len(res.increments)} increments"
           f"{' (fixed)' if args.fixed_increments else ''}, MKL threads {os.environ['MKL_NUM_THREADS']}: "
           f"{t['total_s']:.1f} s wall (goal at 40k DOFs: <= 60 s on 2 cores)")
     print("curve (fraction of plate travel, top plate force pN):")

@@ -170,6 +170,7 @@ cases:
 solver:
   linear_solver: pardiso-single    # single-precision factorisation refined to double: pardiso's iterates, 1.5-1.9x faster (docs/solver.md)
   linear_forcing: 0.0              # inexact Newton: directions solved only to this relative residual; 0 = full accuracy
+  correction_estimate: false       # true: converged when the next correction, estimated on the last factor, meets increment_rtol
   residual_rtol: 1.0e-6
   increment_rtol: 1.0e-6
   mt_stabilization_pN_per_um: 1.0         # pseudo-viscous force on centrosome + MT inner nodes; logged

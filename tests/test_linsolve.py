@@ -210,3 +210,18 @@ def test_pardiso_solvers_do_not_search_the_file_system_for_mkl(monkeypatch):
     solver = make_linear_solver("pardiso-single")
     assert solver.name == "pardiso-single"  # not the SuperLU fallback
     assert os.path.samefile(solver._handle.libmkl._name, path)
+
+
+def test_solve_with_last_factor_estimates_on_the_factor_of_the_last_solve():
+    """solve_with_last_factor: one unrefined float32 solve on the last solve's factorisation
+    (close to the refined solution of that matrix); None when the last solve was GMRES on an
+    older factor (pardiso-single-reuse), whose matrix is not the one factorised."""
+    pattern, ke, b = chain_system()
+    data = pattern.assemble_matrix_data([ke])
+    for name in ("pardiso-single", "pardiso-single-reuse"):
+        solver = make_linear_solver(name)
+        x = solver.solve(pattern, data, b)
+        estimate = solver.solve_with_last_factor(b)
+        assert np.linalg.norm(estimate - x) <= 1e-5 * np.linalg.norm(x)
+    solver.solve(pattern, pattern.assemble_matrix_data([ke * 1.001]), b)  # GMRES on the first factor
+    assert solver.krylov_solves == 1 and solver.solve_with_last_factor(b) is None

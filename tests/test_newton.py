@@ -422,3 +422,36 @@ def test_inexact_newton_directions_reach_the_same_equilibria(monkeypatch, forcin
 def test_a_linear_forcing_outside_0_1_is_refused(forcing):
     with pytest.raises(ValueError, match="linear_forcing must be >= 0 and < 1"):
         SolverOptions(linear_forcing=forcing)
+
+
+def _stiffened_chain_run(**options):
+    k, c = 10.0, 0.5
+    springs, dm, st = grounded_chain(2, k=k, cubic=c)
+    stiffer = Springs([[3, 6]], k, c, name="stiffer")
+    step = LoadStep("stretch", dirichlet=[Dirichlet([0, 1, 2], 0.0), Dirichlet([6], 2.0)], n_increments=4,
+                    max_increment=0.25)
+    res = solve([springs, stiffer], dm, st, [step], SolverOptions(linear_solver="pardiso-single", growth=1.0, **options))
+    return res, stiffer_chain_stretch_um(c)[0]
+
+
+def test_correction_estimate_saves_the_last_iteration_and_keeps_the_equilibrium():
+    """correction_estimate: an iterate that meets the residual tolerance is converged when the
+    next correction, estimated with the last factorisation, meets utol, instead of after one
+    more factorised iteration; the equilibrium is the closed form's to the same tolerance."""
+    plain, d1 = _stiffened_chain_run()
+    estimated, _ = _stiffened_chain_run(correction_estimate=True)
+    for res in (plain, estimated):
+        assert res.state.u_um[1, 0] == pytest.approx(d1, rel=1e-8)
+    its = [sum(r["iterations"] for r in res.increments) for res in (plain, estimated)]
+    assert its[1] < its[0], its
+
+
+def test_correction_estimate_refuses_a_large_next_correction():
+    """With a loose residual test (rtol 1e-2) and a strict increment test (utol 1e-10), the
+    estimate keeps Newton going while the next correction is large: the state is the plain
+    test's (1.3e-6 off the closed form, where the residual falls below 1e-3 tol), not the
+    4e-3 an iterate accepted on its residual alone would leave."""
+    plain, d1 = _stiffened_chain_run(rtol=1e-2, utol=1e-10, etol=0.0)
+    estimated, _ = _stiffened_chain_run(rtol=1e-2, utol=1e-10, etol=0.0, correction_estimate=True)
+    assert estimated.state.u_um[1, 0] == pytest.approx(plain.state.u_um[1, 0], rel=1e-12)
+    assert estimated.state.u_um[1, 0] == pytest.approx(d1, rel=1e-5)

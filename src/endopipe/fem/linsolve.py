@@ -287,6 +287,8 @@ class SinglePrecisionPardisoSolver:
         _set_iparm(self._handle, {**_SYMMETRIC_INDEFINITE_IPARM, 27: 1})  # iparm[27] = 1: single precision
         self._double = PardisoSolver(symmetric=True)
         self._analysed_for = None
+        self._last_solve_factorised = False  # the last solve left the factorisation of its matrix
+        self._last_factor_double = False  # ... in double precision (a fallback)
         self._index = None  # (ia, ja): 1-based int32 CSR indices of the pattern's upper triangle
         self._values32 = None
         self.solves = 0
@@ -317,6 +319,15 @@ class SinglePrecisionPardisoSolver:
         a.sort_indices()
         return self._factorised_solution(pattern, data, rhs, a, rtol)
 
+    def solve_with_last_factor(self, rhs: np.ndarray) -> np.ndarray | None:
+        """x = F^-1 rhs with the factorisation of the last solve, unrefined (an estimate, e.g.
+        of Newton's next correction); None if the last solve did not leave one."""
+        if not self._last_solve_factorised:
+            return None
+        if self._last_factor_double:
+            return self._double.solve_with_factorisation(rhs)
+        return self._call(33, np.asarray(rhs, dtype=np.float32)).astype(np.float64)
+
     def _target(self, rtol) -> float:
         """The relative residual a solve stops at: the caller's rtol, never below REFINED_RTOL."""
         return self.REFINED_RTOL if rtol is None else max(float(rtol), self.REFINED_RTOL)
@@ -325,6 +336,7 @@ class SinglePrecisionPardisoSolver:
         """Factorise `a` (the sorted upper triangle of the symmetrised `data`) in single
         precision and refine, or fall back to double precision (see the class docstring)."""
         self.solves += 1
+        self._last_solve_factorised = False
         b = np.asarray(rhs, dtype=np.float64).ravel()
         b_norm = np.linalg.norm(b)
         if b_norm == 0.0:
@@ -347,7 +359,10 @@ class SinglePrecisionPardisoSolver:
         if x is None:
             self.double_fallbacks += 1
             self.factorisations += 1
-            return self._double.solve(pattern, data, rhs)
+            x = self._double.solve(pattern, data, rhs)
+            self._last_solve_factorised, self._last_factor_double = True, True
+            return x
+        self._last_solve_factorised, self._last_factor_double = True, False
         return _checked(x, self.name)
 
     def _refined(self, a, b: np.ndarray, b_norm: float, target: float):
@@ -430,6 +445,7 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
             if x is not None:
                 self.solves += 1
                 self.krylov_solves += 1
+                self._last_solve_factorised = False  # the factor is an older matrix's
                 if self.krylov_iterations - before > self.STALE_AFTER:
                     self._factor_rows = None  # stale: the next solve factorises
                 return _checked(x, self.name)

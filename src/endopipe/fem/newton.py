@@ -593,6 +593,7 @@ class _Increment:
         last_du_ok = False
         first_work, last_work = 0.0, np.inf  # |du . R| of the first and the last correction
         cached = None  # evaluation of the state accepted by the line search
+        solved_with = None  # the prescribed DOFs of the last linear solve (for correction_estimate)
         it = 0  # iterations since the pass started or the contact set last changed inside it
         while it < opt.max_iterations:
             r, f_c, f_abs, data = cached if cached is not None else self._evaluate(state)
@@ -611,12 +612,15 @@ class _Increment:
                 it, last_du_ok = 0, False
                 first_work, last_work = 0.0, np.inf
             # a prescribed move still to impose is never converged
-            elif not prescribed.pending and res <= tol and (it == 0 or last_du_ok or last_work <= opt.etol * first_work):
+            elif not prescribed.pending and res <= tol and (it == 0 or last_du_ok or last_work <= opt.etol * first_work
+                                                            or self._next_correction_small(state, r_free, prescribed,
+                                                                                           solved_with)):
                 return state, r, prescribed
             elif not prescribed.pending and it > 0 and (res <= 1e-3 * tol or (loose and res <= tol)):
                 return state, r, prescribed
             body = self._body if self.force_sets else None  # the body's own evaluation at `state`
             du = self._correction(data, r_free, prescribed, res, tol)
+            solved_with = prescribed
             pending_du = prescribed.du_um
             prescribed.du_um = np.zeros_like(pending_du)
 
@@ -648,6 +652,19 @@ class _Increment:
                 prescribed = self._prescribed(state)
                 last_du_ok = False
         raise _IncrementFailed(self._no_convergence_reason(state, du, r_free, tol), self.history[-1])
+
+    def _next_correction_small(self, state: State, r_free: np.ndarray, prescribed: _Prescribed,
+                               solved_with: _Prescribed | None) -> bool:
+        """With correction_estimate: whether the next Newton correction, estimated with the last
+        factorisation (K_old du = -R_free, one triangular solve), meets utol; only while the
+        prescribed DOFs are those of that solve and the solver holds that factorisation."""
+        estimate = getattr(self.solver, "solve_with_last_factor", None)
+        if not self.opt.correction_estimate or estimate is None or solved_with is not prescribed:
+            return False
+        du = estimate(-r_free)
+        if du is None or not np.all(np.isfinite(du)):
+            return False
+        return bool(np.linalg.norm(du) <= self.opt.utol * max(np.linalg.norm(state.u_um), self.opt.length_scale_um))
 
     def _free_residual(self, r: np.ndarray, f_c: np.ndarray, f_abs: np.ndarray,
                        prescribed: _Prescribed) -> tuple[np.ndarray, float, float]:

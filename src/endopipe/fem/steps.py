@@ -108,6 +108,11 @@ class SolverOptions:
     # ||K du + R|| <= min(max(eta ||b||, 0.1 x the Newton tolerance), 0.1 ||b||) (b the right-hand
     # side), which the refined and Krylov solvers stop at (endopipe.fem.linsolve)
     linear_forcing: float = 0.0
+    # an iterate whose residual meets the tolerance but whose last correction did not meet
+    # utol: False, Newton takes another iteration; True, it is converged if the next correction,
+    # estimated with the last factorisation (one triangular solve, no new one: the simplified
+    # Newton correction, Deuflhard, Newton Methods for Nonlinear Problems, 2004, 2.1), meets utol
+    correction_estimate: bool = False
     # the first Newton iterate of an increment: "none", the last converged state; "secant", that
     # state extrapolated along the step's last converged increment (State.extrapolated)
     predictor: str = "none"

@@ -41,6 +41,7 @@ def solver_options(cfg: dict, log, model=None) -> SolverOptions:
                             contact_pass_rtol=s["contact_pass_rtol"], contact_update=s["contact_update"],
                             contact_update_on_cycle=s["contact_update_on_cycle"],
                             predictor=s["predictor"], contact=s["contact"], linear_forcing=s["linear_forcing"],
+                            correction_estimate=s["correction_estimate"],
                             contact_penalty_factor=s["contact_penalty_factor"],
                             contact_penalty_smoothing_um=s["contact_penalty_smoothing_um"],
                             contact_penetration_tol_um=s["contact_penetration_tol_um"])

@@ -960,6 +960,10 @@ properties:
         minimum: 0
         maximum: 0.5
         default: 0.0
+      correction_estimate:
+        description: 'An iterate whose residual meets residual_rtol but whose last correction was larger than increment_rtol allows. false (the default): Newton takes one more iteration. true: it is converged if the next correction, estimated with the last factorisation (one triangular solve, no new factorisation: the simplified Newton correction), meets increment_rtol. Only with pardiso-single and pardiso-single-reuse (the others never estimate); the converged states move within the tolerances (benchmarks/RESULTS.md, section 14).'
+        type: boolean
+        default: false
       residual_rtol:
         description: 'Convergence: norm of the free residual relative to the reaction/load/internal-force scale (1).'
         type: number
