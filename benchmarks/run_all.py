@@ -1,8 +1,9 @@
 """Run every benchmark of endopipe, one after the other, and print all their figures.
 
 Each benchmark runs as its own process from the repository root (single-threaded
-BLAS/MKL; the continuum sphere's goal run on both MKL threads), its output streamed as it comes; the `RESULT` lines (the figures with a goal)
-are repeated in a summary at the end, with each benchmark's wall time.
+BLAS/MKL; the continuum sphere's goal run on both MKL threads), its output streamed as it
+comes; the `RESULT` lines (the figures with a goal) are repeated in a summary at the end,
+with each benchmark's wall time.
 
     python benchmarks/run_all.py            # full: default mesh densities (about 30 min here)
     python benchmarks/run_all.py --quick    # smoke run on coarse meshes (under a minute here)

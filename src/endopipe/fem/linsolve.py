@@ -29,7 +29,8 @@ direct ones ignore it.  Solvers:
 - "pardiso-single-reuse": as "pardiso-single", but a solve first runs GMRES preconditioned by the
   last single-precision factor, to the same 1e-12 of the right-hand side, and factorises only
   when GMRES would miss that in MAX_KRYLOV iterations, more than MAX_CHANGED_ROWS Dirichlet
-  rows (contact) changed, or the solve before needed more than STALE_AFTER GMRES iterations.  A triangular solve costs 1/20-1/60 of a factorisation, so a few dozen
+  rows (contact) changed, or the solve before needed more than STALE_AFTER GMRES iterations.
+  A triangular solve costs 1/20-1/60 of a factorisation, so a few dozen
   GMRES iterations are cheaper than one, and Newton's iterates are those of "pardiso-single" (to
   round-off).  Opt-in: it pays on the continuum sphere, not on the cell models.
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
@@ -287,8 +288,9 @@ class SinglePrecisionPardisoSolver:
         _set_iparm(self._handle, {**_SYMMETRIC_INDEFINITE_IPARM, 27: 1})  # iparm[27] = 1: single precision
         self._double = PardisoSolver(symmetric=True)
         self._analysed_for = None
-        self._last_solve_factorised = False  # the last solve left the factorisation of its matrix
-        self._last_factor_double = False  # ... in double precision (a fallback)
+        # the factorisation the last solve left of its own matrix: "single", "double" (a
+        # fallback) or None (none: a zero right-hand side, or GMRES on an older factor)
+        self._last_factor = None
         self._index = None  # (ia, ja): 1-based int32 CSR indices of the pattern's upper triangle
         self._values32 = None
         self.solves = 0
@@ -322,11 +324,11 @@ class SinglePrecisionPardisoSolver:
     def solve_with_last_factor(self, rhs: np.ndarray) -> np.ndarray | None:
         """x = F^-1 rhs with the factorisation of the last solve, unrefined (an estimate, e.g.
         of Newton's next correction); None if the last solve did not leave one."""
-        if not self._last_solve_factorised:
-            return None
-        if self._last_factor_double:
+        if self._last_factor == "double":
             return self._double.solve_with_factorisation(rhs)
-        return self._call(33, np.asarray(rhs, dtype=np.float32)).astype(np.float64)
+        if self._last_factor == "single":
+            return self._call(33, np.asarray(rhs, dtype=np.float32)).astype(np.float64)
+        return None
 
     def _target(self, rtol) -> float:
         """The relative residual a solve stops at: the caller's rtol, never below REFINED_RTOL."""
@@ -336,7 +338,7 @@ class SinglePrecisionPardisoSolver:
         """Factorise `a` (the sorted upper triangle of the symmetrised `data`) in single
         precision and refine, or fall back to double precision (see the class docstring)."""
         self.solves += 1
-        self._last_solve_factorised = False
+        self._last_factor = None
         b = np.asarray(rhs, dtype=np.float64).ravel()
         b_norm = np.linalg.norm(b)
         if b_norm == 0.0:
@@ -360,9 +362,9 @@ class SinglePrecisionPardisoSolver:
             self.double_fallbacks += 1
             self.factorisations += 1
             x = self._double.solve(pattern, data, rhs)
-            self._last_solve_factorised, self._last_factor_double = True, True
+            self._last_factor = "double"
             return x
-        self._last_solve_factorised, self._last_factor_double = True, False
+        self._last_factor = "single"
         return _checked(x, self.name)
 
     def _refined(self, a, b: np.ndarray, b_norm: float, target: float):
@@ -407,8 +409,8 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
     pattern changed, the matrix is factorised and refined as by "pardiso-single"; after a
     GMRES solve that needed more than STALE_AFTER iterations, so is the next one.  Every
     solution is as accurate as "pardiso-single"'s (both stop at the caller's rtol, if given),
-    so Newton takes the same iterates (to round-off); only the number of factorisations changes (`factorisations`, `krylov_solves`,
-    `krylov_iterations`).  The continuum sphere's tangents qualify, the cell models' do not
+    so Newton takes the same iterates (to round-off); only the number of factorisations
+    changes (`factorisations`, `krylov_solves`, `krylov_iterations`).  The continuum sphere's tangents qualify, the cell models' do not
     (filaments going slack or taut, contact): benchmarks/RESULTS.md, section 9.
     """
 
@@ -445,7 +447,7 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
             if x is not None:
                 self.solves += 1
                 self.krylov_solves += 1
-                self._last_solve_factorised = False  # the factor is an older matrix's
+                self._last_factor = None  # the factor is an older matrix's
                 if self.krylov_iterations - before > self.STALE_AFTER:
                     self._factor_rows = None  # stale: the next solve factorises
                 return _checked(x, self.name)
