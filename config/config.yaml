@@ -185,6 +185,9 @@ solver:
   contact_penetration_tol_um: 1.0e-4    # augmented_lagrangian: passes until the multipliers settle to this
   contact_update: in_newton             # releases inside Newton near convergence, no new pass; passes: after converged passes only
   contact_update_on_cycle: cap          # passes: stop in-Newton changes where the contact set cycles (docs/solver.md)
+  contact_update_rtol: 1.0e-3           # in_newton: changes at iterates with free residual <= this x F_ref
+  contact_update_max_in_newton: 10      # in_newton: changes per increment before passes take over
+  contact_status_rounds: 10             # penalty: re-solves of a direction for the contact status it predicts
   predictor: none                       # secant: each increment starts from the last one extrapolated
 
 # ---- output of every run folder (config/README.md, "output") ----

@@ -479,6 +479,11 @@ def test_the_config_key_reaches_the_solver_options():
     assert cfg["solver"]["contact_update_on_cycle"] == "cap" == SolverOptions().contact_update_on_cycle
     cfg["solver"]["contact_update_on_cycle"] = "passes"
     assert solver_options(cfg, lambda msg: None).contact_update_on_cycle == "passes"
+    for key, changed in (("contact_update_rtol", 1e-2), ("contact_update_max_in_newton", 3),
+                         ("contact_status_rounds", 0)):
+        assert cfg["solver"][key] == getattr(SolverOptions(), key), key
+        cfg["solver"][key] = changed
+        assert getattr(solver_options(cfg, lambda msg: None), key) == changed, key
 
 
 def test_in_newton_with_no_changes_left_is_the_passes_solver():

@@ -1052,6 +1052,24 @@ properties:
         - cap
         - passes
         default: cap
+      contact_update_rtol:
+        description: 'With contact_update in_newton: a Newton iterate may change the contact set when its free residual is at most this times the force scale F_ref of the convergence test (1e-3, the default). 1e-2 cut the CI contact jobs'' iterations by 11% but left the hybrid sphere''s final plate force 1.3% off, its free residual then as large as a node''s reaction; 1e-4 hit the cap of changes (benchmarks/RESULTS.md section 7; docs/solver.md, "Contact: active set and anti-cycling").'
+        type: number
+        default: 1.0e-03
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+      contact_update_max_in_newton:
+        description: 'With contact_update in_newton: at most this many contact-set changes inside Newton per increment (10, the default); after them the increment goes on with passes (0: none inside Newton).'
+        type: integer
+        default: 10
+        minimum: 0
+        maximum: 1000
+      contact_status_rounds:
+        description: 'contact penalty or augmented_lagrangian: when the line search finds no better state along a Newton direction, the direction is solved again with the contact status its full step predicts, at most this many times (10, the default; 0 = off). Without it the CI suspended cells with actin failed at their snap (docs/solver.md, "Contact: penalty and augmented Lagrangian").'
+        type: integer
+        default: 10
+        minimum: 0
+        maximum: 100
       predictor:
         description: 'Where Newton starts each increment. none (the default): at the last converged state; the prescribed increment is imposed on the constrained DOFs in the first iteration. secant: at that state extrapolated along the load step''s last converged increment, u + (dlam / dlam_prev) (u - u_prev) with rotations composed alike, if no element inverts there. Only the first iterate changes, not the equations an increment solves (docs/solver.md, "Predictor").'
         type: string
