@@ -8,13 +8,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import bench_solver_readings  # noqa: E402
 
 
-@pytest.mark.parametrize("argv", [["--key", "contact_update_max_in_newton", "--values", "4"],
-                                  ["--set", "contact_update_max_in_newton=4"]])
+@pytest.mark.parametrize("argv", [["--key", "contact_reactivation_um", "--values", "1e-3"],
+                                  ["--set", "contact_reactivation_um=1e-3"]])
 def test_a_key_the_solver_section_lacks_is_refused_before_any_run(argv, capsys):
     """A SolverOptions field that is no config key used to run every job with the default."""
     with pytest.raises(SystemExit) as exit_info:
         bench_solver_readings.main(argv)
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
-    assert "'contact_update_max_in_newton' is not a key of the config's solver section" in err
+    assert "'contact_reactivation_um' is not a key of the config's solver section" in err
     assert "contact_update," in err  # the keys it accepts
