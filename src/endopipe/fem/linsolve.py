@@ -30,9 +30,9 @@ direct ones ignore it.  Solvers:
   last single-precision factor, to the same 1e-12 of the right-hand side, and factorises only
   when GMRES would miss that in MAX_KRYLOV iterations, more than MAX_CHANGED_ROWS Dirichlet
   rows (contact) changed, or the solve before needed more than STALE_AFTER GMRES iterations.
-  A triangular solve costs 1/20-1/60 of a factorisation, so a few dozen
-  GMRES iterations are cheaper than one, and Newton's iterates are those of "pardiso-single" (to
-  round-off).  Opt-in: it pays on the continuum sphere, not on the cell models.
+  A triangular solve costs 1/20-1/60 of a factorisation, so a few dozen GMRES iterations are
+  cheaper than one, and Newton's iterates are those of "pardiso-single" (to round-off).
+  Opt-in: it pays on the continuum sphere, not on the cell models.
 - "pardiso-unsymmetric": PARDISO real unsymmetric (mtype 11) on the full matrix.
 - "superlu": scipy's SuperLU on the full matrix (always available; slow beyond ~50k DOFs).
 
@@ -410,8 +410,9 @@ class ReusedSinglePrecisionPardisoSolver(SinglePrecisionPardisoSolver):
     GMRES solve that needed more than STALE_AFTER iterations, so is the next one.  Every
     solution is as accurate as "pardiso-single"'s (both stop at the caller's rtol, if given),
     so Newton takes the same iterates (to round-off); only the number of factorisations
-    changes (`factorisations`, `krylov_solves`, `krylov_iterations`).  The continuum sphere's tangents qualify, the cell models' do not
-    (filaments going slack or taut, contact): benchmarks/RESULTS.md, section 9.
+    changes (`factorisations`, `krylov_solves`, `krylov_iterations`).  The continuum sphere's
+    tangents qualify, the cell models' do not (filaments going slack or taut, contact):
+    benchmarks/RESULTS.md, section 9.
     """
 
     # Measured on the continuum sphere (40k DOFs, 104 Newton iterations), counting a factorisation

@@ -644,8 +644,7 @@ class _Increment:
             state = trial
             self.iterations += 1
             it += 1
-            u_norm = np.linalg.norm(state.u_um)
-            last_du_ok = np.linalg.norm(alpha * du) <= opt.utol * max(u_norm, opt.length_scale_um)
+            last_du_ok = self._meets_increment_test(state, alpha * du)
             # nodes that penetrate a plate join the active set at once (inside Newton), so a
             # pass does not have to converge with them off the plate first
             if any([constraint.activate(self.lam, state) for constraint in self.constraints]):
@@ -664,6 +663,10 @@ class _Increment:
         du = estimate(-r_free)
         if du is None or not np.all(np.isfinite(du)):
             return False
+        return self._meets_increment_test(state, du)
+
+    def _meets_increment_test(self, state: State, du: np.ndarray) -> bool:
+        """The increment test: ||du|| <= utol max(||u||, length_scale_um) (um)."""
         return bool(np.linalg.norm(du) <= self.opt.utol * max(np.linalg.norm(state.u_um), self.opt.length_scale_um))
 
     def _free_residual(self, r: np.ndarray, f_c: np.ndarray, f_abs: np.ndarray,
