@@ -110,8 +110,8 @@ cases:
       prestress_increments: 4
       n_increments: 20
       compression: 0.5             # plate travel / diameter
-      pole_support: pinned         # or free: no pin at the top pole (README, "The cytoskeleton readings")
-      plate_contact: frictionless  # or held: nodes on a plate stay on it, the paper's prescribed flattening
+      pole_support: free           # or pinned: the top pole held in x, y (README, "Supports of the suspended compression")
+      plate_contact: bonded        # the cell adheres to the microplates; or frictionless, held (the paper's prescribed flattening)
     tension:
       enabled: true
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
@@ -244,12 +244,13 @@ studies:
       diameter_and_prism: {topology.sphere_load_axis: along_fa_hexagon_diameter, topology.sphere_fa_arrangement: prism_proportions}
     quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, prestress_fa_displacement_mean_um, prestress_cell_volume_change, prestress_MT_max_compression_pN, fa_bonded_count, MT_max_axial_force_pN, IF_max_force_pN]
   readings_compression:            # the same readings in compression, and the determinate supports
-    description: Suspended compression at 50% under each cytoskeleton reading, and with the pole free between frictionless or held plates.
+    description: Suspended compression at 50% under each cytoskeleton reading (bonded plates, the default), and between frictionless plates with the pole pinned or free, or held plates with the pole free.
     runs: [suspended/compression/hybrid, suspended/compression/no_AF, suspended/compression/no_CSK]
     overrides: {mesh.size_factor: 3.0}
     points:
       <<: *readings
-      pole_free: {cases.suspended.compression.pole_support: free}
+      frictionless_pole_pinned: {cases.suspended.compression.pole_support: pinned, cases.suspended.compression.plate_contact: frictionless}
+      frictionless_pole_free: {cases.suspended.compression.pole_support: free, cases.suspended.compression.plate_contact: frictionless}
       held_plates_pole_free: {cases.suspended.compression.pole_support: free, cases.suspended.compression.plate_contact: held}
     quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN, IF_max_force_pN, newton_iterations]
   flat_compression_membrane:       # why our flat nucleus strain is about a third of the paper's 0.25

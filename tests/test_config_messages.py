@@ -73,7 +73,7 @@ def test_point_folder_names_by_value_and_the_default_studies_keep_theirs(default
         "flat_compression_faces": ["plates_bonded_bottom", "plates_sliding"],
         "flat_shear_top_face": ["top_face_x_increment", "top_face_rigid_increment", "top_face_x_total"],
         "readings_tension": READINGS,
-        "readings_compression": READINGS + ["pole_free", "held_plates_pole_free"],
+        "readings_compression": READINGS + ["frictionless_pole_pinned", "frictionless_pole_free", "held_plates_pole_free"],
         "flat_compression_membrane": ["shear_modulus_Pa_33.0", "shear_modulus_Pa_3300.0", "shear_modulus_Pa_330000.0"],
         "biaxial_strain": ["strain_3pct", "strain_5pct", "strain_7pct", "strain_10pct"],
         "biaxial_ratio": ["equibiaxial", "half", "uniaxial"],

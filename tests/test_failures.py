@@ -24,7 +24,9 @@ from conftest import COARSE
 @pytest.fixture(scope="module")
 def sphere(coarse_sphere_frame):
     cfg = load_config("config/ci.yaml", COARSE)
-    cfg["cases"]["suspended"]["compression"].update(compression=0.98, n_increments=4, prestress_increments=1)
+    # frictionless plates: between bonded ones (the default) the coarse continuum survives 98%
+    cfg["cases"]["suspended"]["compression"].update(compression=0.98, n_increments=4, prestress_increments=1,
+                                                     plate_contact="frictionless")
     return cfg, coarse_sphere_frame
 
 

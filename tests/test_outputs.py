@@ -22,7 +22,8 @@ from endopipe.names import REGION_IDS
 
 from conftest import COARSE, REPO
 
-CASE = {"compression": 0.2, "n_increments": 4, "prestress_increments": 1}
+CASE = {"compression": 0.2, "n_increments": 4, "prestress_increments": 1,
+        "plate_contact": "frictionless"}  # a plate that pushes only: the contact force is normal
 
 
 def _cfg(**solver):

@@ -45,8 +45,8 @@ def test_dry_run_of_the_default_config(repo):
     # 2 x 2 (biaxial_ratio's half and uniaxial points), 3 x 10 (compression_as_stretch: each
     # point's 5 stretches and 5 compressions) and 4 x 2 (biaxial_moduli's scaled points; its
     # default point is the size-2 tree's)
-    assert counts["solve"] == 32 + 10 + 3 + 3 + 4 + 2 + 6 + 64 + 6 + 2 + 6 + 4 + 30 + 8
-    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 2 + 2 + 3 + 2 + 3 + 4
+    assert counts["solve"] == 32 + 10 + 3 + 3 + 4 + 2 + 6 + 64 + 9 + 2 + 6 + 4 + 30 + 8
+    assert counts["collect_runs"] == 1 + 1 + 3 + 3 + 2 + 1 + 2 + 8 + 3 + 2 + 3 + 2 + 3 + 4
     assert counts["collect_study"] == 13
     assert counts["validate"] == counts["report"] == counts["check"] == counts["collect_frame"] == 1
     # frames (topology + mesh) are shared by every tree with the same geometry, topology and

@@ -257,6 +257,83 @@ class PlaneContacts:
         return changed
 
 
+class ProvisionalSupport:
+    """DOFs held where a step starts until bonded plates hold the body: a constraint set (above).
+
+    Between two bonded plates that each have tied one node, the body keeps one rigid mode, the
+    spin about the line through those two nodes.  `dofs` hold it (e.g. the tangential
+    displacement of a node off that line) at their displacement where the step starts, a
+    determinate support: the tied nodes lie on the line, so the moment balance about it leaves
+    the support's reaction equal to the moment of the forces the elements do not balance
+    (pseudo-viscous stabilisation), zero without them.  Once the bonded plates named in
+    `plane_names` tie three nodes that are not collinear (`collinear_tol_um`), the plates hold
+    every rigid mode and the support would only over-constrain the body: it is released, for the
+    rest of the step, at the iterate that ties them.  `reaction_max_pN` is the largest |reaction|
+    of its DOFs at a converged pass while it held them, `held_passes` the number of those passes.
+    """
+
+    def __init__(self, dofs, plane_names, active_sets: dict, collinear_tol_um: float = 1e-6):
+        self.dofs = np.asarray(dofs, dtype=np.int64).reshape(-1)
+        self.plane_names = tuple(plane_names)
+        self.active_sets = active_sets
+        self.collinear_tol_um = float(collinear_tol_um)
+        self.held = True
+        self.values_um = None
+        self.reaction_max_pN = 0.0
+        self.held_passes = 0
+        self._backup = True
+
+    def _plates_hold_body(self, state) -> bool:
+        nodes = sorted({n for name in self.plane_names for n in self.active_sets.get(name, {})})
+        if len(nodes) < 3:
+            return False
+        x = state.x_um[nodes]
+        d = x[1:] - x[0]
+        axis = d[np.argmax(np.linalg.norm(d, axis=1))]
+        axis = axis / np.linalg.norm(axis)
+        off = d - np.outer(d @ axis, axis)
+        return bool(np.linalg.norm(off, axis=1).max() > self.collinear_tol_um)
+
+    def _check(self, state) -> bool:
+        if self.held and self._plates_hold_body(state):
+            self.held = False
+            return True
+        return False
+
+    # protocol -------------------------------------------------------------------------------
+    def start_step(self, state) -> None:
+        self.values_um = state.u_um.reshape(-1)[self.dofs].copy()  # translation DOFs come first
+        self._check(state)
+
+    def start_increment(self) -> None:
+        self._backup = self.held
+
+    def restore(self) -> None:
+        self.held = self._backup
+
+    def prescribed(self, lam: float, state, taken: set) -> tuple[np.ndarray, np.ndarray]:
+        if not self.held:
+            return np.zeros(0, dtype=np.int64), np.zeros(0)
+        keep = np.array([int(d) not in taken for d in self.dofs], dtype=bool)
+        taken.update(int(d) for d in self.dofs[keep])
+        return self.dofs[keep], self.values_um[keep]
+
+    def activate(self, lam: float, state) -> bool:
+        return self._check(state)
+
+    def settle(self, lam: float, state, residual: np.ndarray) -> bool:
+        if self.held:
+            self.reaction_max_pN = max(self.reaction_max_pN, float(np.abs(residual[self.dofs]).max(initial=0.0)))
+            self.held_passes += 1
+        return self._check(state)
+
+    def update(self, lam: float, state, residual: np.ndarray) -> bool:
+        return self._check(state)
+
+    def active_signature(self) -> tuple:
+        return (self.held,)
+
+
 class PenaltyPlanes:
     """Frictionless rigid plates by a penalty or an augmented Lagrangian (`SolverOptions.contact`
     "penalty", "augmented_lagrangian"): a constraint set that prescribes nothing and exerts

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from endopipe.fem.assembly import SparsePattern, assemble_vector
-from endopipe.fem.contact import PenaltyPlanes, PlaneContacts
+from endopipe.fem.contact import PenaltyPlanes, PlaneContacts, ProvisionalSupport
 from endopipe.fem.elements import declared_load_parameters
 from endopipe.fem.elements.stabilization import PseudoViscousStabilization
 from endopipe.fem.linsolve import LinearSolverError, make_linear_solver
@@ -204,14 +204,23 @@ def _check_parameters(steps: list, declared: dict) -> None:
 
 
 def _step_constraints(step: LoadStep, result: SolveResult, opt: SolverOptions) -> list:
-    """The constraint sets of `step` (its contact plates), their active sets kept in `result`."""
+    """The constraint sets of `step` (its contact plates, then its provisional supports, which
+    read the plates' active sets), the active sets kept in `result`."""
     if not step.contacts:
+        if step.provisional_supports:
+            raise ValueError(f"step {step.name!r}: provisional supports need the plates that release them")
         return []
     penalised = [p for p in step.contacts if opt.contact != "active_set" and p.mode == "frictionless"]
     exact = [p for p in step.contacts if p not in penalised]
     sets = [PlaneContacts(exact, result.contact_active, result.contact_planes, opt)] if exact else []
     if penalised:
         sets.append(PenaltyPlanes(penalised, result.contact_active, result.contact_planes, opt))
+    for dofs, plane_names in step.provisional_supports:
+        unknown = [n for n in plane_names if n not in {p.name for p in exact if p.mode == "bonded"}]
+        if unknown:
+            raise ValueError(f"step {step.name!r}: a provisional support is released by bonded plates of "
+                             f"the step; {', '.join(map(repr, unknown))} is none")
+        sets.append(ProvisionalSupport(dofs, plane_names, result.contact_active))
     return sets
 
 
@@ -293,6 +302,9 @@ class _History:
             for constraint in constraints:
                 constraint.start_step(state)
             state = self._run_step(step, step_index, time_offset, loads, constraints, state, result)
+            result.provisional_supports += [{"step": step.name, "dofs": c.dofs.tolist(), "reaction_max_pN": c.reaction_max_pN,
+                                             "held_passes": c.held_passes} for c in constraints
+                                            if isinstance(c, ProvisionalSupport)]
             f_ext_prev, parameters_prev = loads.f_ext_end, loads.parameters_end
         self._finish(result)
         return result

@@ -19,6 +19,8 @@ the previous step to the step's own value, q(lam) = q_start + lam (q_end - q_sta
 - `contacts`: `endopipe.fem.contact.RigidPlane`s, rigid plates normal to a coordinate axis,
   moving linearly over the step, in contact with a set of candidate nodes through an active set
   (or, for frictionless plates with `SolverOptions.contact` "penalty", a penalty spring).
+- `provisional_supports`: (dofs, plane names) pairs, DOFs held where the step starts until the
+  bonded plates named tie three non-collinear nodes (`endopipe.fem.contact.ProvisionalSupport`).
 
 The algorithm that runs a history is `endopipe.fem.newton.solve`; it returns a `SolveResult`.
 """
@@ -50,6 +52,8 @@ class LoadStep:
     dirichlet: list = field(default_factory=list)
     forces: list = field(default_factory=list)
     contacts: list = field(default_factory=list)
+    # (dofs, plane names): DOFs held until the step's bonded plates hold the body
+    provisional_supports: list = field(default_factory=list)
     parameters: dict = field(default_factory=dict)  # parameter name -> value at the end of the step
     n_increments: int = 10
     max_increment: float | None = None  # fraction of the step; default 2 / n_increments
@@ -155,6 +159,9 @@ class SolveResult:
     # DOFs prescribed (supports and plate contacts) in the last converged increment; None before any
     constrained_dofs: np.ndarray | None = None
     contact_planes: dict = field(default_factory=dict)  # plane name -> RigidPlane (its axis and mode)
+    # per provisional support: step, dofs, its largest |reaction| at a converged pass while it
+    # held (reaction_max_pN) and the number of those passes (held_passes)
+    provisional_supports: list = field(default_factory=list)
 
     def reaction(self, dofs) -> np.ndarray:
         """Support reactions (f_int - f_ext) at `dofs` in the final state (pN)."""

@@ -6,11 +6,15 @@ sets that the symmetric solution does not load) unless the paper fixes a face:
 
 - suspended: the node nearest the centre (x, y, z), the node nearest (R, 0, 0) (y, z) and the
   node nearest (0, R, 0) (z) -- consistent with the cell's symmetry about z = 0, x = 0, y = 0
-  (the paper fixes the centre node only, which leaves the rotation about z free).  Between
-  frictionless plates only the in-plane modes need supports (centre (x, y), (R, 0, 0) (y): a
-  determinate set, whose reactions vanish at equilibrium); the tilts, free while the plates
-  touch the poles only, are held by a pin of the top pole in x and y
-  (`cases.suspended.compression.pole_support: pinned`, the default: its reaction is a couple
+  (the paper fixes the centre node only, which leaves the rotation about z free).  In
+  compression the cell adheres to the microplates by default
+  (`cases.suspended.compression.plate_contact: bonded`, as the pipettes in tension): each plate
+  ties the pole it touches in all three directions, so the centre node needs no support and
+  only the spin about the load axis is held, by the (R, 0, 0) node's y until the plates tie a
+  third node (`_bonded_plate_supports`).  The readings between frictionless plates: only the
+  in-plane modes need supports (centre (x, y), (R, 0, 0) (y): a determinate set, whose
+  reactions vanish at equilibrium); the tilts, free while the plates touch the poles only, are
+  held by a pin of the top pole in x and y (`pole_support: pinned`: its reaction is a couple
   that holds the prestressed cell, taller along z than across, upright, and the nucleus's peak
   strain sits at the centre node) or, with `free` (the paper's "fixed in its central node"), by
   a pseudo-viscous force at the pole only, so that the cell may reorient: between frictionless
@@ -130,6 +134,23 @@ def _sphere_supports(model, with_z: bool = True, pin_pole: bool = False):
     return [Dirichlet(_dofs(c, (0, 1, 2))), Dirichlet(_dofs(a, (1, 2))), Dirichlet(_dofs(b, (2,)))]
 
 
+def _bonded_plate_supports(model, pin_pole: bool = False):
+    """(Dirichlet supports, provisional supports) of the sphere between bonded plates.
+
+    Each plate ties the node it touches where the step starts in all three directions, so the
+    translations and the tilts are held by the plates and the centre node needs no support.
+    The one rigid mode left, the spin about the line through the two tied poles, is held by
+    the (R, 0, 0) node's y until the plates have tied a third node off that line; the support
+    is then released (`endopipe.fem.contact.ProvisionalSupport`): a determinate set whose
+    reaction is the moment of the pseudo-viscous forces about the axis, at equilibrium zero
+    without them.  `pin_pole` (the reading `pole_support: pinned`) adds the top pole pin in x and
+    y, which duplicates the bond and over-constrains the cell (tests/test_supports.py)."""
+    x0 = model.state0.x0_um[: model.n_mesh_nodes]
+    a = _nearest(x0, [np.abs(x0).max(), 0, 0])
+    pins = [Dirichlet(_dofs(_top_pole_node(model), (0, 1)), 0.0, from_step_start=True)] if pin_pole else []
+    return pins, [(_dofs(a, (1,)), ("top", "bottom"))]
+
+
 def _top_pole_node(model) -> int:
     """The sphere's mesh node nearest (0, 0, R)."""
     x0 = model.state0.x0_um[: model.n_mesh_nodes]
@@ -169,7 +190,7 @@ def _suspended_compression(model, cfg, options, on_increment, _):
     pre = run_prestress(model, cfg, cc, supports, options, rec)
     zmin, zmax = _extent(pre.state, outer, 2)
     half_gap_end = 0.5 * diameter * (1.0 - cc["compression"])
-    mode = cc["plate_contact"]  # frictionless or held (the paper's prescribed flattening)
+    mode = cc["plate_contact"]  # bonded (adhesive microplates), frictionless or held
     top = RigidPlane("top", outer, 2, -1, zmax, half_gap_end, mode)
     bottom = RigidPlane("bottom", outer, 2, +1, zmin, -half_gap_end, mode)
 
@@ -180,12 +201,24 @@ def _suspended_compression(model, cfg, options, on_increment, _):
 
     rec.measure = measure
     pinned = cc["pole_support"] == "pinned"
-    step = LoadStep("compression", dirichlet=_sphere_supports(model, with_z=False, pin_pole=pinned),
-                    contacts=[top, bottom], n_increments=int(cc["n_increments"]))
-    res = solve(model.element_sets, model.dofmap, model.state0, [step],
-                options if pinned else _with_tilt_stabilization(model, cfg, options), rec, resume=pre)
-    return CaseOutcome(rec.rows, res, pre, {"deformation_measure": "1 - plate gap / undeformed diameter",
-                                            "plate_pulling_force_pN": plane_pulling_force_pN(res, top)})
+    if mode == "bonded":
+        # each plate ties the pole it touches where the step starts: translations and tilts are
+        # held; the spin about the load axis is held by a provisional support until the plates
+        # tie a third node (_bonded_plate_supports)
+        dirichlet, provisional = _bonded_plate_supports(model, pin_pole=pinned)
+        step_options = options
+    else:
+        dirichlet, provisional = _sphere_supports(model, with_z=False, pin_pole=pinned), []
+        step_options = options if pinned else _with_tilt_stabilization(model, cfg, options)
+    step = LoadStep("compression", dirichlet=dirichlet, contacts=[top, bottom], provisional_supports=provisional,
+                    n_increments=int(cc["n_increments"]))
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], step_options, rec, resume=pre)
+    summary = {"deformation_measure": "1 - plate gap / undeformed diameter",
+               "plate_pulling_force_pN": plane_pulling_force_pN(res, top)}
+    if provisional:
+        summary["spin_support_reaction_max_pN"] = max(p["reaction_max_pN"] for p in res.provisional_supports)
+        summary["spin_support_held_passes"] = sum(p["held_passes"] for p in res.provisional_supports)
+    return CaseOutcome(rec.rows, res, pre, summary)
 
 
 def _suspended_tension(model, cfg, options, on_increment, _):

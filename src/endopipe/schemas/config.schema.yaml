@@ -662,15 +662,15 @@ properties:
                 exclusiveMinimum: 0
                 exclusiveMaximum: 1
               pole_support:
-                description: 'How the sphere''s tilts are held between the plates: pinned = the top pole node fixed in x and y besides the centre (x, y) and (R, 0, 0) (y) supports (their reaction is a couple that holds the prestressed cell upright; the nucleus''s peak strain sits at the centre node); free = only the centre and (R, 0, 0) supports, the tilts held by the plates and a pseudo-viscous force at the pole (solver.sphere_tilt_stabilization_pN_per_um), so the cell may reorient between the plates (with frictionless plates it rolls over).'
+                description: 'How the sphere''s tilts are held between the plates: free (default) = by the plates (bonded: the poles they tie; frictionless or held: the plates and a pseudo-viscous force at the pole, solver.sphere_tilt_stabilization_pN_per_um, so the cell may reorient, and between frictionless plates it rolls over); pinned = the top pole node fixed in x and y besides the centre (x, y) and (R, 0, 0) (y) supports (their reaction is a couple that holds the prestressed cell upright; the nucleus''s peak strain sits at the centre node). With bonded plates the pin duplicates the bond and over-constrains the cell.'
                 type: string
-                enum: [pinned, free]
-                default: pinned
+                enum: [free, pinned]
+                default: free
               plate_contact:
-                description: 'What a plate does to the nodes it reaches: frictionless = their vertical displacement follows the plate, sliding in plane, released when the plate would pull; held = the same, never released, as the paper prescribes "vertical displacements ... on both top and bottom sides to flatten the area being in contact with the microplates" (Section 2.2.1), so the flattened areas also hold the tilts.'
+                description: 'What a plate does to the nodes it reaches: bonded (default) = tied to the plate in all three directions and never released, the cell adhering to the microplates as to the pipettes in tension (the spin about the load axis held by the (R, 0, 0) node until the plates tie a third node); frictionless = their vertical displacement follows the plate, sliding in plane, released when the plate would pull; held = the same, never released, as the paper prescribes "vertical displacements ... on both top and bottom sides to flatten the area being in contact with the microplates" (Section 2.2.1), so the flattened areas also hold the tilts.'
                 type: string
-                enum: [frictionless, held]
-                default: frictionless
+                enum: [bonded, frictionless, held]
+                default: bonded
           tension:
             description: 'Micropipette tension (Section 2.2.2): bond by pressing, pull back to zero force (L0), stretch.'
             type: object
