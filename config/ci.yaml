@@ -94,5 +94,9 @@ studies:
     quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN]
 
 validation:
+  expected_failures:             # merged with the default's (whose studies are off here)
+    readings/mt_single_beam:
+      runs: [suspended/tension/hybrid]
+      reason: "one straight beam per MT at size factor 3: an inverted element in the prestress, as readings_tension/mt_single_beam (docs/limitations.md)"
   compression_as_stretch_study: compression_as_stretch_coarse
   modulus_insensitivity_study: biaxial_moduli_coarse

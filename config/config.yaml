@@ -200,6 +200,7 @@ studies:
     description: Element size halved, from twice the default to the default (size_factor 2 -> 1).
     runs: [suspended/tension/hybrid, flat/shear/hybrid]
     sweep: {key: mesh.size_factor, values: [2.0, 1.0]}
+    quantities: [reaction_force_at_max, shear_force_pN, nucleus_max_eps1, nucleus_eps1_p99, nucleus_min_eps3, cytoplasm_max_shear_strain]
   flat_shear_cytoplasm_modulus:    # why our shear force is ~47x the paper's: F_S grows with G
     description: Flat-cell shear force against the cytoplasm's shear modulus (paper 759 pN implies ~12.5 Pa).
     runs: [flat/shear/hybrid]
@@ -330,7 +331,17 @@ validation:
     ko_susp_comp_noaf: {absolute: 0.05, reason: "as ko_susp_comp_nocsk"}
     ko_susp_tens_nocsk: {absolute: 0.05, reason: "as ko_susp_comp_nocsk"}
     ko_susp_tens_noaf: {absolute: 0.05, reason: "as ko_susp_comp_nocsk"}
-    mesh_refinement: {absolute: 0.035, reason: "a size of the mesh error, not a physical value: a change between 0 and twice the paper's 3.5% agrees"}
+    mesh_refinement: {relative: 0.15, reason: "the signed change of largest magnitude of the force and nucleus eps1 (peak, p99) on halving h to the paper's density against the paper's increase of 3-4% (3.5% +/- 15%: 2.98-4.03%); a mesh error, not a physical value"}
+  expected_failures:               # study runs documented to fail (docs/limitations.md); any other failure fails the check
+    readings_tension/mt_single_beam:
+      runs: [suspended/tension/hybrid, suspended/tension/no_IF]
+      reason: "one straight beam per MT at size factor 3: an inverted element in the prestress at 95.5% after 14 cut-backs (docs/limitations.md)"
+    readings_compression/mt_single_beam:
+      runs: [suspended/compression/hybrid]
+      reason: "as readings_tension/mt_single_beam: the same prestress fails (docs/limitations.md)"
+    readings_compression/frictionless_pole_free:
+      runs: [suspended/compression/hybrid]
+      reason: "frictionless plates, pole free: the prestressed cell rolls over and fails at 18.4% with inverted elements (docs/limitations.md)"
   required:                        # must agree, else the final check fails (after the report)
     - consistency_all_runs_converged
     - consistency_plate_forces_balance

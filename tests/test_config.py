@@ -89,8 +89,9 @@ def test_default_config_is_explicit(raw_default_config):
         return {f"{p}{k}" for k, v in d.items()} | {x for k, v in d.items() if isinstance(v, dict)
                                                     for x in keys(v, f"{p}{k}.")}
 
-    def settings(d):  # user-named maps (studies, tolerances) are content, not settings
-        return {k for k in keys(d) if not k.startswith(("studies.", "validation.tolerances."))}
+    def settings(d):  # user-named maps (studies, tolerances, expected failures) are content, not settings
+        return {k for k in keys(d) if not k.startswith(("studies.", "validation.tolerances.",
+                                                         "validation.expected_failures."))}
     assert settings(raw_default_config) == settings(validate_config({}))
 
 

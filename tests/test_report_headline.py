@@ -85,7 +85,7 @@ def test_headline_counts_the_papers_numbers_apart_from_the_checks(tmp_path):
     top = _text(_top(page))
     assert PAPER_LINE in top and CHECKS_LINE in top
     assert "every required check agrees" not in top
-    assert "Runs: 10 of 10 converged." in top and "Required checks: 1 of 1 agree." in top
+    assert "Main runs: 10 of 10 converged." in top and "Required checks: 1 of 1 agree." in top
     # the compact table: the paper's 21 numbers only, each with paper, ours, verdict and why
     compact = _top(page).split("id='paper-numbers'", 1)[1].split("</table>", 1)[0]
     rows = _rows(compact)
@@ -97,7 +97,7 @@ def test_headline_counts_the_papers_numbers_apart_from_the_checks(tmp_path):
     by_id = {r[0].split(":")[0]: r for r in rows[1:]}
     assert by_id["shear_force_flat"][1:4] == ["759 pN", "1138 pN", "differs"]
     assert "G gamma A" in by_id["shear_force_flat"][4]  # the gist of the longer explanation below
-    assert "AF set" in by_id["ko_susp_tens_noaf"][4]
+    assert "AF prestress collapses" in by_id["ko_susp_tens_noaf"][4]
     assert "no mesh convergence study" in by_id["mesh_refinement"][4]
     # the full table keeps every row, with the verdict next to the id
     full = page.split("id='validation'", 1)[1].split("</table>", 1)[0]
@@ -173,9 +173,22 @@ def test_the_report_opens_with_the_papers_citation(tmp_path):
     tree = _tree(tmp_path, cfg)
     top = _text(_top(_report(cfg, tree, "c.yaml")))
     assert PAPER["title"] == "Finite Element Simulations of Mechanical Behaviour of Endothelial Cells"
-    assert top.startswith(f"endopipe report Reproduces: {PAPER['title']} (Research Article).")
-    # what the paper's text does not give is said, not made up
-    assert "names no authors, journal, year or DOI" in top and "doi:" not in top
+    assert top.startswith(f"endopipe report Reproduces: Jakka V. V. S. V., Bursa J. {PAPER['title']} "
+                          "(Research Article). BioMed Research International 2021, article 8847372, "
+                          "doi:10.1155/2021/8847372.")
+
+
+def test_the_citation_is_the_same_everywhere(repo):
+    """README, config/README.md and CITATION.cff give the paper's DOI and article number."""
+    import yaml
+
+    for name in ("README.md", "config/README.md"):
+        text = (repo / name).read_text()
+        assert "doi:10.1155/2021/8847372" in text and "8847372" in text and "Jakka" in text, name
+    cff = yaml.safe_load((repo / "CITATION.cff").read_text())
+    ref = cff["references"][0]
+    assert ref["doi"] == PAPER["doi"] and ref["title"] == PAPER["title"] and ref["year"] == int(PAPER["year"])
+    assert [a["family-names"] for a in ref["authors"]] == ["Jakka", "Bursa"]
 
 
 def test_check_line_splits_the_papers_numbers_from_the_checks(tmp_path, capsys):
@@ -187,7 +200,7 @@ def test_check_line_splits_the_papers_numbers_from_the_checks(tmp_path, capsys):
     args = ["check", "--config", str(config), "--validation", str(tree / "validation.csv"),
             "--run-status", str(tree / "run_status.csv"), "--out", str(out)]
     assert main(args) == 0
-    line = (f"check passed. Runs: 10 of 10 converged. {PAPER_LINE} {CHECKS_LINE} Required checks: 1 of 1 agree.")
+    line = (f"check passed. Main runs: 10 of 10 converged. {PAPER_LINE} {CHECKS_LINE} Required checks: 1 of 1 agree.")
     assert line in capsys.readouterr().out and line in out.read_text()
     assert "coarse check mesh" in out.read_text().splitlines()[1]
     # a failed run: the check fails, and still says the split
@@ -195,7 +208,7 @@ def test_check_line_splits_the_papers_numbers_from_the_checks(tmp_path, capsys):
     status.loc[0, "status"] = "failed"
     status.to_csv(tree / "run_status.csv", index=False)
     assert main(args) == 1 and not out.exists()
-    assert "Runs: 9 of 10 converged. " + PAPER_LINE in capsys.readouterr().err
+    assert "Main runs: 9 of 10 converged. " + PAPER_LINE in capsys.readouterr().err
 
 
 def test_study_plot_legend_names_each_panels_colours():
@@ -234,3 +247,20 @@ def test_the_report_rule_names_the_workflows_config_files(repo):
                          cwd=repo, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert "--config-name 'config/config.yaml + config/ci.yaml'" in res.stdout
+
+
+def test_knockout_reasons_name_the_measured_mechanisms_with_their_figures(tmp_path):
+    """A knockout row that differs says what its hybrid run measured: the share of the AF
+    prestress kept, the FAs' retraction, AFs slack, FAs tied to a plate; the figures are the run's."""
+    cfg = _cfg()
+    tree = _tree(tmp_path, cfg)
+    summary = pd.read_csv(tree / "summary.csv")
+    extra = [("prestress_AF_force_fraction", 0.087), ("prestress_fa_displacement_mean_um", 0.834),
+             ("AF_slack_count", 17.0), ("fa_bonded_count", 0.0)]
+    summary = pd.concat([summary, pd.DataFrame([{"model": "suspended", "case": "tension", "variant": "hybrid",
+                                                 "quantity": q, "value": v, "unit": "1"} for q, v in extra])])
+    summary.to_csv(tree / "summary.csv", index=False)
+    compact = _top(_report(cfg, tree, "c.yaml")).split("id='paper-numbers'", 1)[1].split("</table>", 1)[0]
+    why = {r[0].split(":")[0]: r[4] for r in _rows(compact)[1:]}["ko_susp_tens_noaf"]
+    assert why == ("the AF prestress collapses (AFs keep 9% of it, FAs retract 0.83 um); 17 AFs slack at the end; "
+                   "0 FAs tied to a plate"), why

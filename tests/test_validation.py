@@ -218,3 +218,25 @@ def test_report_explains_a_low_flat_compression_strain(tmp_path):
     summary.to_csv(tree / "summary.csv", index=False)
     page = build_report(cfg, tree, tree / "report", experimental_dir=tree / "experimental").read_text()
     assert "= 0.1, not the paper's 0.25 either (-60%)" in page
+
+
+@pytest.mark.parametrize("peak, p99, force, verdict", [
+    (0.035, 0.031, 0.002, AGREES),      # the paper's increase of 3-4%
+    (0.004, 0.003, 0.001, DIFFERS),     # a converged mesh is not the paper's mesh error
+    (0.031, 0.095, 0.002, DIFFERS),     # the p99 strain moves by 9.5%
+    (-0.035, 0.010, 0.002, DIFFERS),    # a decrease is not the paper's increase
+    (0.030, 0.020, -0.060, DIFFERS),    # the force moves by 6%
+])
+def test_mesh_refinement_compares_each_main_quantity_with_the_papers_3_to_4_percent(tmp_path, peak, p99, force, verdict):
+    tree = _write_tree(tmp_path)
+    changes = tmp_path / "changes.csv"
+    rows = [("nucleus_max_eps1", peak), ("nucleus_eps1_p99", p99), ("reaction_force_at_max", force),
+            ("nucleus_min_eps3", 0.5)]  # not a main quantity: ignored
+    pd.DataFrame([{"from_point": "size_factor_2.0", "to_point": "size_factor_1.0", "model": "suspended",
+                   "case": "tension", "variant": "hybrid", "quantity": q, "relative_change": v} for q, v in rows]
+                 ).to_csv(changes, index=False)
+    table = validate(validate_config({}), tree / "summary.csv", tree / "run_status.csv", tree / "runs", changes)
+    row = table.set_index("id").loc["mesh_refinement"]
+    assert row["verdict"] == verdict
+    assert float(row["ours"]) == max((peak, p99, force), key=abs)
+    assert "nucleus_eps1_p99" in row["note"]

@@ -136,6 +136,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-csv", required=True, metavar="FILE")
     p.set_defaults(func=cmd_validate)
 
+    p = sub.add_parser("compare", help="list every quantity and config key that differs between two results trees",
+                       description="Compare two results trees (e.g. results and results/studies/af_prestrain/"
+                                   "prestrain_0.0): print every run quantity that differs, with its relative change, "
+                                   "and the config keys that differ; optionally write both as CSV.")
+    p.add_argument("tree_a", metavar="TREE_A", help="the reference tree (a folder with summary.csv)")
+    p.add_argument("tree_b", metavar="TREE_B", help="the tree compared with it")
+    p.add_argument("--out-csv", metavar="FILE", help="write the quantities that differ (model, case, variant, quantity, "
+                                                      "unit, value_a, value_b, change, relative_change)")
+    p.add_argument("--out-config-csv", metavar="FILE", help="write the config keys that differ (key, value_a, value_b)")
+    p.add_argument("--rtol", type=float, default=1e-9,
+                   help="relative difference below which a quantity counts as equal (default: %(default)g, round-off)")
+    p.set_defaults(func=cmd_compare)
+
     p = sub.add_parser("check", help="fail when a run failed or a required verdict does not agree",
                        description="The final verdict of a pipeline run: exit 1 listing every failed run and every "
                                    "row of validation.required whose verdict is not 'agrees'; else write --out.")
@@ -143,6 +156,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--validation", required=True, metavar="VALIDATION_CSV")
     p.add_argument("--run-status", required=True, metavar="STATUS_CSV")
     p.add_argument("--out", required=True, metavar="FILE", help="written only when the check passes")
+    p.add_argument("--results", metavar="DIR",
+                   help="the results folder (results): its study trees' runs are counted apart from the main runs, "
+                        "and one that failed without being listed in validation.expected_failures fails the check")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("report", help="write the HTML report (results/report/index.html and its figures)",
@@ -316,24 +332,59 @@ def cmd_check(args) -> int:
     from endopipe.atomic import write_text
     from endopipe.results.validation import check, mesh_density, split_sentences, verdict_split
 
+    from endopipe.results.study_runs import run_name, study_counts, study_problems, study_run_status, study_sentence
+
     problems = check(cfg, args.validation, args.run_status)
     Path(args.out).unlink(missing_ok=True)
     split = verdict_split(pd.read_csv(args.validation, keep_default_na=False),
                           pd.read_csv(args.run_status, keep_default_na=False), cfg["validation"]["required"])
-    # one line: runs, the paper's numbers (k of n), internal checks, required checks; then the mesh
-    counts = " ".join(split_sentences(split))
+    # one line: main runs, study runs, the paper's numbers (k of n), internal checks, required
+    # checks; then the mesh, and the study runs documented to fail, by name
+    sentences = list(split_sentences(split))
+    sentences[0] = sentences[0].replace("Runs:", "Main runs:", 1)
+    expected_lines = []
+    if args.results:
+        studies = study_counts(study_run_status(cfg, args.results))
+        sentences.insert(1, study_sentence(studies))
+        problems += study_problems(studies)
+        expected_lines = [f"  expected failure: {run_name(r)} (points {r.points}): {r.expected_reason}"
+                          for r in studies["expected"].itertuples()]
+    counts = " ".join(sentences)
     mesh = mesh_density(cfg)[0]
     if problems:
         print(f"endopipe check: FAILED ({len(problems)} problem(s)); the report lists them too:", file=sys.stderr)
         for line in problems:
             print(f"  {line}", file=sys.stderr)
         print(f"endopipe check: {counts}\n{mesh}", file=sys.stderr)
+        for line in expected_lines:
+            print(line, file=sys.stderr)
         return 1
     required = cfg["validation"]["required"]
     text = (f"endopipe {__version__} check passed. {counts}\n{mesh}\n"
-            + (f"Required checks: {', '.join(required)}.\n" if required else ""))
+            + (f"Required checks: {', '.join(required)}.\n" if required else "")
+            + "".join(f"{line}\n" for line in expected_lines))
     write_text(args.out, text)
     print(text, end="")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from endopipe.atomic import write_csv
+    from endopipe.results.compare import CompareError, compare_configs, compare_quantities, format_comparison
+
+    if not args.rtol >= 0.0:
+        raise UsageError(f"--rtol {args.rtol}: must be >= 0")
+    try:
+        quantities = compare_quantities(args.tree_a, args.tree_b, rtol=args.rtol)
+    except CompareError as exc:
+        raise UsageError(str(exc)) from None
+    configs = compare_configs(args.tree_a, args.tree_b)
+    found = all((Path(t) / "config.resolved.yaml").exists() for t in (args.tree_a, args.tree_b))
+    sys.stdout.write(format_comparison(quantities, configs, args.tree_a, args.tree_b, found))
+    if args.out_csv:
+        write_csv(Path(args.out_csv), quantities)
+    if args.out_config_csv:
+        write_csv(Path(args.out_config_csv), configs)
     return 0
 
 

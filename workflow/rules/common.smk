@@ -199,6 +199,11 @@ def frame_targets():
     ]
 
 
+def study_run_status_files():
+    """run_status.csv of every study tree but the main one (the study runs, counted apart)."""
+    return sorted({f"{p.root}/run_status.csv" for p in STUDY_POINTS if p.root != MAIN})
+
+
 def study_targets():
     return [f"{MAIN}/studies/{name}/{out}" for name in STUDIES
             for out in ("study_summary.csv", "changes.csv", "plot.png")]
@@ -221,7 +226,9 @@ onsuccess:
     if os.path.exists(f"{MAIN}/report/index.html"):
         print(f"endopipe: the report is {MAIN}/report/index.html")
     if os.path.exists(f"{MAIN}/check.txt"):
-        print(open(f"{MAIN}/check.txt").read().splitlines()[0])
+        _lines = open(f"{MAIN}/check.txt").read().splitlines()
+        # the counts (main runs and study runs apart), then the study runs documented to fail
+        print("\n".join(_lines[:1] + [line for line in _lines if line.startswith("  expected failure:")]))
 
 
 onerror:

@@ -51,6 +51,7 @@ rule report:
         status=f"{MAIN}/run_status.csv",
         validation=f"{MAIN}/validation.csv",
         experimental=EXPERIMENTAL_FILES,
+        study_status=study_run_status_files(),
     output:
         f"{MAIN}/report/index.html",
     log:
@@ -81,6 +82,7 @@ rule check:
         validation=f"{MAIN}/validation.csv",
         status=f"{MAIN}/run_status.csv",
         report=f"{MAIN}/report/index.html",
+        study_status=study_run_status_files(),
     output:
         f"{MAIN}/check.txt",
     log:
@@ -88,7 +90,8 @@ rule check:
     params:
         version=VERSION,
         config=resolved_config(MAIN),
-        required=digest_of({"required": CFG["validation"]["required"]}),
+        required=digest_of({k: CFG["validation"][k] for k in ("required", "expected_failures")}),
+        results=MAIN,
     threads: 1
     conda:
         "../envs/endopipe.yaml"
@@ -97,4 +100,4 @@ rule check:
         mem_mb=500,
     shell:
         "endopipe check --config {params.config} --validation {input.validation} --run-status {input.status}"
-        " --out {output} 2>&1 | tee {log}"
+        " --results {params.results} --out {output} 2>&1 | tee {log}"

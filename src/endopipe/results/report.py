@@ -28,6 +28,7 @@ from endopipe.results.readings_report import readings_section
 from endopipe.results.report_differences import differences_section
 from endopipe.results.report_headline import about_note, headline_section
 from endopipe.results.report_provenance import provenance_section
+from endopipe.results.study_runs import study_run_status
 from endopipe.results.report_sections import (convergence_section, curves_section, knockouts_section, models_section,
                                               prestress_section, strains_section, studies_section, validation_section,
                                               warnings_section)
@@ -53,7 +54,7 @@ def build_report(cfg: dict, results_dir, out_dir, *, experimental_dir, config_na
 
     sections = [
         "<h1>endopipe report</h1>",
-        headline_section(cfg, validation, status, config_name),
+        headline_section(cfg, validation, status, config_name, study_run_status(cfg, results), summary),
         about_note(),
         keeping_warnings(models_section(cfg, results, out)),
         prestress_section(cfg, summary),

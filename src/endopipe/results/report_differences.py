@@ -15,7 +15,7 @@ def differences_section(cfg: dict, validation: pd.DataFrame, summary: pd.DataFra
     """Explanations of the rows that differ, each with the figures it rests on ('' if none)."""
     differs = set(validation[validation.verdict == DIFFERS]["id"])
     explanations = (_flat_shear_force(cfg, validation, differs), _dome_against_flat(differs),
-                    _flat_compression_nucleus(cfg, validation, summary, differs), _knockout_ratios(differs),
+                    _flat_compression_nucleus(cfg, validation, summary, differs), _knockout_ratios(differs, summary),
                     _peak_strains(cfg, differs), _curves_not_stiffening(validation, summary, differs),
                     _not_compared(validation))
     items = [item for item in explanations if item]
@@ -95,16 +95,56 @@ def _flat_compression_nucleus(cfg: dict, validation: pd.DataFrame, summary: pd.D
         "softer membrane.</li>")
 
 
-def _knockout_ratios(differs: set) -> str:
+# validation row id prefix of a knockout ratio -> (model, case) of its hybrid run
+_KNOCKOUT_RUNS = {"ko_susp_comp": ("suspended", "compression"), "ko_susp_tens": ("suspended", "tension")}
+
+
+def knockout_mechanisms(summary: pd.DataFrame | None, model: str, case: str) -> str:
+    """What the hybrid run of model/case measured of the three mechanisms that leave its
+    cytoskeleton weak (the readings study: docs/limitations.md), each with its figure: the AF
+    prestress collapses (the share of the prestress force the AFs keep, the FAs' retraction),
+    AFs go slack, and the FAs sit where the plates do not tie them (FAs bonded); '' without them."""
+    if summary is None:
+        return ""
+
+    def q(name):
+        return lookup(summary, model, case, "hybrid", name)
+
+    keep, retract = q("prestress_AF_force_fraction"), q("prestress_fa_displacement_mean_um")
+    slack, bonded, mt = q("AF_slack_count"), q("fa_bonded_count"), q("MT_max_axial_force_pN")
+    parts = []
+    if np.isfinite(keep):
+        parts.append(f"the AF prestress collapses (AFs keep {keep:.0%} of it"
+                     + (f", FAs retract {retract:.2f} um)" if np.isfinite(retract) else ")"))
+    if np.isfinite(slack):
+        parts.append(f"{slack:.0f} AFs slack at the end")
+    if np.isfinite(bonded):
+        parts.append(f"{bonded:.0f} FAs tied to a plate")
+    if np.isfinite(mt):
+        parts.append(f"MTs carry at most {mt:.3g} pN")
+    return "; ".join(parts)
+
+
+def _knockout_ratios(differs: set, summary: pd.DataFrame | None = None) -> str:
     ko = sorted(i for i in differs if i.startswith("ko_"))
     if not ko:
         return ""
-    return (f"<li><b>Knockout ratios</b> ({', '.join(ko)}). Our MTs and IFs carry almost nothing: the AF "
-            "prestress collapses the FA network against the continuum, the IFs stay slack, and a one-node FA "
-            "on the soft continuum is a weak anchor. The section <a href='#readings'>The cytoskeleton "
+    measured = []
+    for prefix, (model, case) in _KNOCKOUT_RUNS.items():
+        text = knockout_mechanisms(summary, model, case) if any(i.startswith(prefix) for i in ko) else ""
+        if text:
+            measured.append(f"{model} {case} hybrid: {text}")
+    return (f"<li><b>Knockout ratios</b> ({', '.join(ko)}). Our cytoskeleton carries too little of the load for "
+            "the paper's ratios, for three measured reasons"
+            + (f" ({'; '.join(measured)})" if measured else "")
+            + ": the AF prestress collapses the FA network against the soft continuum (the retraction is "
+            "about the AF strain times the radius at every mesh size, so it is global, not a point-load "
+            "singularity), AFs across the load go slack, and the FAs sit away from the plates and "
+            "pipettes, which tie none or few of them. The section <a href='#readings'>The cytoskeleton "
             "readings</a> runs every reading the paper leaves open (MT element and route, FA arrangement, "
             "load axis, the AF set of 60 or 36, prestress order, supports) and says which of them reproduce "
-            "the paper's findings.</li>")
+            "the paper's findings; FA patches and single straight MT struts were measured too "
+            "(docs/limitations.md).</li>")
 
 
 def _peak_strains(cfg: dict, differs: set) -> str:
@@ -115,12 +155,13 @@ def _peak_strains(cfg: dict, differs: set) -> str:
             "mesh near the cytoskeleton's anchor points, where point forces act on the continuum; the "
             "summary also has the 99th percentiles (<code>nucleus_eps1_p99</code>). See the mesh "
             "convergence table."
-            + (" In suspended compression the top pole is pinned "
+            + (" In suspended compression the top pole is pinned between frictionless plates "
                "(<code>cases.suspended.compression.pole_support: pinned</code>), which over-constrains the "
                "cell: the pins carry load and the nucleus's peak strain sits next to the centre support "
                "node; <code>free</code> leaves only determinate supports (README, known limitations)."
                if "nuc_eps1_susp_comp" in strains
-               and cfg["cases"]["suspended"]["compression"]["pole_support"] == "pinned" else "")
+               and cfg["cases"]["suspended"]["compression"]["pole_support"] == "pinned"
+               and cfg["cases"]["suspended"]["compression"]["plate_contact"] != "bonded" else "")
             + "</li>")
 
 
@@ -148,11 +189,15 @@ def _not_compared(validation: pd.DataFrame) -> str:
             "less (or more) than the paper did (see the notes in the table).</li>")
 
 
-def short_reasons(cfg: dict, validation: pd.DataFrame) -> dict:
-    """id -> a short 'why' of each row that differs, the gist of `differences_section` (first match wins)."""
+def short_reasons(cfg: dict, validation: pd.DataFrame, summary: pd.DataFrame | None = None) -> dict:
+    """id -> a short 'why' of each row that differs, the gist of `differences_section` (first
+    match wins); with `summary`, the knockout rows name the mechanisms their hybrid run measured."""
     differs = set(validation[validation.verdict == DIFFERS]["id"])
-    pinned = cfg["cases"]["suspended"]["compression"]["pole_support"] == "pinned"
-    groups = [
+    compression = cfg["cases"]["suspended"]["compression"]
+    pinned = compression["pole_support"] == "pinned" and compression["plate_contact"] != "bonded"
+    knockouts = [({i for i in differs if i.startswith(prefix)}, knockout_mechanisms(summary, model, case))
+                 for prefix, (model, case) in _KNOCKOUT_RUNS.items()]
+    groups = [*[(ids, text) for ids, text in knockouts if text],
         ({"shear_force_flat", "shear_stress_flat"},
          "the cytoplasm alone (G gamma A) already carries more than the paper's force: its number does not follow "
          "from its own moduli"),
@@ -161,8 +206,8 @@ def short_reasons(cfg: dict, validation: pd.DataFrame) -> dict:
         ({"nuc_eps1_flat_comp"}, "the slab is held in plane (membrane faces"
          + (", bonded bottom" if cfg["cases"]["flat"]["compression"]["plates"] == "bonded_bottom" else "")
          + "), so the nucleus widens less than at constant volume"),
-        ({i for i in differs if i.startswith("ko_")}, "the paper's AF set is not fully given, and our membrane has no "
-                                                      "bending stiffness; not isolated"),
+        ({i for i in differs if i.startswith("ko_")}, "our cytoskeleton carries too little: the AF prestress "
+                                                      "collapses, AFs go slack, the plates tie few FAs"),
         ({"nuc_eps1_susp_comp"} if pinned else set(), "peak over elements, next to the pinned top pole "
                                                       "(cases.suspended.compression.pole_support)"),
         ({i for i in differs if i.startswith(("nuc_eps1", "cyto_shear"))},

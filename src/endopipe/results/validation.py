@@ -201,18 +201,28 @@ def _flat_vs_adherent(base: dict, runs_dir: Path, factor: float) -> dict:
                 verdict=NOT_COMPUTED if not np.isfinite(ratio) else (AGREES if ratio >= factor else DIFFERS))
 
 
+# the main quantities of a mesh convergence run: its force and the nucleus's strain, peak and p99
+MESH_REFINEMENT_QUANTITIES = ("reaction_force_at_max", "shear_force_pN", "nucleus_max_eps1", "nucleus_eps1_p99")
+
+
 def _mesh_refinement(changes_csv) -> tuple[float, str]:
+    """(the signed relative change of largest magnitude over the study's runs and
+    MESH_REFINEMENT_QUANTITIES on the last halving of the element size, every change named).
+
+    The paper (Section 2.5): nucleus strains increased by 3-4% when the element size was halved
+    to its mesh; ours is the study's last step (mesh.size_factor 2 -> 1: to the paper's density)."""
     if changes_csv is None or not Path(changes_csv).exists():
         return math.nan, "no mesh convergence study in this config (validation.mesh_convergence_study)"
     changes = pd.read_csv(changes_csv)
-    sub = changes[changes.quantity == "nucleus_max_eps1"]
+    sub = changes[changes.quantity.isin(MESH_REFINEMENT_QUANTITIES) & np.isfinite(changes.relative_change)]
     if sub.empty:
-        return math.nan, "the mesh convergence study has no nucleus_max_eps1"
+        return math.nan, f"the mesh convergence study has none of {', '.join(MESH_REFINEMENT_QUANTITIES)}"
     last = sub[sub.to_point == sub.to_point.iloc[-1]]
     worst = last.loc[last.relative_change.abs().idxmax()]
-    runs = ", ".join(f"{r.model}/{r.case}/{r.variant} {r.relative_change:+.3f}" for r in last.itertuples())
-    return (float(abs(worst.relative_change)),
-            f"largest |change| of nucleus_max_eps1 from {worst.from_point} to {worst.to_point}: {runs}")
+    runs = "; ".join(f"{r.model}/{r.case}/{r.variant} {r.quantity} {r.relative_change:+.4f}" for r in last.itertuples())
+    return (float(worst.relative_change),
+            f"largest relative change of the force and nucleus eps1 (peak, p99) from {worst.from_point} to "
+            f"{worst.to_point}: {worst.model}/{worst.case}/{worst.variant} {worst.quantity}; every change: {runs}")
 
 
 def _stiffening_rows(summary: pd.DataFrame, runs_dir: Path) -> list[dict]:

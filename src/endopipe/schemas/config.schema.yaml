@@ -1230,8 +1230,34 @@ properties:
         default: 0.1
         minimum: 0
         maximum: 10
+      expected_failures:
+        description: 'Study runs documented to fail (docs/limitations.md), the one list of them: "study/point" -> {runs: [model/case/variant, ...], reason}. The report, check.txt and the workflow''s last lines name them as expected; a study run that fails and is not listed here fails the final check, as a failed main run does.'
+        type: object
+        additionalProperties: false
+        x-name-pattern: a study point, study/point
+        patternProperties:
+          "^[A-Za-z0-9_]+/[A-Za-z0-9_.+-]+$":
+            description: The runs of one study point that fail, and why.
+            type: object
+            additionalProperties: false
+            required: [runs, reason]
+            properties:
+              runs:
+                description: The point's runs that fail, as model/case/variant.
+                type: array
+                minItems: 1
+                items:
+                  type: string
+                  pattern: '^[a-z]+/[a-z]+/[A-Za-z_]+$'
+                default: []
+              reason:
+                description: Why the run fails, with where it is documented.
+                type: string
+                minLength: 1
+                default: ""
+        default: {}
       required:
-        description: 'Ids of validation rows (targets and checks) whose verdict must be "agrees"; any other verdict, or a failed run, makes the final check rule fail after the report is written. Empty = nothing required.'
+        description: 'Ids of validation rows (targets and checks) whose verdict must be "agrees"; any other verdict, a failed main run or a study run that fails and is not in expected_failures makes the final check rule fail after the report is written. Empty = nothing required.'
         type: array
         items:
           type: string
