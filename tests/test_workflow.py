@@ -140,3 +140,37 @@ def test_bad_config_stops_before_any_job(repo):
     text = res.stdout + res.stderr
     assert "mesh.size_factor: 0" in text and "models[1]: 'cube'" in text
     assert "Job stats" not in text
+
+
+def test_a_config_error_is_printed_plainly_without_a_traceback(repo):
+    res = snakemake(repo, "--config", "mesh={size_factor: 0}")
+    text = res.stdout + res.stderr
+    assert res.returncode == 1
+    assert "endopipe: invalid configuration" in text and "mesh.size_factor: 0" in text
+    assert "WorkflowError" not in text and 'File "' not in text and "Traceback" not in text
+
+
+@pytest.mark.parametrize("target, message", [
+    ("results/runs/suspended/tension/hybird/status.json", "no variant 'hybird'; the variants: hybrid, no_AF"),
+    ("results/runs/sphere/tension/hybrid/status.json", "no model 'sphere'; the models: suspended, adherent"),
+    ("results/runs/flat/tension/hybrid/status.json", "model flat has no case 'tension'; its cases: compression"),
+    ("results/runs/suspended/tension/hybrid", "a run folder is not a target; give its status.json"),
+    ("results/ci/runs/suspended/tension/hybrid/status.json", "(e.g. results/ci: --configfile config/ci.yaml)"),
+    ("elsewhere/summary.csv", "not under this config's results_root (results/)"),
+    ("hybird", "no such rule; the rules: all, check"),
+])
+def test_a_mistyped_target_is_named_with_the_valid_names(repo, target, message):
+    res = snakemake(repo, target)
+    text = res.stdout + res.stderr
+    assert res.returncode == 1 and message in text, text
+    assert "MissingRuleException" not in text and "No rule to produce" not in text
+
+
+def test_a_target_after_configfile_is_named_as_a_target(repo, tmp_path):
+    run = tmp_path / "results" / "runs" / "suspended" / "tension" / "hybrid"
+    run.mkdir(parents=True)
+    (run / "status.json").write_text('{"model": "suspended", "case": "tension", "variant": "hybrid", "status": "converged"}')
+    res = snakemake(repo, "--configfile", "config/ci.yaml", str(run / "status.json"))
+    text = res.stdout + res.stderr
+    assert res.returncode == 1 and "this looks like a target" in text and "put targets before --configfile" in text
+    assert "unknown key" not in text

@@ -149,6 +149,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="relative difference below which a quantity counts as equal (default: %(default)g, round-off)")
     p.set_defaults(func=cmd_compare)
 
+    p = sub.add_parser("paper-table", help="print the paper's numbers beside ours as a Markdown table",
+                       description="Print the rows of the paper's numbers of a validation.csv (paper, ours, verdict) "
+                                   "as the Markdown table the README shows, and the line counting the verdicts.")
+    p.add_argument("validation", metavar="VALIDATION_CSV", help="e.g. results/validation.csv")
+    p.set_defaults(func=cmd_paper_table)
+
     p = sub.add_parser("check", help="fail when a run failed or a required verdict does not agree",
                        description="The final verdict of a pipeline run: exit 1 listing every failed run and every "
                                    "row of validation.required whose verdict is not 'agrees'; else write --out.")
@@ -385,6 +391,16 @@ def cmd_compare(args) -> int:
         write_csv(Path(args.out_csv), quantities)
     if args.out_config_csv:
         write_csv(Path(args.out_config_csv), configs)
+    return 0
+
+
+def cmd_paper_table(args) -> int:
+    _existing("VALIDATION_CSV", [args.validation])
+    import pandas as pd
+
+    from endopipe.results.paper_table import paper_table_markdown
+
+    sys.stdout.write(paper_table_markdown(pd.read_csv(args.validation, keep_default_na=False)))
     return 0
 
 

@@ -7,6 +7,7 @@
 
 import os
 import re
+import sys
 
 import endopipe
 from snakemake.exceptions import WorkflowError
@@ -14,6 +15,7 @@ from snakemake.exceptions import WorkflowError
 from endopipe.config import (ConfigError, canonical_json, config_digest, describe_layers, snakemake_layers,
                              validate_config, write_config)
 from endopipe.config.job_estimates import frame_priority, solve_runtime_min
+from endopipe.config.solve_reads import solve_reads
 from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
 # every model, case and knockout variant there is (endopipe.names; `MODELS` below is the config's)
 from endopipe.names import CASES, MODELS as ALL_MODELS, SHEAR_REFERENCE, SOLVE_ONLY_TOPOLOGY_KEYS, VARIANTS
@@ -23,6 +25,19 @@ from endopipe.names import CASES, MODELS as ALL_MODELS, SHEAR_REFERENCE, SOLVE_O
 # cores more threads only slow things down.
 ONE_THREAD = "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "
 
+def stop_with_config_error(message):
+    """Print a config error as it is (the list, the file, the fix) and exit with status 1."""
+    print(f"endopipe: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+# A run's file given after --configfile (meant as a target) is said so, before it is read as config.
+from endopipe.config.workflow_targets import configfile_problems, target_problems
+
+_configfile_problems = configfile_problems(workflow.config_settings.configfiles)
+if _configfile_problems:
+    stop_with_config_error("\n".join(_configfile_problems))
+
 # What Snakemake merged into `config`, in order: the configfile above, --configfile, --config.
 CONFIG_LAYERS = snakemake_layers(workflow.configfiles, workflow.config_settings.configfiles,
                                  workflow.config_settings.config)
@@ -30,8 +45,9 @@ try:
     CFG = validate_config(config, source=describe_layers(label for label, _ in CONFIG_LAYERS),
                           layers=CONFIG_LAYERS)
 except ConfigError as exc:
-    # the message ends with the file (or --config) each bad key is set in
-    raise WorkflowError(str(exc)) from None
+    # the message ends with the file (or --config) each bad key is set in; printed plainly (no
+    # Snakemake location line, no traceback), before any job, and the workflow exits with 1
+    stop_with_config_error(str(exc))
 
 # Experimental curves (data/experimental/README.md) are checked here too, before any job; the
 # report overlays the same folder's curves.
@@ -234,3 +250,26 @@ onsuccess:
 onerror:
     if os.path.exists(f"{MAIN}/report/index.html"):
         print(f"endopipe: the report (it lists what failed) is {MAIN}/report/index.html")
+
+
+def command_line_targets():
+    """The targets of the snakemake command line, as Snakemake's own parser reads them (none when
+    the workflow is run through the API)."""
+    if not os.path.basename(sys.argv[0]).startswith("snakemake") and "snakemake" not in sys.argv[0]:
+        return []
+    from snakemake.cli import get_argument_parser
+
+    try:
+        args, _ = get_argument_parser().parse_known_args(sys.argv[1:])
+    except SystemExit:
+        return []
+    return list(getattr(args, "targets", None) or [])
+
+
+def check_targets():
+    """Stop, before any job, on a target that names no rule and no output of this config (called
+    by the Snakefile once every rule is defined)."""
+    rules = {r.name for r in workflow.rules}
+    problems = target_problems(command_line_targets(), MAIN, CONFIGS, rules)
+    if problems:
+        stop_with_config_error("\n".join(problems))

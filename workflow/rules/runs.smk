@@ -30,7 +30,11 @@ rule solve:
     params:
         version=VERSION,
         config=lambda wildcards: resolved_config(wildcards.root),
-        sections=config_of("materials", "mesh", "topology", "cases", "solver"),
+        # what this solve reads: the materials of the families its variant keeps, its model's cases
+        # (an AF change reruns no no_AF or no_CSK solve; endopipe.config.solve_reads)
+        sections=lambda wildcards: digest_of({"geometry": _config_read(CONFIGS[wildcards.root], wildcards.model, ())["geometry"],
+                                              **solve_reads(CONFIGS[wildcards.root], wildcards.model, wildcards.case,
+                                                            wildcards.variant)}),
         shear=lambda wildcards, input: f"--shear-reference {input.shear_reference}" if "shear_reference" in input.keys() else "",
         out_dir=lambda wildcards: f"{wildcards.root}/runs/{wildcards.model}/{wildcards.case}/{wildcards.variant}",
     threads: 1
