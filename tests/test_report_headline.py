@@ -175,7 +175,7 @@ def test_the_report_opens_with_the_papers_citation(tmp_path):
     assert PAPER["title"] == "Finite Element Simulations of Mechanical Behaviour of Endothelial Cells"
     assert top.startswith(f"endopipe report Reproduces: Jakka V. V. S. V., Bursa J. {PAPER['title']} "
                           "(Research Article). BioMed Research International 2021, article 8847372, "
-                          "doi:10.1155/2021/8847372.")
+                          "doi:10.1155/2021/8847372")
 
 
 def test_the_citation_is_the_same_everywhere(repo):
@@ -233,7 +233,7 @@ def test_study_plot_legend_names_each_panels_colours():
     assert set(legend) == {"suspended/compression/hybrid", "suspended/tension/hybrid"}
     assert len(set(legend.values())) == 2  # two runs, two styles
     panels = {ax.get_title(): ax for ax in fig.axes}
-    assert "secant_modulus (Pa)" in panels
+    assert "secant_modulus (Pa)\nlargest change from the first point 4.0%" in panels
     for ax in panels.values():
         for line in ax.get_lines():
             assert legend[line.get_label()] == (to_rgba(line.get_color()), line.get_marker()), (ax.get_title(),
@@ -264,3 +264,26 @@ def test_knockout_reasons_name_the_measured_mechanisms_with_their_figures(tmp_pa
     why = {r[0].split(":")[0]: r[4] for r in _rows(compact)[1:]}["ko_susp_tens_noaf"]
     assert why == ("the AF prestress collapses (AFs keep 9% of it, FAs retract 0.83 um); 17 AFs slack at the end; "
                    "0 FAs tied to a plate"), why
+
+
+def test_a_categorical_study_plot_has_points_no_lines_marks_failures_and_keeps_small_changes_small():
+    """Readings are categories: points, not lines between them; a failed run is a red cross;
+    a dimensionless quantity has no "(1)"; a 1% change does not fill the panel."""
+    cfg = validate_config({"studies": {"r": {"runs": ["suspended/tension/hybrid"],
+                                             "points": {"default": {}, "mt_single_beam": {"topology.mt_element": "single_beam"},
+                                                        "af_36": {"topology.af_pairs": "layers_and_verticals"}}}}})
+    rows = []
+    for point, value, ok in (("default", 0.20, 1.0), ("mt_single_beam", None, 0.0), ("af_36", 0.202, 1.0)):
+        rows.append((point, point, "suspended", "tension", "hybrid", "converged", ok, "1"))
+        if value is not None:
+            rows.append((point, point, "suspended", "tension", "hybrid", "nucleus_max_eps1", value, "1"))
+    table = pd.DataFrame(rows, columns=["point", "swept_value", "model", "case", "variant", "quantity", "value", "unit"])
+    fig = study_figure(cfg, "r", table)
+    (ax,) = [a for a in fig.axes if a.get_title().startswith("nucleus_max_eps1")]
+    assert ax.get_title() == "nucleus_max_eps1\nlargest change from the first point 1.0%"
+    data = [line for line in ax.get_lines() if line.get_label() == "suspended/tension/hybrid"]
+    assert data and all(line.get_linestyle() == "None" for line in data)
+    crosses = [line for line in ax.get_lines() if line.get_marker() == "x"]
+    assert len(crosses) == 1 and crosses[0].get_xdata()[0] == 1  # the mt_single_beam point
+    lo, hi = ax.get_ylim()
+    assert hi - lo >= 0.1 * 0.202 - 1e-12

@@ -27,29 +27,80 @@ def _curve_of(run_dir: Path):
     return partial, partial is not None
 
 
+# the paper's numbers a force curve shows: (model, case) -> [(target id, variant)]; the forces at
+# the end of the load, and the knockout ratios as the paper's ratio times our hybrid's force
+CURVE_PAPER_FORCES = {("suspended", "tension"): ["tens_force_max"], ("flat", "shear"): ["shear_force_flat"]}
+OVERLAP_RTOL = 1e-3  # curves closer than this (relative to the force range) are drawn as one and named
+
+
+def _paper_marks(model: str, case: str) -> tuple[list[dict], list[dict]]:
+    """(the paper's end forces of this model and case, its knockout ratios), as paper_targets rows."""
+    from endopipe.config.targets import paper_targets
+
+    targets = paper_targets()
+    forces = [t for t in targets if t["id"] in CURVE_PAPER_FORCES.get((model, case), [])]
+    ratios = [t for t in targets if (t["model"], t["case"]) == (model, case) and t["quantity"] == "force_ratio_to_hybrid"]
+    return forces, ratios
+
+
+def _same_curve(a, b) -> bool:
+    """True if curve b lies on curve a within OVERLAP_RTOL of a's force range."""
+    import numpy as np
+
+    x = np.asarray(a["deformation_1"], float)
+    span = float(np.ptp(a["force_pN"])) or 1.0
+    common = (x >= float(b["deformation_1"].min())) & (x <= float(b["deformation_1"].max()))
+    if common.sum() < 2 or abs(float(a["deformation_1"].max()) - float(b["deformation_1"].max())) > 1e-6:
+        return False
+    other = np.interp(x[common], b["deformation_1"], b["force_pN"])
+    return bool(np.abs(other - np.asarray(a["force_pN"], float)[common]).max() <= OVERLAP_RTOL * span)
+
+
 def curves_figure(results: Path, model: str, case: str, variants, experimental, out: Path, model_diameter_um) -> list[str]:
-    """Force against deformation for every variant of one (model, case); returns notes."""
+    """Force against deformation for every variant of one (model, case), with the paper's numbers
+    that belong to it (its end force as a star, its knockout ratios as dashes at its load) and
+    curves that lie on an earlier one named in the legend and drawn hollow; returns notes."""
     from matplotlib.figure import Figure
+
+    from endopipe.results.validation import PAPER_LOAD
 
     fig = Figure(figsize=(6.4, 4.0), dpi=100, layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
     notes = []
     hybrid = None
+    drawn = {}
     for v in variants:
         curve, partial = _curve_of(results / "runs" / model / case / v)
         if curve is None:
             notes.append(f"{v}: no curve")
             continue
-        ax.plot(curve["deformation_1"], curve["force_pN"] / 1e3, "-" if not partial else ":", marker=".", ms=3,
-                color=VARIANT_COLOURS[v], label=v + (" (failed: partial)" if partial else ""))
+        on = next((w for w, c in drawn.items() if not partial and _same_curve(c, curve)), None)
+        label = v + (" (failed: partial)" if partial else "") + (f" (= {on} to 0.1%)" if on else "")
+        ax.plot(curve["deformation_1"], curve["force_pN"] / 1e3, "--" if on else ("-" if not partial else ":"),
+                marker="o" if on else ".", ms=6 if on else 3, mfc="none" if on else None,
+                color=VARIANT_COLOURS[v], label=label)
+        if on:
+            notes.append(f"{v} lies on {on} (within {OVERLAP_RTOL:.1%} of the force range)")
+        if not partial:
+            drawn[v] = curve
         if v == "hybrid" and not partial:
             hybrid = curve
     notes += _experimental_curves(ax, model, case, experimental, hybrid, model_diameter_um)
+    forces, ratios = _paper_marks(model, case)
+    load = PAPER_LOAD.get(case)
+    for t in forces:
+        ax.plot(load, float(t["value"]) / 1e3, "k*", ms=12, label=f"paper: {float(t['value']):g} {t['unit']} ({t['id']})")
+    if hybrid is not None and load is not None and ratios:
+        h = float(hybrid["force_pN"].iloc[-1])
+        for t in ratios:
+            ax.plot(load, float(t["value"]) * h / 1e3, "_", ms=16, mew=2, color=VARIANT_COLOURS[t["variant"]],
+                    label=f"paper: {t['variant']} = {float(t['value']):g} x our hybrid")
     ax.set_xlabel(DEFORMATION_LABELS[case])
     ax.set_ylabel("reaction force (nN)")
-    ax.set_title(f"{model} {case}: every knockout")
+    ax.set_title(f"{model} {case}: " + ("every knockout" if len(variants) > 1 else
+                                       f"{', '.join(variants)} only (the config runs no knockout of this case)"))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     write_figure(fig, out)
     return notes
 

@@ -110,21 +110,40 @@ def study_figure(cfg: dict, study: str, table: pd.DataFrame):
     key = (spec.get("sweep") or {}).get("key", "") or "point"
     drawn = table[table.quantity.isin(present)]
     styles = run_styles(zip(drawn["model"], drawn["case"], drawn["variant"]))
+    failed = _failed_points(table, points)
+    n_runs = max(len(styles), 1)
     for i, q in enumerate(present):
         ax = fig.add_subplot(rows, cols, i + 1)
         sub = table[table.quantity == q]
-        for (m, c, v), grp in sub.groupby(["model", "case", "variant"], sort=True):
-            ys = [grp[grp.point == p]["value"].astype(float).iloc[0] if (grp.point == p).any() else np.nan for p in points]
+        largest = 0.0
+        for k, ((m, c, v), grp) in enumerate(sub.groupby(["model", "case", "variant"], sort=True)):
+            ys = np.array([grp[grp.point == p]["value"].astype(float).iloc[0] if (grp.point == p).any() else np.nan
+                           for p in points])
             colour, marker = styles[(m, c, v)]
-            ax.plot(x, ys, "-", marker=marker, color=colour, label=f"{m}/{c}/{v}")
-        unit = sub["unit"].iloc[0]
-        ax.set_title(f"{q} ({unit})", fontsize=9)
+            if numeric:
+                ax.plot(x, ys, "-", marker=marker, color=colour, label=f"{m}/{c}/{v}")
+            else:  # categorical: points side by side, no line between readings
+                shift = 0.12 * (k - (n_runs - 1) / 2) if n_runs > 1 else 0.0
+                ax.plot([xi + shift for xi in x], ys, linestyle="none", marker=marker, ms=6, color=colour,
+                        label=f"{m}/{c}/{v}")
+            finite = ys[np.isfinite(ys)]
+            if finite.size > 1 and finite[0] != 0:
+                largest = max(largest, float(np.abs(finite / finite[0] - 1.0).max()))
+        for xi, p in zip(x, points):  # a point where a run of this panel failed: a red cross at the bottom
+            if any(failed.get((p, run)) for run in {tuple(r) for r in sub[["model", "case", "variant"]].values}):
+                ax.plot(xi, 0.02, "x", color="#d62728", ms=9, mew=2, transform=ax.get_xaxis_transform(), clip_on=False)
+        _keep_small_changes_small(ax, sub["value"].astype(float))
+        unit = str(sub["unit"].iloc[0])
+        ax.set_title(f"{q}" + ("" if unit in ("1", "") else f" ({unit})")
+                     + f"\nlargest change from the first point {largest:.1%}", fontsize=8)
         ax.set_xlabel(key, fontsize=8)
         if not numeric:  # categorical: one tick per point, tilted when the names are long
             long = max(len(str(p)) for p in points) > 10
             ax.set_xticks(x, [str(p) for p in points], fontsize=7, rotation=25 if long else 0,
                           ha="right" if long else "center")
         ax.grid(alpha=0.3)
+    if any(failed.values()):
+        fig.text(0.01, 0.01, "red x: a run failed at this point (no value)", fontsize=7, color="#d62728")
     if styles:
         from matplotlib.lines import Line2D
 
@@ -134,6 +153,25 @@ def study_figure(cfg: dict, study: str, table: pd.DataFrame):
         fig.add_subplot(1, 1, 1).text(0.5, 0.5, "no plotted quantity was computed", ha="center")
     fig.suptitle(f"study {study}: {spec.get('description', '')}", fontsize=10)
     return fig
+
+
+def _failed_points(table: pd.DataFrame, points) -> dict:
+    """{(point, (model, case, variant)): True} where the run did not converge at that point."""
+    conv = table[table.quantity == "converged"]
+    return {(r.point, (r.model, r.case, r.variant)): float(r.value) != 1.0 for r in conv.itertuples()}
+
+
+def _keep_small_changes_small(ax, values: pd.Series, floor: float = 0.1) -> None:
+    """Widen the y range to at least `floor` x the largest |value| around the values, so that a
+    change of 2% does not fill the panel."""
+    finite = values[np.isfinite(values)]
+    if finite.empty:
+        return
+    lo, hi = float(finite.min()), float(finite.max())
+    need = floor * max(abs(lo), abs(hi))
+    if hi - lo < need:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - 0.5 * need, mid + 0.5 * need)
 
 
 def collect_study(cfg: dict, study: str, point_summaries, out_csv, out_changes_csv, out_png) -> pd.DataFrame:
