@@ -245,3 +245,20 @@ def test_a_changed_mesh_key_reruns_the_mesh_only_with_a_short_reason(small_workf
     assert _planned(small_workflow, "geometry={flat: {edge_um: 13.0}}") == (set(), [])
     # the same value written as an int is no change
     assert _planned(small_workflow, "mesh={size_factor: 1}") == (set(), [])
+
+
+def test_a_bad_main_value_does_not_cascade_into_the_study_points_that_scale_it():
+    """A negative cytoplasm modulus is one problem, at the key the user set; the points that scale
+    that modulus ({times: 0.5}) are not blamed for it."""
+    from endopipe.config import ConfigError, validate_config
+
+    studies = {"moduli": {"runs": ["flat/biaxial/hybrid"],
+                          "points": {"half": {"materials.cytoplasm.shear_modulus_Pa": {"times": 0.5}}}}}
+    with pytest.raises(ConfigError) as err:
+        validate_config({"materials": {"cytoplasm": {"shear_modulus_Pa": -1.0}}, "studies": studies})
+    assert err.value.problems == ["materials.cytoplasm.shear_modulus_Pa: -1.0 -- must be > 0"]
+    # a study's own mistake is still its own
+    with pytest.raises(ConfigError) as err:
+        validate_config({"studies": {"moduli": {**studies["moduli"], "points": {
+            "neg": {"materials.cytoplasm.shear_modulus_Pa": {"times": -1.0}}}}}})
+    assert any(p.startswith("studies.moduli.points.neg") for p in err.value.problems)

@@ -181,11 +181,14 @@ def study_problems(cfg: dict) -> list[str]:
     problems: list[str] = []
     leaves = config_leaf_paths()
     # A problem of the main config is reported once, not again for every study point that inherits it.
+    # A point's problem at a key the main config already gets wrong (e.g. a scaled modulus that is
+    # negative because the main one is) is that problem again, not one of the study's.
     try:
         check_config(_base_config(cfg))
         inherited: set[str] = set()
     except ConfigError as exc:
         inherited = set(exc.problems)
+    inherited_keys = {_problem_key(p) for p in inherited}
     for name, spec in (cfg.get("studies") or {}).items():
         where = f"studies.{name}"
         if not spec.get("enabled", True):
@@ -241,9 +244,16 @@ def study_problems(cfg: dict) -> list[str]:
             except ConfigError as exc:
                 for p in exc.problems:
                     line = f"{_point_label(where, spec, point, value, p)} -- gives an invalid config: {p}"
-                    if p not in inherited and line not in problems:  # an override's problem is shared by every point
+                    if p in inherited or _problem_key(p) in inherited_keys:
+                        continue
+                    if line not in problems:  # an override's problem is shared by every point
                         problems.append(line)
     return problems
+
+
+def _problem_key(problem: str) -> str:
+    """The dotted key a config problem line starts with ('materials.x.y: -1.0 -- ...' -> 'materials.x.y')."""
+    return problem.split(":", 1)[0].strip()
 
 
 def _key_hint(key: str, leaves) -> str:

@@ -161,20 +161,33 @@ def strains_section(results: Path, out: Path, status: pd.DataFrame) -> tuple[str
     return "".join(parts), warnings
 
 
+def _paper_strains(model: str, case: str) -> dict:
+    """{quantity: the paper's value} of the strain targets of model/case (hybrid)."""
+    from endopipe.config.targets import paper_targets
+
+    return {t["quantity"]: float(t["value"]) for t in paper_targets()
+            if (t["model"], t["case"], t["variant"]) == (model, case, "hybrid")
+            and t["quantity"] in ("nucleus_max_eps1", "cytoplasm_max_shear_strain")}
+
+
 def _strain_pictures(results: Path, out: Path, model: str, case: str) -> tuple[list[str], list[str]]:
     """The strain pictures of one hybrid run's final state."""
     final = results / "runs" / model / case / "hybrid" / "final.vtu"
     figures, warnings = [], []
+    paper = _paper_strains(model, case)
     for field, label in (("eps1_log_max", "eps1"), ("eps3_log_min", "eps3")):
         png = out / "figures" / f"nucleus_{model}_{case}_{label}.png"
-        err = try_render(render_nucleus_strain, final, field, png, title=f"{model} {case} hybrid: nucleus {label}")
+        mark = f" (paper's peak: {paper['nucleus_max_eps1']:g})" if label == "eps1" and "nucleus_max_eps1" in paper else ""
+        err = try_render(render_nucleus_strain, final, field, png, title=f"{model} {case} hybrid: nucleus {label}{mark}")
         if err:
             warnings.append(f"nucleus {label} of {model}/{case}: {err}")
         else:
             figures.append(figure_html(png.relative_to(out).as_posix(), f"{model} {case}: nucleus {label}"))
     if case == "shear":
         png = out / "figures" / f"cytoplasm_shear_{model}.png"
-        err = try_render(render_cytoplasm_shear, final, png)
+        shear = paper.get("cytoplasm_max_shear_strain")
+        err = try_render(render_cytoplasm_shear, final, png,
+                         title_note=f" (paper's peak: {shear:g})" if shear is not None else "")
         if err:
             warnings.append(f"cytoplasm shear of {model}: {err}")
         else:

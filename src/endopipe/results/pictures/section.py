@@ -19,7 +19,7 @@ _AXES = {"x": 0, "y": 1, "z": 2}
 
 def render_cytoplasm_shear(vtu_path, out_png, *, plane_axis="y", plane_position_um=None, field=SHEAR_FIELD,
                            title=None, deformed=True, clim=None, z_exag=None, show_reference=True,
-                           show_nucleus_field=False, cmap=CMAP, run=None) -> tuple[float, float]:
+                           show_nucleus_field=False, cmap=CMAP, run=None, title_note="") -> tuple[float, float]:
     """Cytoplasm shear strain on the vertical section through the cell centre.
 
     The section is the material plane y = y_centre (plane_axis 'y'; 'x' gives x = x_centre) of
@@ -76,7 +76,7 @@ def render_cytoplasm_shear(vtu_path, out_png, *, plane_axis="y", plane_position_
     state = "deformed" if deformed else "reference configuration"
     head = title if title is not None else (f"{title_head(vtu_path, run)} ({state}): {what} "
                                             f"{FIELD_DESCRIPTIONS.get(field, field)}, "
-                                            f"section {plane_axis} = {centre:.2f} µm")
+                                            f"section {plane_axis} = {centre:.2f} µm") + title_note
     note = exaggeration_note(exag)
     fig.suptitle(head + (f"\n{note}" if note and "exaggerat" not in head else ""), fontsize=10,
                  y=1.0 - 0.05 / height_in, va="top")
