@@ -253,7 +253,7 @@ studies:
       frictionless_pole_pinned: {cases.suspended.compression.pole_support: pinned, cases.suspended.compression.plate_contact: frictionless}
       frictionless_pole_free: {cases.suspended.compression.pole_support: free, cases.suspended.compression.plate_contact: frictionless}
       held_plates_pole_free: {cases.suspended.compression.pole_support: free, cases.suspended.compression.plate_contact: held}
-    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN, IF_max_force_pN, newton_iterations]
+    quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, nucleus_eps1_p99, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN, IF_max_force_pN, newton_iterations]
   flat_compression_membrane:       # why our flat nucleus strain is about a third of the paper's 0.25
     description: Flat compression (faces sliding, no cytoskeleton) against the membrane's shear modulus, which holds the slab's lateral expansion.
     runs: [flat/compression/no_CSK]  # hybrid with a softer membrane fails at 46-54% (sliding faces, size factor 2)

@@ -298,3 +298,16 @@ def test_report_has_the_section_after_the_knockouts(tmp_path):
     page = build_report(cfg, tree, tree / "report", experimental_dir=tree / "experimental").read_text()
     assert re.search(r"id='knockouts'.*id='readings'.*id='strains'", page, re.S)
     assert "lowest any reading reaches: 0.706 (axis_along_diameter)" in page
+
+
+def test_the_supports_sentence_sets_the_default_plates_beside_each_support_reading():
+    cfg = validate_config({})
+    frame = _frame(_point("default", case="compression", no_csk=0.76, force_pN=33600.0)
+                   + _point("frictionless_pole_pinned", case="compression", no_csk=0.81, force_pN=31970.0)
+                   + _point("held_plates_pole_free", case="compression", hybrid_failed=True))
+    sentence = _sentence(claim_sentences(readings_table([frame]), cfg), "The plates in compression")
+    assert sentence.startswith("The plates in compression: the default (bonded plates, pole free) gives 33.6 nN, "
+                               "nucleus eps1 0.25")
+    assert "frictionless_pole_pinned: 31.97 nN" in sentence and "no_CSK/hybrid 0.81" in sentence
+    assert "held_plates_pole_free: the hybrid failed (compression/hybrid)" in sentence
+    assert "frictionless_pole_free" not in sentence  # not run: not named

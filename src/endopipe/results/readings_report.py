@@ -66,7 +66,14 @@ COLUMNS = [
     ("compression: no_AF/hybrid", "run", "compression", "no_AF", "force_ratio_to_hybrid", 1.0),
     ("compression: no_CSK/hybrid", "run", "compression", "no_CSK", "force_ratio_to_hybrid", 1.0),
     ("compression: nucleus eps1", "run", "compression", "hybrid", "nucleus_max_eps1", 1.0),
+    ("compression: nucleus eps1 p99", "run", "compression", "hybrid", "nucleus_eps1_p99", 1.0),
+    ("compression: FAs tied to a plate", "run", "compression", "hybrid", "fa_bonded_count", 1.0),
 ]
+# the readings of the suspended compression's supports (study readings_compression) against the
+# default, bonded plates with the pole free: point name -> what it is
+SUPPORT_READINGS = {"frictionless_pole_pinned": "frictionless plates, the top pole pinned (the default before)",
+                    "frictionless_pole_free": "frictionless plates, the pole free",
+                    "held_plates_pole_free": "held plates, the pole free (the paper's literal reading)"}
 TABLE_COLUMNS = ["reading", "what it changes", PRESTRESS_CASE, *[c[0] for c in COLUMNS],
                  "converged runs", "failed runs"]
 RATIO_COLUMN = {(c[2], c[3]): c[0] for c in COLUMNS if c[4] == "force_ratio_to_hybrid"}
@@ -152,10 +159,38 @@ def claim_sentences(table: pd.DataFrame, cfg: dict) -> list[str]:
     ours = _readings(table)
     if not len(ours):
         return [NOT_RUN]
+    supports = _supports_sentence(ours, cfg)
     return [_claim_mt_balance(ours), _claim_shape_stability(ours), _claim_mt_tension(ours),
             *[_claim_ratio(table, cfg, case, variant)
               for case, variant in (("tension", "no_CSK"), ("compression", "no_CSK"),
-                                    ("tension", "no_AF"), ("compression", "no_AF"))]]
+                                    ("tension", "no_AF"), ("compression", "no_AF"))],
+            *([supports] if supports else [])]
+
+
+def _supports_sentence(ours: pd.DataFrame, cfg: dict) -> str:
+    """What the plates' reading changes in compression: the default (its plates and pole as the
+    config has them) against each support reading run, force, nucleus eps1 (peak, p99) and the
+    no_CSK ratio; '' when no support reading was run."""
+    by_name = ours.set_index("reading")
+    if "default" not in by_name.index:
+        return ""
+    cols = ("compression: force at 50% (nN)", "compression: nucleus eps1", "compression: nucleus eps1 p99",
+            "compression: no_CSK/hybrid")
+
+    def figures(name):
+        r = by_name.loc[name]
+        if not np.isfinite(r[cols[0]]):
+            return f"{name}: the hybrid failed ({r['failed runs']})"
+        p99 = f" (p99 {r[cols[2]]:.3g})" if np.isfinite(r[cols[2]]) else ""
+        return f"{name}: {r[cols[0]]:.4g} nN, nucleus eps1 {r[cols[1]]:.3g}{p99}, no_CSK/hybrid {r[cols[3]]:.3g}"
+
+    others = [n for n in SUPPORT_READINGS if n in by_name.index]
+    if not others:
+        return ""
+    c = cfg["cases"]["suspended"]["compression"]
+    return (f"The plates in compression: the default ({c['plate_contact']} plates, pole {c['pole_support']}) gives "
+            f"{figures('default').split(': ', 1)[1]}; against it "
+            + "; ".join(f"{figures(n)} ({SUPPORT_READINGS[n]})" for n in others) + ".")
 
 
 def _claim_mt_balance(ours: pd.DataFrame) -> str:
