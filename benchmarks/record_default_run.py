@@ -41,6 +41,9 @@ def main(argv=None) -> int:
     ap.add_argument("--log", type=Path, required=True, help="Snakemake's output of the run")
     ap.add_argument("--start", type=float, required=True, help="Unix time the run started (s)")
     ap.add_argument("--end", type=float, required=True, help="Unix time the run ended (s)")
+    ap.add_argument("--solve-commit", default=None,
+                    help="the commit the solves ran (when the tables, validation and report were made again on a "
+                         "later commit with the same fem, job and frame code); default: the workdir's HEAD")
     args = ap.parse_args(argv)
     results = args.workdir / "results"
     for name in ("validation.csv", "check.txt"):
@@ -64,6 +67,7 @@ def main(argv=None) -> int:
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=args.workdir, capture_output=True, text=True).stdout.strip()
     record = {
         "commit": commit,
+        "solve_commit": args.solve_commit or commit,
         "command": "snakemake -j2",
         "wall_time_s": round(args.end - args.start, 1),
         "solves": len(rows), "solves_converged": sum(r["status"] == "converged" for r in rows),
