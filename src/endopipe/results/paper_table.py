@@ -18,7 +18,7 @@ def _value(text, unit: str) -> str:
     number = pd.to_numeric(pd.Series([text]), errors="coerce").iloc[0]
     if not math.isfinite(number):
         return ""
-    shown = f"{number:.4g}"
+    shown = f"{float(f'{number:.4g}'):.6g}"  # 4 significant digits, no exponent below 1e6
     return shown + ("" if unit in ("1", "") else f" {unit}")
 
 
