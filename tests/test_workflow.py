@@ -174,3 +174,31 @@ def test_a_target_after_configfile_is_named_as_a_target(repo, tmp_path):
     text = res.stdout + res.stderr
     assert res.returncode == 1 and "this looks like a target" in text and "put targets before --configfile" in text
     assert "unknown key" not in text
+
+
+def test_an_actin_change_reruns_only_the_runs_with_actin(repo, tmp_path):
+    """A dry run after changing the AF prestrain schedules the hybrid, no_MT and no_IF solves and
+    no no_AF or no_CSK one (their rerun trigger covers the materials their variant keeps).  Every
+    output of a one-model tree is made up to date first (files created, then `--touch`)."""
+    listed = subprocess.run(["git", "ls-files", "-z"], cwd=repo, capture_output=True, check=True).stdout
+    for name in filter(None, listed.decode().split("\0")):
+        if (repo / name).is_file():
+            (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(repo / name, tmp_path / name)
+    (tmp_path / "t.yaml").write_text("results_root: results/t\nmodels: [suspended]\n")
+    base = [sys.executable, "-m", "snakemake", "--cores", "1", "results/t/summary.csv", "--configfile", "t.yaml"]
+
+    def run(*args):
+        return subprocess.run([*base, *args], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+
+    summary = run("--summary")
+    assert summary.returncode == 0, summary.stderr
+    for line in summary.stdout.splitlines()[1:]:
+        path = tmp_path / line.split("\t")[0]
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.touch()
+    assert run("--touch").returncode == 0
+    changed = run("--dry-run", "--config", "materials={actin_filament: {prestrain: -0.12}}")
+    assert changed.returncode == 0, changed.stderr
+    solves = set(re.findall(r"model=suspended, case=(\w+), variant=(\w+)", changed.stdout))
+    assert solves == {(c, v) for c in ("compression", "tension") for v in ("hybrid", "no_MT", "no_IF")}, solves
