@@ -41,7 +41,7 @@ def test_compare_lists_what_differs_with_relative_changes_and_config_keys(tmp_pa
     configs = pd.read_csv(out_config)
     assert configs.values.tolist() == [["materials.actin_filament.prestrain", -0.24, -0.12]]
     assert "materials.actin_filament.prestrain: -0.24 -> -0.12" in text
-    assert "reaction_force_at_max: 1000 -> 1100 pN (+10.00%)" in text and "shear_force_pN: absent -> 5 pN" in text
+    assert "reaction_force_at_max: 1000 -> 1100 pN (+10.00%)" in text and "flat/shear/hybrid: only in B (1 quantities)" in text
     # a tighter rtol than the round-off lists the strain too
     main(["compare", str(a), str(b), "--rtol", "0", "--out-csv", str(out)])
     assert "nucleus_max_eps1" in set(pd.read_csv(out)["quantity"])

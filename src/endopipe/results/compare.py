@@ -64,14 +64,20 @@ def compare_quantities(tree_a, tree_b, rtol: float = 1e-9, atol: float = 0.0) ->
     return pd.DataFrame(rows, columns=QUANTITY_COLUMNS).sort_values(KEY, kind="stable").reset_index(drop=True)
 
 
+# what a tree's runs do not read: its folder, and the workflow's studies and validation (a study
+# point's tree has none of its own)
+NOT_COMPARED = ("results_root", "studies", "validation")
+
+
 def compare_configs(tree_a, tree_b) -> pd.DataFrame:
     """The config keys (dotted paths) whose values differ between the trees' config.resolved.yaml
-    (CONFIG_COLUMNS; empty when either tree has none).  results_root is left out: it always differs."""
+    (CONFIG_COLUMNS; empty when either tree has none), but for the sections of NOT_COMPARED."""
     paths = [Path(t) / "config.resolved.yaml" for t in (tree_a, tree_b)]
     if not all(p.exists() for p in paths):
         return pd.DataFrame(columns=CONFIG_COLUMNS)
-    fa, fb = (_flat(yaml.safe_load(p.read_text())) for p in paths)
-    keys = [k for k in dict.fromkeys([*fa, *fb]) if k != "results_root" and fa.get(k) != fb.get(k)]
+    fa, fb = ({k: v for k, v in _flat(yaml.safe_load(p.read_text())).items() if k.split(".")[0] not in NOT_COMPARED}
+              for p in paths)
+    keys = [k for k in dict.fromkeys([*fa, *fb]) if fa.get(k) != fb.get(k)]
     return pd.DataFrame([{"key": k, "value_a": fa.get(k, ""), "value_b": fb.get(k, "")} for k in keys],
                         columns=CONFIG_COLUMNS)
 
@@ -82,7 +88,7 @@ def format_comparison(quantities: pd.DataFrame, configs: pd.DataFrame, tree_a, t
     if not configs_found:
         lines.append("config: not compared (a tree has no config.resolved.yaml)")
     elif configs.empty:
-        lines.append("config: the same (but for results_root)")
+        lines.append("config: the same (results_root, studies and validation not compared)")
     else:
         lines.append(f"config keys that differ ({len(configs)}):")
         lines += [f"  {r.key}: {r.value_a!r} -> {r.value_b!r}" for r in configs.itertuples()]
@@ -91,12 +97,20 @@ def format_comparison(quantities: pd.DataFrame, configs: pd.DataFrame, tree_a, t
         return "\n".join(lines) + "\n"
     lines.append(f"quantities that differ ({len(quantities)}, in {quantities.groupby(KEY[:3]).ngroups} runs):")
     for (model, case, variant), group in quantities.groupby(KEY[:3], sort=False):
-        lines.append(f"  {model}/{case}/{variant}")
-        for r in group.itertuples():
-            unit = "" if str(r.unit) in ("1", "nan") else f" {r.unit}"
-            rel = f" ({r.relative_change:+.2%})" if math.isfinite(r.relative_change) else ""
-            lines.append(f"    {r.quantity}: {_num(r.value_a)} -> {_num(r.value_b)}{unit}{rel}")
+        for side, absent in (("A", "value_b"), ("B", "value_a")):
+            if group[absent].isna().all():  # a run of one tree only: one line, not every quantity
+                lines.append(f"  {model}/{case}/{variant}: only in {side} ({len(group)} quantities)")
+                break
+        else:
+            lines.append(f"  {model}/{case}/{variant}")
+            lines += [_quantity_line(r) for r in group.itertuples()]
     return "\n".join(lines) + "\n"
+
+
+def _quantity_line(r) -> str:
+    unit = "" if str(r.unit) in ("1", "nan") else f" {r.unit}"
+    rel = f" ({r.relative_change:+.2%})" if math.isfinite(r.relative_change) else ""
+    return f"    {r.quantity}: {_num(r.value_a)} -> {_num(r.value_b)}{unit}{rel}"
 
 
 def _num(v: float) -> str:
