@@ -10,7 +10,6 @@ import re
 import sys
 
 import endopipe
-from snakemake.exceptions import WorkflowError
 
 from endopipe.config import (ConfigError, canonical_json, config_digest, describe_layers, snakemake_layers,
                              validate_config, write_config)
@@ -57,7 +56,7 @@ from endopipe.results.experimental import ExperimentalCurveError, validate_exper
 try:
     EXPERIMENTAL_CURVES = validate_experimental_dir(EXPERIMENTAL_DIR)
 except ExperimentalCurveError as exc:
-    raise WorkflowError(f"{exc}\nFix or remove the file(s) above in {EXPERIMENTAL_DIR}/.") from None
+    stop_with_config_error(f"{exc}\nFix or remove the file(s) above in {EXPERIMENTAL_DIR}/.")
 
 EXPERIMENTAL_FILES = sorted(str(c.path) for c in EXPERIMENTAL_CURVES)
 
