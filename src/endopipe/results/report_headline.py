@@ -68,7 +68,7 @@ def _verdict_box(cfg: dict, validation: pd.DataFrame, status: pd.DataFrame, runs
     expected = "" if counts is None or counts["expected"].empty else (
         "<div class='meta'><b>Study runs documented to fail</b> (<code>validation.expected_failures</code>):<ul>"
         + "".join(f"<li>{escape_html(run_name(r))} (points {escape_html(r.points)}): failed at step "
-                  f"{escape_html(r.step)}, load fraction {escape_html(r.load_fraction)}; expected: "
+                  f"{escape_html(r.step)}, load fraction {_fraction(r.load_fraction)}; expected: "
                   f"{escape_html(r.expected_reason)}</li>" for r in counts["expected"].itertuples())
         + "</ul></div>")
     stale = "" if counts is None or counts["stale"].empty else (
@@ -83,12 +83,18 @@ def _verdict_box(cfg: dict, validation: pd.DataFrame, status: pd.DataFrame, runs
              f"{escape_html(r.step)}, load fraction {escape_html(r.load_fraction)}: {escape_html(r.message)}</li>"
              for r in failed.itertuples()]
     lines += [f"<li>study run <b>{escape_html(run_name(r))}</b> (points {escape_html(r.points)}) FAILED, not documented "
-              f"to: step {escape_html(r.step)}, load fraction {escape_html(r.load_fraction)}: "
+              f"to: step {escape_html(r.step)}, load fraction {_fraction(r.load_fraction)}: "
               f"{escape_html(r.message or r.status)}</li>" for r in unexpected]
     lines += [f"<li>required check <b>{escape_html(rid)}</b>: {escape_html(by_id.get(rid, 'no such row'))}</li>"
               for rid in req_bad]
     return (f"<div class='fail'><b>This pipeline run did not pass.</b> {escape_html(runs)} "
             f"{escape_html(required_line)}<ul>{''.join(lines)}</ul></div>" + expected + stale)
+
+
+def _fraction(value) -> str:
+    """A load fraction as 4 significant digits ('' when there is none)."""
+    number = pd.to_numeric(pd.Series([value]), errors="coerce").iloc[0]
+    return f"{number:.4g}" if np.isfinite(number) else escape_html(value)
 
 
 def _paper_numbers(cfg: dict, validation: pd.DataFrame, expected: bool, n_checks: int,
