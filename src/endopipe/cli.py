@@ -347,7 +347,6 @@ def cmd_check(args) -> int:
     # one line: main runs, study runs, the paper's numbers (k of n), internal checks, required
     # checks; then the mesh, and the study runs documented to fail, by name
     sentences = list(split_sentences(split))
-    sentences[0] = sentences[0].replace("Runs:", "Main runs:", 1)
     expected_lines = []
     if args.results:
         studies = study_counts(study_run_status(cfg, args.results))

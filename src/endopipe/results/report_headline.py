@@ -64,7 +64,7 @@ def _verdict_box(cfg: dict, validation: pd.DataFrame, status: pd.DataFrame, runs
     by_id = dict(zip(validation["id"], validation["verdict"]))
     req_bad = [rid for rid in cfg["validation"]["required"] if by_id.get(rid) != AGREES]
     counts = study_counts(study_status) if study_status is not None else None
-    runs = runs.replace("Runs:", "Main runs:", 1) + (f" {study_sentence(counts)}" if counts else "")
+    runs += f" {study_sentence(counts)}" if counts else ""
     expected = "" if counts is None or counts["expected"].empty else (
         "<div class='meta'><b>Study runs documented to fail</b> (<code>validation.expected_failures</code>):<ul>"
         + "".join(f"<li>{escape_html(run_name(r))} (points {escape_html(r.points)}): failed at step "

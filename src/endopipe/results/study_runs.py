@@ -18,16 +18,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from endopipe.config.studies import expand_studies
+from endopipe.config.studies import expand_studies, tree_jobs
 
 COLUMNS = ["tree", "model", "case", "variant", "status", "step", "load_fraction", "message", "points",
            "expected_reason"]
-
-
-def study_trees(cfg: dict) -> list[str]:
-    """The study trees of a config apart from its main tree, as paths under `results_root`."""
-    root = cfg.get("results_root", "results")
-    return sorted({p.root for p in expand_studies(cfg) if p.root != root})
 
 
 def study_run_status(cfg: dict, results_dir) -> pd.DataFrame:
@@ -38,9 +32,9 @@ def study_run_status(cfg: dict, results_dir) -> pd.DataFrame:
     points = [p for p in expand_studies(cfg) if p.root != root]
     listed = _expected(cfg)
     rows = []
-    for tree in study_trees(cfg):
+    for tree in sorted({p.root for p in points}):
         local = Path(results_dir) / Path(tree).relative_to(root)
-        jobs = {job for p in points if p.root == tree for job in p.runs}
+        jobs = tree_jobs(points, tree)
         table = (pd.read_csv(local / "run_status.csv", keep_default_na=False)
                  if (local / "run_status.csv").exists() else pd.DataFrame(columns=["model", "case", "variant"]))
         found = {(r.model, r.case, r.variant): r for r in table.itertuples()}

@@ -376,11 +376,11 @@ def _of(c: dict, word: str) -> str:
 
 
 def split_sentences(split: dict) -> tuple[str, str, str, str]:
-    """(runs, paper's numbers, internal checks (and the published claims tested beyond the paper,
+    """(main runs, paper's numbers, internal checks (and the published claims tested beyond the paper,
     if any), required checks) as short sentences."""
     runs = split["runs"]
     claims = split.get("claims", {"total": 0})
-    return (f"Runs: {runs['converged']} of {runs['total']} converged.",
+    return (f"Main runs: {runs['converged']} of {runs['total']} converged.",
             f"Paper's numbers: {_of(split['paper'], 'agree')}.",
             f"Internal checks: {_of(split['checks'], 'pass')}."
             + (f" Published claims tested beyond the paper: {_of(claims, 'hold')}." if claims["total"] else ""),
