@@ -144,7 +144,7 @@ def _bonded_plate_supports(model, pin_pole: bool = False):
     is then released (`endopipe.fem.contact.ProvisionalSupport`): a determinate set whose
     reaction is the moment of the pseudo-viscous forces about the axis, at equilibrium zero
     without them.  `pin_pole` (the reading `pole_support: pinned`) adds the top pole pin in x and
-    y, which duplicates the bond and over-constrains the cell (tests/test_supports.py)."""
+    y, which falls on the top plate's bonded pole node and so coincides with the bond."""
     x0 = model.state0.x0_um[: model.n_mesh_nodes]
     a = _nearest(x0, [np.abs(x0).max(), 0, 0])
     pins = [Dirichlet(_dofs(_top_pole_node(model), (0, 1)), 0.0, from_step_start=True)] if pin_pole else []

@@ -27,8 +27,8 @@ def _curve_of(run_dir: Path):
     return partial, partial is not None
 
 
-# the paper's numbers a force curve shows: (model, case) -> [(target id, variant)]; the forces at
-# the end of the load, and the knockout ratios as the paper's ratio times our hybrid's force
+# the paper's end forces a force curve shows: (model, case) -> target ids; the knockout ratios of
+# the case are drawn too, as the paper's ratio times our hybrid's force (`_paper_marks`)
 CURVE_PAPER_FORCES = {("suspended", "tension"): ["tens_force_max"], ("flat", "shear"): ["shear_force_flat"]}
 OVERLAP_RTOL = 1e-3  # curves closer than this (relative to the force range) are drawn as one and named
 

@@ -662,7 +662,7 @@ properties:
                 exclusiveMinimum: 0
                 exclusiveMaximum: 1
               pole_support:
-                description: 'How the sphere''s tilts are held between the plates: free (default) = by the plates (bonded: the poles they tie; frictionless or held: the plates and a pseudo-viscous force at the pole, solver.sphere_tilt_stabilization_pN_per_um, so the cell may reorient, and between frictionless plates it rolls over); pinned = the top pole node fixed in x and y besides the centre (x, y) and (R, 0, 0) (y) supports (their reaction is a couple that holds the prestressed cell upright; the nucleus''s peak strain sits at the centre node). With bonded plates the pin duplicates the bond and over-constrains the cell.'
+                description: 'How the sphere''s tilts are held between the plates: free (default) = by the plates (bonded: the poles they tie; frictionless or held: the plates and a pseudo-viscous force at the pole, solver.sphere_tilt_stabilization_pN_per_um, so the cell may reorient, and between frictionless plates it rolls over); pinned = the top pole node fixed in x and y besides the centre (x, y) and (R, 0, 0) (y) supports (their reaction is a couple that holds the prestressed cell upright; the nucleus''s peak strain sits at the centre node). With bonded plates the pin falls on the top plate''s bonded pole node: it coincides with the bond and changes nothing.'
                 type: string
                 enum: [free, pinned]
                 default: free
