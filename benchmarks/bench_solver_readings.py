@@ -46,7 +46,7 @@ from endopipe.frame.mesh import write_mesh  # noqa: E402
 from endopipe.frame.topology import write_topology  # noqa: E402
 from endopipe.fem.newton import SolverError  # noqa: E402
 from endopipe.job.run import run_job  # noqa: E402
-from endopipe.names import MAIN_LOAD_STEPS  # noqa: E402
+from endopipe.job.cases import main_load_steps  # noqa: E402
 
 JOBS = ("suspended/compression/hybrid", "suspended/compression/no_CSK", "suspended/tension/hybrid",
         "adherent/compression/hybrid", "flat/compression/hybrid", "flat/shear/hybrid")
@@ -96,7 +96,7 @@ def curve_difference(a: pd.DataFrame, b: pd.DataFrame) -> float:
     """Largest |f_b - f_a| / max |f_a| of the main step's force at a's load fractions (b interpolated)."""
     a = a[np.isfinite(a["force_pN"])]
     b = b[np.isfinite(b["force_pN"])]
-    steps = [s for s in MAIN_LOAD_STEPS if s in set(a["step"]) and s in set(b["step"])]
+    steps = [s for s in main_load_steps() if s in set(a["step"]) and s in set(b["step"])]
     worst = 0.0
     for s in steps:
         sa, sb = a[a["step"] == s], b[b["step"] == s]

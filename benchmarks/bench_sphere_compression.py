@@ -2,7 +2,7 @@
 
 Cytoplasm + nucleus (quadratic neo-Hookean tetrahedra, paper Table 2), no membrane and no
 cytoskeleton, frictionless rigid plates moving symmetrically from the poles to +-D/4.
-Rigid-body modes are removed as in the pipeline's load case (`endopipe.job.loadcases`): the plates
+Rigid-body modes are removed as in the pipeline's load case (`endopipe.job.cases.suspended_compression`): the plates
 hold z and, through the pole nodes, the tilts; in plane the node nearest the centre (x, y), the
 node nearest (R, 0, 0) (y) and the top pole (x, y).  No support carries z, so the two plate
 forces must balance; the largest support reaction is printed as a check.

@@ -29,7 +29,8 @@ from endopipe.fem.state import DofMap, State
 from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
 from endopipe.frame.mesh import write_mesh
 from endopipe.frame.topology import write_topology
-from endopipe.job.loadcases import bottom_face_centre_um, face_cut_length_um, run_case
+from endopipe.job.cases import run_case
+from endopipe.job.cases.biaxial import bottom_face_centre_um, face_cut_length_um
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
 from endopipe.job.post import filament_table
 from endopipe.job.quantities import run_quantities

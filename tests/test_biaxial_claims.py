@@ -23,7 +23,8 @@ from endopipe.fem.state import State
 from endopipe.fem.steps import Dirichlet, LoadStep, SolverOptions
 from endopipe.frame.mesh import write_mesh
 from endopipe.frame.topology import write_topology
-from endopipe.job.loadcases import incompressible_thickness_strain, run_case
+from endopipe.job.cases import run_case
+from endopipe.job.cases.slab_compression import incompressible_thickness_strain
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
 from endopipe.job.run import solver_options
 from endopipe.results import biaxial_claims as claims

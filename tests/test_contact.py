@@ -763,7 +763,7 @@ def test_stabilization_is_negligible_against_the_plate_force(coarse_sphere_frame
     largest pseudo-viscous force (curve column stabilization_force_max_pN) is below 1e-3 of
     the plate force.  Measured: 1.9e-4 at the first increment, 2e-5 to 5e-5 after."""
     from endopipe.config import load_config
-    from endopipe.job.loadcases import run_case
+    from endopipe.job.cases import run_case
     from endopipe.job.model import build_cell_model, load_mesh, load_topology
     from endopipe.job.run import solver_options
 

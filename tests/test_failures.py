@@ -79,9 +79,9 @@ def test_a_dome_whose_flat_reference_failed_is_recorded_as_failed(sphere, tmp_pa
     ref.mkdir()
     (ref / "status.json").write_text(json.dumps({"model": "flat", "case": "shear", "variant": "hybrid",
                                                  "status": "failed", "message": "boom"}))
-    with pytest.raises(SolverError, match="reference run .* failed"):
+    with pytest.raises(SolverError, match="input run .* failed"):
         # the mesh is the sphere's: the reference is checked before any dome geometry is needed
-        run_job("suspended", "compression", "no_CSK", cfg, d / "m.npz", d / "t.json", tmp_path / "dome",
-                shear_reference_json=ref / "status.json")
+        run_job("dome", "shear", "no_CSK", cfg, d / "m.npz", d / "t.json", tmp_path / "dome",
+                input_runs={"shear_reference": ref / "status.json"})
     status = json.loads((tmp_path / "dome" / "status.json").read_text())
     assert status["status"] == "failed" and status["step"] == "setup"

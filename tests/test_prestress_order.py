@@ -39,7 +39,7 @@ def sphere(coarse_sphere_frame):
 
 
 def _prestressed(cfg, mesh, topology, order, drop=()):
-    from endopipe.job.loadcases import _sphere_supports
+    from endopipe.job.cases.sphere_supports import sphere_supports
     from endopipe.job.model import build_cell_model
     from endopipe.job.run import solver_options
 
@@ -50,7 +50,7 @@ def _prestressed(cfg, mesh, topology, order, drop=()):
         del topology["families"][fam]
     model = build_cell_model("suspended", cfg, mesh, topology, "hybrid")
     options = solver_options(cfg, lambda msg: None, model)
-    pre = run_prestress(model, cfg, cfg["cases"]["suspended"]["compression"], _sphere_supports(model), options)
+    pre = run_prestress(model, cfg, cfg["cases"]["suspended"]["compression"], sphere_supports(model), options)
     assert pre.complete
     return model, pre
 

@@ -92,7 +92,7 @@ def test_force_controlled_shear_reproduces_the_displacement_controlled_state(coa
     fil = pd.read_csv(d / "flat_run" / "filaments.csv")
     assert len(fil) and "MT" not in set(fil["family"])
     dome = run_job("dome", "shear", "no_MT", cfg, d / "dome.npz", d / "dome.json", d / "dome_run",
-                   shear_reference_json=d / "flat_run" / "summary.json")
+                   input_runs={"shear_reference": d / "flat_run" / "summary.json"})
     curve = pd.read_csv(d / "dome_run" / "curve.csv")
     assert curve["force_pN"].iloc[-1] == pytest.approx(q["shear_force_pN"]["value"], rel=1e-9)
     assert dome["quantities"]["shear_force_pN"]["value"] == pytest.approx(q["shear_force_pN"]["value"])
@@ -100,7 +100,7 @@ def test_force_controlled_shear_reproduces_the_displacement_controlled_state(coa
 
 def _flat_compression(d, cfg, variant: str, **case):
     """run_case of the flat compression on the coarse slab, with `case` keys overriding the CI's."""
-    from endopipe.job.loadcases import run_case
+    from endopipe.job.cases import run_case
     from endopipe.job.model import build_cell_model, load_mesh, load_topology
     from endopipe.job.run import solver_options
 
@@ -154,7 +154,7 @@ def test_flat_compression_by_contact_plates(coarse_slabs):
 def test_flat_compression_with_sliding_faces(coarse_slabs):
     """`plates: sliding`: both faces held in z only; the slab expands in plane, and the
     determinate in-plane supports carry nothing (nothing else pushes in plane)."""
-    from endopipe.job.loadcases import _slab_in_plane_supports
+    from endopipe.job.cases.slab_compression import slab_in_plane_supports
 
     cfg, d = coarse_slabs
     t = cfg["geometry"]["flat"]["thickness_um"]
@@ -165,7 +165,7 @@ def test_flat_compression_with_sliding_faces(coarse_slabs):
     assert np.abs(res.state.u_um[bottom, :2]).max() > 1e-3  # the bottom slides outwards
     force = out.curve[-1]["force_pN"]
     assert force > 0 and force == pytest.approx(out.curve[-1]["force_bottom_pN"], rel=1e-9)
-    supports = np.concatenate([np.asarray(bc.dofs) for bc in _slab_in_plane_supports(model, with_z=False)])
+    supports = np.concatenate([np.asarray(bc.dofs) for bc in slab_in_plane_supports(model, with_z=False)])
     assert np.abs(res.residual[supports]).max() <= 1e-6 * force
 
 
@@ -194,7 +194,7 @@ def test_pipette_tension_protocol(coarse_sphere):
 
 def test_adherent_compression_balances_the_base(tmp_path_factory):
     """Base fixed, a plate on top: the plate force is carried by the base's reactions."""
-    from endopipe.job.loadcases import run_case
+    from endopipe.job.cases import run_case
     from endopipe.job.model import build_cell_model, load_mesh, load_topology
     from endopipe.job.run import solver_options
 

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from endopipe.config import load_config
-from endopipe.job.loadcases import _face_node_weights_um2, run_case, top_face_traction_forces
+from endopipe.job.cases import run_case
+from endopipe.job.cases.faces import face_node_weights_um2, top_face_traction_forces
 from endopipe.frame.mesh import write_mesh
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
 from endopipe.fem.newton import solve
@@ -290,12 +291,12 @@ def test_top_face_weights_are_the_shape_function_integrals():
     t3 = np.array([[0, 1 + i, 1 + (i + 1) % 7] for i in range(7)])
     area = 0.5 * np.linalg.norm(np.cross(x3[t3[:, 1]] - x3[t3[:, 0]], x3[t3[:, 2]] - x3[t3[:, 0]]), axis=1)
     expected3 = np.bincount(t3.ravel(), weights=np.repeat(area / 3.0, 3), minlength=len(x3))
-    np.testing.assert_allclose(_face_node_weights_um2(_face(x3, t3)), expected3, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(face_node_weights_um2(_face(x3, t3)), expected3, rtol=1e-12, atol=1e-14)
 
     # tri6 with straight edges: corners 0, mid-edge nodes A_e / 3
     x6, t6 = _to_tri6(x3, t3)
     expected6 = np.bincount(t6[:, 3:].ravel(), weights=np.repeat(area / 3.0, 3), minlength=len(x6))
-    np.testing.assert_allclose(_face_node_weights_um2(_face(x6, t6)), expected6, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(face_node_weights_um2(_face(x6, t6)), expected6, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(_shape_integrals(x6, t6), expected6, rtol=1e-12, atol=1e-12)  # our own rule
 
     # curved tri6: a fan on a sphere cap, mid-edge nodes on the sphere
@@ -310,7 +311,7 @@ def test_top_face_weights_are_the_shape_function_integrals():
     u = xc / radius  # the six spherical triangles' area R^2 E, E = 2 atan2(|a.(b x c)|, 1 + a.b + b.c + c.a)
     excess = sum(2 * np.arctan2(abs(a @ np.cross(b, c)), 1 + a @ b + b @ c + c @ a) for a, b, c in u[tc[:, :3]])
     assert w_exact.sum() == pytest.approx(radius**2 * excess, rel=polar**4)  # quadratic patch ~ sphere
-    w = _face_node_weights_um2(_face(xc, tc))
+    w = face_node_weights_um2(_face(xc, tc))
     a_elem = w_exact.sum() / len(tc)
     np.testing.assert_allclose(w, w_exact, rtol=0.0, atol=(h / radius) ** 2 * a_elem)
 
@@ -329,7 +330,7 @@ def test_flat_top_face_weights_add_up_to_the_hexagon(flat):
     """On the flat model's (planar) top face the weights are exact: sum = 3 sqrt(3)/2 L^2, each
     w_a = int N_a dA (our own rule), and the traction forces add up to the total."""
     model = _model(flat, flat.cfg, "no_CSK")
-    w = _face_node_weights_um2(model)
+    w = face_node_weights_um2(model)
     assert w.sum() == pytest.approx(flat.area, rel=1e-12)
     np.testing.assert_allclose(w, _shape_integrals(model.state0.x0_um, model.face_tris("top"), 4),
                                rtol=0.0, atol=1e-12 * flat.area)

@@ -5,11 +5,12 @@ import pytest
 
 from endopipe.config import config_digest, validate_config
 from endopipe.config.solve_reads import solve_reads
-from endopipe.names import CASES, VARIANTS
+from endopipe.job.cases import cases_by_model
+from endopipe.names import VARIANTS
 
 
 def _digests(cfg):
-    return {(m, c, v): config_digest(solve_reads(cfg, m, c, v)) for m in CASES for c in CASES[m] for v in VARIANTS}
+    return {(m, c, v): config_digest(solve_reads(cfg, m, c, v)) for m, cases in cases_by_model().items() for c in cases for v in VARIANTS}
 
 
 @pytest.mark.parametrize("section, key, kept_by", [

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from endopipe.config import load_config
-from endopipe.job.loadcases import _sphere_supports, run_case
+from endopipe.job.cases import run_case
+from endopipe.job.cases.sphere_supports import sphere_supports
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
 from endopipe.job.run import solver_options
 
@@ -30,7 +31,7 @@ def compress(frame, variant: str, pole_support: str, plate_contact: str = "frict
 
 def support_reactions_pN(model, outcome, pole_support: str):
     dofs = np.concatenate([np.asarray(bc.dofs) for bc in
-                           _sphere_supports(model, with_z=False, pin_pole=pole_support == "pinned")])
+                           sphere_supports(model, with_z=False, pin_pole=pole_support == "pinned")])
     return np.abs(outcome.result.residual[dofs])
 
 

@@ -16,7 +16,8 @@ from endopipe.config import (ConfigError, describe_layers, dump_config, load_con
                              parse_override)
 from endopipe.frame.frame_summary import SummaryInputError
 
-from endopipe.names import CASES, MODELS, SHEAR_REFERENCE, VARIANTS  # import-light: no numpy
+from endopipe.job.cases import case_names, cases_by_model, run_inputs
+from endopipe.names import MODELS, VARIANTS
 
 
 class UsageError(Exception):
@@ -86,15 +87,17 @@ def build_parser() -> argparse.ArgumentParser:
                                    "status.json (with the cost profile); prints a line per converged increment.")
     _add_config_args(p)
     _add_model_arg(p)
-    p.add_argument("--case", required=True, choices=tuple(dict.fromkeys(c for cases in CASES.values() for c in cases)),
-                   help="load case")
+    p.add_argument("--case", required=True, choices=case_names(), help="load case")
     p.add_argument("--variant", required=True, choices=VARIANTS,
                    help="cytoskeleton knockout variant")
     p.add_argument("--mesh", required=True, metavar="NPZ", help="mesh arrays written by `endopipe mesh`")
     p.add_argument("--topology", required=True, metavar="TOPO_JSON", help="topology JSON written by `endopipe topology`")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="run folder to write")
-    p.add_argument("--shear-reference", metavar="RUN_JSON",
-                   help="dome shear only: status.json or summary.json of the flat model's shear run whose force is applied")
+    p.add_argument("--input-run", action="append", default=[], metavar="NAME=RUN_JSON",
+                   help="a run the case reads, by the case's name for it: status.json or summary.json of that run ("
+                        + "; ".join(f"{m}/{c}: {need.name}=<{'/'.join(need.run)} status.json>"
+                                    for m, cases in cases_by_model().items() for c in cases
+                                    for need in run_inputs(m, c)) + ")")
     p.add_argument("--record-failure", action="store_true",
                    help="a solve that does not converge is recorded in the run folder's status.json (with "
                         "curve.partial.csv and last_converged.vtu) and the command exits 0, so a workflow goes on "
@@ -255,15 +258,33 @@ def cmd_collect_frame(args) -> int:
     return 0
 
 
+def _input_runs(given: list, model: str, case: str, needs: tuple) -> dict:
+    """{name: path} of --input-run NAME=RUN_JSON, exactly the runs the case reads."""
+    runs = {}
+    for text in given:
+        name, sep, path = text.partition("=")
+        if not sep or not name or not path:
+            raise UsageError(f"--input-run {text}: give NAME=RUN_JSON, the case's name for the run and its "
+                             "status.json")
+        runs[name] = path
+    wanted = {need.name: need for need in needs}
+    missing = [f"{n}=<{'/'.join(need.run)} status.json> ({need.description})" for n, need in wanted.items()
+               if n not in runs]
+    extra = sorted(set(runs) - set(wanted))
+    if missing:
+        raise UsageError(f"{model}/{case} reads other runs: give --input-run {' --input-run '.join(missing)}")
+    if extra:
+        raise UsageError(f"--input-run {', '.join(extra)}: {model}/{case} reads "
+                         f"{', '.join(wanted) if wanted else 'no other run'}")
+    return runs
+
+
 def cmd_solve(args) -> int:
     cfg = _config(args)
-    from endopipe.job.loadcases import CASES
-
-    if args.case not in CASES[args.model]:
+    if args.case not in cases_by_model()[args.model]:
         raise UsageError(f"--case {args.case}: model {args.model!r} has no case {args.case!r}; "
-                         f"its cases: {', '.join(CASES[args.model])}")
-    if ((args.model, args.case) in SHEAR_REFERENCE) != (args.shear_reference is not None):
-        raise UsageError("--shear-reference is required for dome/shear and allowed only there")
+                         f"its cases: {', '.join(cases_by_model()[args.model])}")
+    input_runs = _input_runs(args.input_run, args.model, args.case, run_inputs(args.model, args.case))
     import time
 
     from endopipe.fem.newton import SolverError
@@ -281,7 +302,7 @@ def cmd_solve(args) -> int:
 
     print(f"{job}: solving, results in {args.out_dir}", flush=True)
     try:
-        run_job(args.model, args.case, args.variant, cfg, args.mesh, args.topology, args.out_dir, args.shear_reference,
+        run_job(args.model, args.case, args.variant, cfg, args.mesh, args.topology, args.out_dir, input_runs,
                 progress=progress)
     except SolverError as exc:
         print(f"{job}: FAILED after {done['increments']} converged increments, {done['iterations']} Newton "

@@ -1,5 +1,6 @@
-"""The names every layer shares: models, their load cases, knockout variants, filament
-families and the region ids of the meshes and VTU files.
+"""The names every layer shares: models, knockout variants, filament families and the region
+ids of the meshes and VTU files.  The load cases of each model are the registry's
+(`endopipe.job.cases`: one module per case family).
 
 One source for each: the Snakemake rules (``workflow/rules/common.smk``), the config checks,
 the solver jobs and the report read them from here.  The module imports nothing (plain tuples
@@ -9,14 +10,6 @@ from __future__ import annotations
 
 #: The four cell shapes of the paper (SPEC: geometries).
 MODELS = ("suspended", "adherent", "flat", "dome")
-
-#: The load cases each model is run in (SPEC: load cases).
-CASES = {
-    "suspended": ("compression", "tension"),
-    "adherent": ("compression",),
-    "flat": ("compression", "shear", "biaxial"),
-    "dome": ("shear", "biaxial"),
-}
 
 #: The intact cell and the knockouts (paper: "every cytoskeletal part knocked out in turn").
 VARIANTS = ("hybrid", "no_AF", "no_MT", "no_IF", "no_CSK")
@@ -34,16 +27,8 @@ REMOVED_FAMILIES = {
     "no_CSK": ("AF", "AB", "MT", "IF"),
 }
 
-#: (model, case) -> the run whose result it needs: the dome's shear applies the force of the flat
-#: cell's hybrid shear (paper 2.4.1).
-SHEAR_REFERENCE = {("dome", "shear"): ("flat", "shear", "hybrid")}
-
 #: Region ids of mesh cells (gmsh physical volumes, the ``region`` cell data of VTU files).
 REGION_IDS = {"cytoplasm": 1, "nucleus": 2, "membrane": 3, "AF": 4, "AB": 5, "IF": 6, "MT": 7}
-
-#: Values of the ``step`` column of a run's curve.csv that belong to the main load step (the
-#: prestress, the pipettes' bond and pull-back, and the shear's force-controlled step do not).
-MAIN_LOAD_STEPS = ("compression", "stretch", "shear", "biaxial")
 
 #: Keys of the config's `topology` section that the load cases read and the cytoskeleton
 #: generator does not: they do not shape a frame (topology and mesh), so study points that

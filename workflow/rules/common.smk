@@ -16,8 +16,10 @@ from endopipe.config import (ConfigError, canonical_json, config_digest, describ
 from endopipe.config.job_estimates import frame_priority, solve_runtime_min
 from endopipe.config.solve_reads import solve_reads
 from endopipe.config.studies import expand_studies, main_jobs, tree_jobs
-# every model, case and knockout variant there is (endopipe.names; `MODELS` below is the config's)
-from endopipe.names import CASES, MODELS as ALL_MODELS, SHEAR_REFERENCE, SOLVE_ONLY_TOPOLOGY_KEYS, VARIANTS
+# every model and knockout variant there is (endopipe.names; `MODELS` below is the config's), and
+# every load case (the registry of endopipe.job.cases)
+from endopipe.job.cases import case_names, run_inputs
+from endopipe.names import MODELS as ALL_MODELS, SOLVE_ONLY_TOPOLOGY_KEYS, VARIANTS
 
 # The start of the shell command of the rules whose jobs do numerical work (topology, mesh,
 # collect_frame, solve and the report): one BLAS/OpenMP/MKL thread per job; with -j2 on two
@@ -84,7 +86,7 @@ wildcard_constraints:
     root=re.escape(MAIN) + r"(/studies/[a-z][a-z0-9_]*/[^/]+)?",
     study=r"[a-z][a-z0-9_]*",
     model="|".join(ALL_MODELS),
-    case="|".join(dict.fromkeys(case for cases in CASES.values() for case in cases)),
+    case="|".join(case_names()),
     variant="|".join(VARIANTS),
 
 
@@ -172,13 +174,16 @@ def run_status_files_of(wildcards):
     return [f"{wildcards.root}/runs/{m}/{c}/{v}/status.json" for m, c, v in run_jobs(wildcards.root)]
 
 
-def shear_reference(wildcards):
-    """dome/shear applies the flat model's (hybrid) shear force of the same tree (dome/biaxial
-    needs no reference)."""
-    reference = SHEAR_REFERENCE.get((wildcards.model, wildcards.case))
-    if reference is None:
-        return {}
-    return {"shear_reference": f"{wildcards.root}/runs/{'/'.join(reference)}/status.json"}
+def input_runs_of(wildcards):
+    """The status.json of each run of the same tree that the case reads, by the case's name for
+    it (endopipe.job.cases.run_inputs: dome/shear reads flat/shear/hybrid's force)."""
+    return {need.name: f"{wildcards.root}/runs/{'/'.join(need.run)}/status.json"
+            for need in run_inputs(wildcards.model, wildcards.case)}
+
+
+def input_run_flags(wildcards, input):
+    """`--input-run NAME=PATH` of each run the case reads (`input_runs_of`)."""
+    return " ".join(f"--input-run {need.name}={input[need.name]}" for need in run_inputs(wildcards.model, wildcards.case))
 
 
 def study_point_summaries(wildcards):

@@ -21,7 +21,7 @@ rule runs:
 rule solve:
     """One load case of one model in one knockout variant: prestress, then the load (endopipe solve)."""
     input:
-        unpack(shear_reference),
+        unpack(input_runs_of),  # the runs the case reads (dome/shear: flat/shear/hybrid)
         unpack(frame_of),  # the tree's own frame, or an earlier tree's with the same frame keys
     output:
         status="{root}/runs/{model}/{case}/{variant}/status.json",
@@ -35,7 +35,7 @@ rule solve:
         sections=lambda wildcards: digest_of({"geometry": _config_read(CONFIGS[wildcards.root], wildcards.model, ())["geometry"],
                                               **solve_reads(CONFIGS[wildcards.root], wildcards.model, wildcards.case,
                                                             wildcards.variant)}),
-        shear=lambda wildcards, input: f"--shear-reference {input.shear_reference}" if "shear_reference" in input.keys() else "",
+        input_runs=input_run_flags,
         out_dir=lambda wildcards: f"{wildcards.root}/runs/{wildcards.model}/{wildcards.case}/{wildcards.variant}",
     threads: 1
     # the longest solves start first, so that two cores stay busy to the end of the workflow
@@ -50,7 +50,7 @@ rule solve:
         ONE_THREAD + "endopipe solve --config {params.config}"
         " --model {wildcards.model} --case {wildcards.case} --variant {wildcards.variant}"
         " --mesh {input.mesh} --topology {input.topology} --out-dir {params.out_dir}"
-        " {params.shear} --record-failure > {log} 2>&1"
+        " {params.input_runs} --record-failure > {log} 2>&1"
 
 
 rule collect_runs:

@@ -1,6 +1,7 @@
 """The configuration schema and the checks of one config against it.
 
-The schema (`endopipe/schemas/config.schema.yaml`, JSON Schema draft 2020-12) is the single
+The schema (`endopipe/schemas/config.schema.yaml`, JSON Schema draft 2020-12, with the load
+cases' keys from the fragments beside their modules, `endopipe.job.cases.schema`) is the single
 source of keys, defaults and bounds; this module fills the defaults and adds the checks a
 schema cannot express (the nucleus fits inside the cell, a tube's inner diameter is below its
 outer one).  Every problem is reported as one line
@@ -39,10 +40,23 @@ class ConfigError(ValueError):
         super().__init__("\n".join([head] + [f"  {p}" for p in self.problems] + ([hint] if hint else [])))
 
 
-@functools.lru_cache(maxsize=1)
 def _schema_cached() -> dict:
+    """The schema with the load cases' keys filled in (`endopipe.job.cases.schema`), per set of
+    registered case modules."""
+    from endopipe.job.cases import case_module_names
+
+    return _schema_of(case_module_names())
+
+
+@functools.lru_cache(maxsize=4)
+def _schema_of(case_modules: tuple) -> dict:
+    from endopipe.job.cases.schema import cases_schema
+
     text = resources.files("endopipe").joinpath(SCHEMA_RESOURCE).read_text(encoding="utf-8")
-    return yaml.safe_load(text)
+    schema = yaml.safe_load(text)
+    cases = schema["properties"]["cases"]
+    cases["properties"] = cases_schema(cases["properties"])
+    return schema
 
 
 def load_schema() -> dict:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from endopipe.config.canonical import canonical_json
 from endopipe.config.layers import apply_overrides
 from endopipe.config.schema import ConfigError, _show, check_config, load_schema
-from endopipe.names import CASES, SHEAR_REFERENCE  # import-light, for the Snakefile
+from endopipe.job.cases import cases_by_model, run_inputs
 
 MAIN_ROOT = "results"  # the default of `results_root`: the main tree of a config
 NOT_OVERRIDABLE = ("studies", "validation", "results_root")
@@ -101,13 +101,13 @@ def parse_run(text: str) -> tuple[str, str, str]:
 
 
 def with_reference_runs(jobs) -> tuple:
-    """The (model, case, variant) jobs plus the runs they need (`names.SHEAR_REFERENCE`: the
-    flat/shear/hybrid run whose force a dome/shear job applies; dome/biaxial needs none)."""
+    """The (model, case, variant) jobs plus the runs they read (`endopipe.job.cases.run_inputs`:
+    dome/shear reads the flat/shear/hybrid run whose force it applies)."""
     jobs = list(jobs)
     for model, case, _variant in list(jobs):
-        reference = SHEAR_REFERENCE.get((model, case))
-        if reference is not None and reference not in jobs:
-            jobs.append(reference)
+        for need in run_inputs(model, case):
+            if tuple(need.run) not in jobs:
+                jobs.append(tuple(need.run))
     return tuple(jobs)
 
 
@@ -115,7 +115,7 @@ def main_jobs(cfg: dict) -> tuple:
     """(model, case, variant) of every job of the main tree: the enabled cases of the config."""
     jobs = []
     for model in cfg["models"]:
-        for case in CASES[model]:
+        for case in cases_by_model()[model]:
             spec = cfg["cases"][model][case]
             if spec["enabled"]:
                 jobs += [(model, case, variant) for variant in spec["variants"]]
@@ -200,9 +200,9 @@ def study_problems(cfg: dict) -> list[str]:
             continue
         for i, run in enumerate(spec.get("runs", [])):
             model, case, _ = parse_run(run)
-            if case not in CASES[model]:
+            if case not in cases_by_model()[model]:
                 problems.append(f"{where}.runs[{i}]: {run!r} -- model {model} has no case {case}; "
-                                f"its cases: {', '.join(CASES[model])}")
+                                f"its cases: {', '.join(cases_by_model()[model])}")
         if spec.get("points") and spec.get("sweep"):
             problems.append(f"{where}: both sweep and points given -- give either sweep (one key over a list of "
                             "values) or points (named sets of overrides); a swept value can be a point, "

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import csv
 import functools
-import re
 from importlib import resources
 
 TARGETS_RESOURCE = "data/paper_targets.csv"
@@ -43,8 +42,15 @@ CLAIM_CHECKS = (
     "claim_modulus_insensitivity_no_CSK",
     "claim_modulus_insensitivity_hybrid",
 )
-STIFFENING_RE = re.compile(r"^stiffening_(suspended|adherent|flat|dome)_(compression|tension|shear|biaxial)_"
-                           r"(hybrid|no_AF|no_MT|no_IF|no_CSK)$")
+
+
+def stiffening_check_id(text: str) -> bool:
+    """`stiffening_{model}_{case}_{variant}` of a registered case (`endopipe.job.cases`)."""
+    from endopipe.job.cases import cases_by_model
+    from endopipe.names import VARIANTS
+
+    return any(text == f"stiffening_{m}_{c}_{v}" for m, cases in cases_by_model().items() for c in cases
+               for v in VARIANTS)
 
 
 @functools.lru_cache(maxsize=1)
@@ -65,4 +71,4 @@ def target_ids() -> tuple[str, ...]:
 def is_check_id(text: str) -> bool:
     """A valid id of a validation row: a paper target, a fixed check or a stiffening check."""
     return (text in target_ids() or text in CONSISTENCY_CHECKS or text in QUALITATIVE_CHECKS
-            or text in CLAIM_CHECKS or STIFFENING_RE.match(text) is not None)
+            or text in CLAIM_CHECKS or stiffening_check_id(text))

@@ -8,7 +8,8 @@ import os
 
 import yaml
 
-from endopipe.names import CASES, VARIANTS
+from endopipe.job.cases import cases_by_model
+from endopipe.names import VARIANTS
 
 #: files of a run folder or a results tree that are targets, never config files
 RESULT_FILE_NAMES = ("status.json", "summary.json", "summary.csv", "run_status.csv", "validation.csv",
@@ -67,17 +68,18 @@ def target_problems(targets, results_root: str, trees, rule_names) -> list[str]:
         if parts[0] != "runs" or len(parts) < 2:
             continue
         model = parts[1]
-        if model not in CASES:
-            problems.append(f"target {target}: no model {model!r}; the models: {', '.join(CASES)}")
+        cases = cases_by_model()
+        if model not in cases:
+            problems.append(f"target {target}: no model {model!r}; the models: {', '.join(cases)}")
             continue
-        if len(parts) >= 3 and parts[2] not in CASES[model]:
+        if len(parts) >= 3 and parts[2] not in cases[model]:
             problems.append(f"target {target}: model {model} has no case {parts[2]!r}; its cases: "
-                            f"{', '.join(CASES[model])}")
+                            f"{', '.join(cases[model])}")
             continue
         if len(parts) >= 4 and parts[3] not in VARIANTS:
             problems.append(f"target {target}: no variant {parts[3]!r}; the variants: {', '.join(VARIANTS)}")
             continue
         if len(parts) < 5:
             problems.append(f"target {target}: a run folder is not a target; give its status.json, e.g. "
-                            f"{'/'.join([tree, *parts[:4]] if len(parts) == 4 else [tree, 'runs', model, CASES[model][0], 'hybrid'])}/status.json")
+                            f"{'/'.join([tree, *parts[:4]] if len(parts) == 4 else [tree, 'runs', model, cases[model][0], 'hybrid'])}/status.json")
     return problems

@@ -1,12 +1,11 @@
 """The summary quantities of one finished run: what `summary.json` lists under "quantities".
 
 Each quantity is {"value", "unit"[, "note"]}; units are "pN", "um", "um^2", "Pa", "1".  The
-groups, in the order they are written: the load curve's last main-step point, the nucleus
-strains, the case's own measures (shear strain and stress, the tension's secant modulus
-sigma / eps with sigma = f / (pi R^2); for biaxial the shear strains in x-z and y-z and the
-substrate tractions), the cell's volume change from the prestressed state, the case summary of
-`endopipe.job.loadcases`, the prestressed state (the cytoskeleton readings of the suspended
-cell), the filament forces and the solver's figures.
+groups, in the order they are written: the load curve's last point of the case's main load step,
+the nucleus strains, the cell's volume change from the prestressed state, the case's own numbers
+(its run's summary and its `add_quantities`, each declared in its module, `endopipe.job.cases`),
+the prestressed state (the cytoskeleton readings of the suspended cell), the filament forces and
+the solver's figures.
 """
 from __future__ import annotations
 
@@ -14,8 +13,7 @@ import numpy as np
 import pandas as pd
 
 from endopipe.job import post
-from endopipe.job.loadcases import top_face_area_um2
-from endopipe.names import MAIN_LOAD_STEPS
+from endopipe.job.cases import load_case
 
 
 class Quantities(dict):
@@ -34,29 +32,18 @@ def _unit_of(key: str) -> str:
 
 
 def run_quantities(model, case: str, cfg: dict, outcome, filaments: pd.DataFrame) -> Quantities:
-    """Every quantity of a converged run (`outcome`: the `loadcases.CaseOutcome`; `filaments`:
+    """Every quantity of a converged run (`outcome`: the case's `CaseOutcome`; `filaments`:
     `post.filament_table` of its final state)."""
+    spec = load_case(model.name, case)
     q = Quantities()
-    last = _last_main_point(outcome.curve)
+    last = _last_main_point(outcome.curve, spec.main_step)
     q.put("max_deformation", last["deformation"], "1", outcome.summary.get("deformation_measure", ""))
     q.put("reaction_force_at_max", last["force_pN"], "pN")
     _nucleus_strains(q, model, outcome.result.state)
-    if case in ("shear", "biaxial"):
-        _cytoplasm_shear(q, model, outcome.result.state)
-    if case == "biaxial":
-        _cytoplasm_shear(q, model, outcome.result.state, plane=(1, 2), suffix="_yz")
     q.put("cell_volume_change", post.cell_volume_um3(model, outcome.result.state)
           / post.cell_volume_um3(model, outcome.prestressed.state) - 1.0, "1",
           "final volume of cytoplasm and nucleus over the prestressed one, minus 1")
-    for key, value in outcome.summary.items():
-        if isinstance(value, (int, float)):
-            q.put(key, value, _unit_of(key))
-    if case == "tension":
-        _tension_measures(q, model, cfg, outcome, last)
-    if case == "shear":
-        area = top_face_area_um2(model)
-        q.put("top_area_um2", area, "um^2")
-        q.put("shear_stress", q["shear_force_pN"]["value"] / area if "shear_force_pN" in q else np.nan, "Pa")
+    _case_quantities(q, spec, model, cfg, outcome, last)
     _prestressed_state(q, model, outcome.prestressed)
     if model.topology is not None:
         q.put("fa_bonded_count", post.fa_bonded_count(model, outcome.result), "1",
@@ -70,10 +57,28 @@ def run_quantities(model, case: str, cfg: dict, outcome, filaments: pd.DataFrame
     return q
 
 
-def _last_main_point(curve: list) -> pd.Series:
-    """The last curve point of the main load steps (`MAIN_LOAD_STEPS`), else the last point."""
+def _case_quantities(q: Quantities, spec, model, cfg: dict, outcome, last):
+    """The case's numbers: the numbers of its run's summary, then its `add_quantities`; each is
+    one of its declared `quantities` (name, unit), so a case cannot add an undocumented one."""
+    declared = {d.name: d for d in spec.quantities}
+    added = Quantities()
+    for key, value in outcome.summary.items():
+        if isinstance(value, (int, float)):
+            added.put(key, value, declared[key].unit if key in declared else "?")
+    if spec.add_quantities is not None:
+        spec.add_quantities(added, model, cfg, outcome, last)
+    undeclared = sorted(k for k in added if k not in declared)
+    wrong_unit = sorted(k for k, v in added.items() if k in declared and v["unit"] != declared[k].unit)
+    if undeclared or wrong_unit:
+        raise ValueError(f"{model.name}/{spec.name}: quantities not declared in the case's `quantities` "
+                         f"({', '.join(undeclared) or 'none'}) or with another unit ({', '.join(wrong_unit) or 'none'})")
+    q.update(added)
+
+
+def _last_main_point(curve: list, main_step: str) -> pd.Series:
+    """The last curve point of the case's main load step, else the last point."""
     raw = pd.DataFrame(curve)
-    main_rows = raw[raw["step"].isin(MAIN_LOAD_STEPS)]
+    main_rows = raw[raw["step"] == main_step]
     return main_rows.iloc[-1] if len(main_rows) else raw.iloc[-1]
 
 
@@ -82,28 +87,6 @@ def _nucleus_strains(q: Quantities, model, state):
     for key in ("nucleus_max_eps1", "nucleus_min_eps3", "nucleus_eps1_p99", "nucleus_eps3_p01"):
         if key in ns:
             q.put(key, ns[key], "1", "principal logarithmic strain")
-
-
-def _cytoplasm_shear(q: Quantities, model, state, plane=(0, 2), suffix: str = ""):
-    """The cytoplasm's engineering shear strain in `plane` (x-z: the shear's load plane; the
-    biaxial case also y-z, its keys ending in `suffix`)."""
-    name = "x-z plane of the load" if tuple(plane) == (0, 2) else "xy"[plane[0]] + "-z plane"
-    for key, value in post.cytoplasm_shear_strain(model, state, plane=plane).items():
-        if np.isscalar(value):
-            q.put(key + suffix, value, "1", f"engineering shear strain (angle change) in the {name}")
-
-
-def _tension_measures(q: Quantities, model, cfg: dict, outcome, last):
-    """The paper's secant modulus sigma / eps, sigma = f / a with a = pi R^2 (SPEC: tension)."""
-    l0 = outcome.summary["reference_length_L0_um"]
-    radius = 0.5 * cfg["geometry"]["suspended"]["cell_diameter_um"]
-    area = np.pi * radius**2
-    strain = float(last["deformation"])
-    q.put("reference_area_um2", area, "um^2", "largest undeformed cross-section pi R^2")
-    q.put("meshed_cross_section_area_um2", post.cross_section_area_um2(model, axis=2), "um^2",
-          "the meshed cell's undeformed section normal to the pull axis through the centre (the paper's a)")
-    q.put("secant_modulus", last["force_pN"] / area / strain, "Pa", "sigma / eps with sigma = f / a at the last step")
-    q.put("reference_length_L0_um", l0, "um")
 
 
 def _prestressed_state(q: Quantities, model, pre):

@@ -24,7 +24,7 @@ import pandas as pd
 
 from endopipe import __version__
 from endopipe.atomic import write_csv, write_text
-from endopipe.job.loadcases import run_case
+from endopipe.job.cases import run_case, run_inputs
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
 from endopipe.job.quantities import run_quantities
 from endopipe.fem.newton import SolverError
@@ -79,8 +79,11 @@ STATES_DIR = "states"  # the state series: states.pvd beside it, one increment_N
 
 
 def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topology_json, out_dir,
-            shear_reference_json=None, progress=None) -> dict:
+            input_runs: dict | None = None, progress=None) -> dict:
     """Run one job and write its outputs; returns the summary dict.  Raises on failure.
+
+    input_runs: {name: status.json or summary.json of the run} for each run the case reads
+    (`endopipe.job.cases.run_inputs`: dome/shear reads flat/shear/hybrid's shear force).
 
     progress: optional callable(dict) called after every converged increment with `increment`
     (1, 2, ... over the job), `step`, `load_fraction`, `iterations` and `elapsed_s` (wall time
@@ -106,6 +109,17 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
                      newton_iterations=sum(int(r["iterations"]) for r in recorder.rows))
         return SolverError(message, step, load_fraction, residual, result)
 
+    # the runs the case reads, before any work
+    inputs = {}
+    for need in run_inputs(model_name, case):
+        if need.name not in (input_runs or {}):
+            raise ValueError(f"{model_name}/{case} reads {'/'.join(need.run)} ({need.description}): "
+                             f"give input_runs={{{need.name!r}: <its status.json>}}")
+        path = Path(input_runs[need.name])
+        inputs[need.name] = _input_run_quantity(path, need.quantity)
+        if inputs[need.name] is None:
+            raise fail(f"the input run {path.parent} failed, so {need.description} is not known (step 'setup', "
+                       "load fraction 0); fix that run first", "setup", 0.0, float("nan"))
     try:
         model = build_cell_model(model_name, cfg, load_mesh(mesh_npz), load_topology(topology_json), variant)
     except ValueError as exc:  # e.g. an inverted element in the mesh: the run fails before any step
@@ -114,15 +128,8 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     recorder.model = model
     log(f"{model.dofmap.n_nodes} nodes ({model.dofmap.n_rot} with rotations), {model.dofmap.n_dofs} DOFs; element sets: "
         + ", ".join(f"{es.name} ({len(es.dofs)})" for es in model.element_sets))
-    shear_force = None
-    if shear_reference_json is not None:
-        shear_force = _reference_shear_force_pN(Path(shear_reference_json))
-        if shear_force is None:
-            raise fail(f"the reference run {Path(shear_reference_json).parent} failed, so the shear force to apply "
-                       "is not known (step 'setup', load fraction 0); fix that run first", "setup", 0.0, float("nan"))
     try:
-        outcome = run_case(model, case, cfg, solver_options(cfg, log, model), recorder.on_increment,
-                           shear_total_force_pN=shear_force)
+        outcome = run_case(model, case, cfg, solver_options(cfg, log, model), recorder.on_increment, inputs=inputs)
     except SolverError as err:
         raise fail(_failure_outputs(out, model, err, recorder.rows, log), err.step, err.load_fraction, err.residual,
                    err.result) from err
@@ -240,15 +247,15 @@ def write_status(out_dir, model: str, case: str, variant: str, status: str, **fi
     write_text(Path(out_dir) / "status.json", json.dumps(record, indent=2, default=_json_default))
 
 
-def _reference_shear_force_pN(status_or_summary: Path) -> float | None:
-    """The flat model's shear force from its run folder (status.json or summary.json given);
+def _input_run_quantity(status_or_summary: Path, quantity: str) -> float | None:
+    """A summary quantity of an input run from its folder (status.json or summary.json given);
     None when that run failed."""
     run_dir = status_or_summary.parent
     status = run_dir / "status.json"
     if status.exists() and json.loads(status.read_text())["status"] != "converged":
         return None
     summary = json.loads((run_dir / "summary.json").read_text())
-    return summary["quantities"]["shear_force_pN"]["value"]
+    return summary["quantities"][quantity]["value"]
 
 
 def _curve_frame(rows) -> pd.DataFrame:

@@ -54,9 +54,9 @@ import numpy as np
 import pandas as pd
 
 from endopipe import names
+from endopipe.job.cases import case_names, main_load_steps
 
 MODELS = names.MODELS
-CASES = tuple(dict.fromkeys(case for cases in names.CASES.values() for case in cases))  # every load case
 
 REQUIRED_HEADER_KEYS = ("source", "figure", "digitised_by", "model", "case", "D_exp_um",
                         "deformation_definition")
@@ -129,8 +129,8 @@ def _read_header(path: Path, lines: list[str]) -> tuple[dict, int]:
 def _check_header_values(path: Path, header: dict) -> float:
     if header["model"] not in MODELS:
         _fail(path, f"header key 'model' is {header['model']!r}; allowed values are {', '.join(MODELS)}")
-    if header["case"] not in CASES:
-        _fail(path, f"header key 'case' is {header['case']!r}; allowed values are {', '.join(CASES)}")
+    if header["case"] not in case_names():
+        _fail(path, f"header key 'case' is {header['case']!r}; allowed values are {', '.join(case_names())}")
     raw = header["D_exp_um"]
     try:
         d_exp_um = float(raw)
@@ -386,11 +386,11 @@ def model_curve_from_csv(curve_csv_path) -> tuple[np.ndarray, np.ndarray]:
     missing = [c for c in ("step", "deformation_1", "force_pN") if c not in table.columns]
     if missing:
         raise ValueError(f"{path}: model curve lacks column(s) {', '.join(missing)}")
-    main = table[table["step"].isin(names.MAIN_LOAD_STEPS)]
+    main = table[table["step"].isin(main_load_steps())]
     deformation = pd.to_numeric(main["deformation_1"], errors="coerce").to_numpy(dtype=float)
     force_pN = pd.to_numeric(main["force_pN"], errors="coerce").to_numpy(dtype=float)
     finite = np.isfinite(deformation) & np.isfinite(force_pN)
     if not finite.any():
-        raise ValueError(f"{path}: no rows of the main load step ({', '.join(names.MAIN_LOAD_STEPS)}) "
+        raise ValueError(f"{path}: no rows of the main load step ({', '.join(main_load_steps())}) "
                          f"with finite deformation_1 and force_pN")
     return deformation[finite], force_pN[finite]

@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from endopipe.atomic import write_csv
-from endopipe.names import MAIN_LOAD_STEPS
+from endopipe.job.cases import main_load_steps
 from endopipe.config.targets import CLAIM_CHECKS, CONSISTENCY_CHECKS, paper_targets
 from endopipe.results import biaxial_claims
 
@@ -74,7 +74,7 @@ def main_curve(run_dir: Path, file_name: str = "curve.csv", min_rows: int = 2) -
     if not path.exists():
         return None
     curve = pd.read_csv(path)
-    curve = curve[curve["step"].isin(MAIN_LOAD_STEPS)].dropna(subset=["deformation_1", "force_pN"])
+    curve = curve[curve["step"].isin(main_load_steps())].dropna(subset=["deformation_1", "force_pN"])
     return curve if len(curve) >= min_rows else None
 
 

@@ -1,0 +1,61 @@
+"""The config keys of the load cases, `cases.<model>.<case>`, from the fragments beside the case
+modules.
+
+Each case module's `<module>.schema.yaml` (`LoadCase.schema_file`) gives, per model it applies
+to, the case's description and its own keys; `common.schema.yaml` gives the keys every case has
+(enabled, variants, prestress_increments, n_increments), and a fragment may change any of their
+fields (e.g. the shear's `variants` default [hybrid]).  So each default is written once, in the
+file next to the code that reads it.  `endopipe.config.schema` inserts the result into the config
+schema under `cases`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from endopipe.job.cases import cases_by_model, case_module, load_case
+
+COMMON_SCHEMA = Path(__file__).with_name("common.schema.yaml")
+
+
+def _read(path: Path) -> dict:
+    with open(path, encoding="utf-8") as f:
+        return yaml.safe_load(f) or {}
+
+
+def fragment_path(model: str, case: str) -> Path:
+    """The schema fragment of `case` on `model`: `schema_file` beside its module."""
+    spec = load_case(model, case)
+    module_file = Path(case_module(model, case).__file__)
+    if not spec.schema_file:
+        raise ValueError(f"load case {model}/{case} ({module_file.name}): no schema_file; give the name of the "
+                         "fragment beside the module, e.g. schema_file='my_case.schema.yaml'")
+    return module_file.with_name(spec.schema_file)
+
+
+def case_schema(model: str, case: str) -> dict:
+    """The JSON Schema of `cases.<model>.<case>`: the common keys, merged with the fragment's."""
+    path = fragment_path(model, case)
+    fragment = _read(path)
+    if model not in fragment:
+        raise ValueError(f"{path.name}: no entry for model {model!r}; it has {', '.join(fragment) or 'none'}")
+    own = fragment[model]
+    props = own.get("properties") or {}
+    common = _read(COMMON_SCHEMA)
+    merged = {key: {**field, **(props.get(key) or {})} for key, field in common.items()}
+    merged.update({key: field for key, field in props.items() if key not in common})
+    return {"description": own["description"], "type": "object", "additionalProperties": False,
+            "properties": merged}
+
+
+def cases_schema(models_schema: dict) -> dict:
+    """`models_schema` (the config schema's `cases.properties`: one object per model, with its
+    description) with every registered case's schema filled in."""
+    out = {}
+    for model, names in cases_by_model().items():
+        entry = dict(models_schema.get(model) or {"description": f"{model} cell.", "type": "object",
+                                                   "additionalProperties": False})
+        entry["properties"] = {**(entry.get("properties") or {}), **{c: case_schema(model, c) for c in names}}
+        out[model] = entry
+    return out
