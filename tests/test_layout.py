@@ -16,15 +16,19 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "endopipe"
 
 #: shared modules that import no other endopipe module
 BASE_MODULES = {"endopipe", "endopipe.names", "endopipe.reference_elements", "endopipe.atomic"}
+#: the load-case registry: the declarations every layer reads (what a case is, its keys); it loads
+#: the case modules (job code) by name on first use, so it imports no layer but the base statically
+CASE_REGISTRY = {"endopipe.job.cases", "endopipe.job.cases.base", "endopipe.job.cases.schema"}
 SUBPACKAGES = ("fem", "config", "frame", "job", "results")
 ALLOWED = {
     "base": {"base"},
+    "cases": {"base", "cases"},
     "fem": {"base", "fem"},
-    "config": {"base", "config"},
-    "frame": {"base", "config", "frame"},
-    "job": {"base", "fem", "config", "frame", "job"},
-    "results": {"base", "config", "frame", "job", "results"},
-    "cli": {"base", "fem", "config", "frame", "job", "results", "cli"},
+    "config": {"base", "cases", "config"},
+    "frame": {"base", "cases", "config", "frame"},
+    "job": {"base", "cases", "fem", "config", "frame", "job"},
+    "results": {"base", "cases", "config", "frame", "job", "results"},
+    "cli": {"base", "cases", "fem", "config", "frame", "job", "results", "cli"},
 }
 
 
@@ -32,6 +36,8 @@ def layer_of(module: str) -> str:
     """The layer of a dotted module name inside endopipe."""
     if module in BASE_MODULES:
         return "base"
+    if module in CASE_REGISTRY:
+        return "cases"
     parts = module.split(".")
     if len(parts) >= 2 and parts[1] in SUBPACKAGES:
         return parts[1]
@@ -100,6 +106,8 @@ def test_imports_follow_the_layers():
     ("from ..job import run\n", "endopipe.results.report"),
     ("from endopipe.results.report import build_report\n", "endopipe.job.run"),
     ("from endopipe.fem.newton import solve\n", "endopipe.names"),
+    ("from endopipe.job.prestress import run_prestress\n", "endopipe.job.cases.base"),
+    ("from endopipe.job.cases.slab_shear import CASE\n", "endopipe.config.studies"),
 ])
 def test_a_forbidden_import_is_caught(source, module):
     """The checker itself: each of these imports goes against the layers' direction."""
