@@ -7,11 +7,11 @@ its registration.
 """
 from __future__ import annotations
 
-from endopipe.fem.newton import solve
+
 from endopipe.fem.steps import Dirichlet, LoadStep
 from endopipe.job.cases import CaseOutcome, LoadCase, Quantity
 from endopipe.job.cases.base import Recorder, at_rest, case_config
-from endopipe.job.prestress import run_prestress
+from endopipe.job.cases.solving import run_prestress, solve
 
 
 def run(model, cfg, options, on_increment, inputs):

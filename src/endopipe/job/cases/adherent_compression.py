@@ -6,10 +6,9 @@ comes down on the top to `compression` of the undeformed height.
 from __future__ import annotations
 
 from endopipe.fem.contact import RigidPlane, plane_force
-from endopipe.fem.newton import solve
 from endopipe.fem.steps import Dirichlet, LoadStep
 from endopipe.job.cases.base import CaseOutcome, LoadCase, Recorder, at_rest, case_config, extent_um
-from endopipe.job.prestress import run_prestress
+from endopipe.job.cases.solving import run_prestress, solve
 
 
 def run(model, cfg, options, on_increment, inputs):

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from endopipe.fem.newton import solve
 from endopipe.fem.steps import Dirichlet, LoadStep
 from endopipe.job.cases.base import CaseOutcome, LoadCase, Quantity, Recorder, at_rest, case_config
 from endopipe.job.cases.faces import face_node_weights_um2
 from endopipe.job.cases.measures import cytoplasm_shear_declared, cytoplasm_shear_quantities
-from endopipe.job.prestress import run_prestress
+from endopipe.job.cases.solving import run_prestress, solve
 
 
 def bottom_face_centre_um(model) -> np.ndarray:

@@ -12,11 +12,10 @@ from __future__ import annotations
 import numpy as np
 
 from endopipe.fem.contact import RigidPlane, plane_force
-from endopipe.fem.newton import solve
 from endopipe.fem.steps import Dirichlet, LoadStep
 from endopipe.job.cases.base import (CaseOutcome, LoadCase, Quantity, Recorder, at_rest, case_config, extent_um,
                                      nearest_node, node_dofs)
-from endopipe.job.prestress import run_prestress
+from endopipe.job.cases.solving import run_prestress, solve
 
 
 def slab_in_plane_supports(model, with_z: bool):

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from endopipe.fem.newton import solve
 from endopipe.fem.steps import Dirichlet, LoadStep, NodalForce
 from endopipe.job.cases.base import CaseOutcome, LoadCase, Quantity, Recorder, RunInput, at_rest, case_config
 from endopipe.job.cases.faces import top_face_area_um2, top_face_traction_forces
 from endopipe.job.cases.measures import cytoplasm_shear_declared, cytoplasm_shear_quantities
-from endopipe.job.prestress import run_prestress
+from endopipe.job.cases.solving import run_prestress, solve
 
 
 def _top_face_shear_displacement(top, reading: str, shear_um: float) -> tuple[Dirichlet, np.ndarray]:

@@ -19,11 +19,10 @@ which nodes are held depends on the increments.
 from __future__ import annotations
 
 from endopipe.fem.contact import RigidPlane, plane_force, plane_pulling_force_pN
-from endopipe.fem.newton import solve
 from endopipe.fem.steps import LoadStep
 from endopipe.job.cases.base import CaseOutcome, LoadCase, Quantity, Recorder, at_rest, case_config, extent_um
+from endopipe.job.cases.solving import run_prestress, solve
 from endopipe.job.cases.sphere_supports import bonded_plate_supports, sphere_supports, with_tilt_stabilization
-from endopipe.job.prestress import run_prestress
 
 
 def run(model, cfg, options, on_increment, inputs):

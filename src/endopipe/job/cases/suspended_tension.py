@@ -12,12 +12,11 @@ from __future__ import annotations
 import numpy as np
 
 from endopipe.fem.contact import RigidPlane, plane_force
-from endopipe.fem.newton import solve
 from endopipe.fem.steps import LoadStep
 from endopipe.job import post
 from endopipe.job.cases.base import CaseOutcome, LoadCase, Quantity, Recorder, case_config, extent_um
+from endopipe.job.cases.solving import run_prestress, solve
 from endopipe.job.cases.sphere_supports import sphere_supports, with_tilt_stabilization
-from endopipe.job.prestress import run_prestress
 
 
 def run(model, cfg, options, on_increment, inputs):
