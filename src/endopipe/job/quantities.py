@@ -64,7 +64,8 @@ def _case_quantities(q: Quantities, spec, model, cfg: dict, outcome, last):
     added = Quantities()
     for key, value in outcome.summary.items():
         if isinstance(value, (int, float)):
-            added.put(key, value, declared[key].unit if key in declared else "?")
+            spec_of = declared.get(key)
+            added.put(key, value, spec_of.unit if spec_of else "?", spec_of.description if spec_of else "")
     if spec.add_quantities is not None:
         spec.add_quantities(added, model, cfg, outcome, last)
     undeclared = sorted(k for k in added if k not in declared)

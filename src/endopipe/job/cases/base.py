@@ -44,7 +44,8 @@ class LoadCase:
     each `RunInput` of the model by its name.  add_quantities(q, model, cfg, outcome, last): the
     case's own measures (`last`: the last curve point of the main load step), each of
     `quantities`.  runtime_min_at_paper_density: model -> minutes of the slowest knockout variant
-    at `mesh.size_factor: 1` on one core (`endopipe.config.job_estimates` scales and doubles it).
+    at `mesh.size_factor: 1` on two cores, one job each (`endopipe.config.job_estimates` scales
+    it to the tree's mesh and doubles it).
     """
 
     name: str
