@@ -29,6 +29,7 @@ from endopipe.job.model import build_cell_model, load_mesh, load_topology
 from endopipe.job.quantities import run_quantities
 from endopipe.fem.newton import SolverError
 from endopipe.fem.steps import SolverOptions
+from endopipe.scheduler import SchedulerSignals, TimeLimitReached
 
 
 def solver_options(cfg: dict, log, model=None) -> SolverOptions:
@@ -94,6 +95,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
         log_file.write(f"[{time.perf_counter() - t0:8.2f} s] {msg}\n")
 
     log(f"endopipe {__version__}: {model_name}/{case}/{variant}")
+    signals = SchedulerSignals(log)  # a SLURM job's SIGTERM and time-limit warning (endopipe.scheduler)
     recorder = _IncrementRecorder(out, bool(cfg.get("output", {}).get("state_series", True)), progress, t0)
 
     def fail(message: str, step: str, load_fraction: float, residual: float, result=None):
@@ -121,11 +123,19 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
             raise fail(f"the reference run {Path(shear_reference_json).parent} failed, so the shear force to apply "
                        "is not known (step 'setup', load fraction 0); fix that run first", "setup", 0.0, float("nan"))
     try:
-        outcome = run_case(model, case, cfg, solver_options(cfg, log, model), recorder.on_increment,
-                           shear_total_force_pN=shear_force)
+        with signals.solving():
+            outcome = run_case(model, case, cfg, solver_options(cfg, log, model), recorder.on_increment,
+                               shear_total_force_pN=shear_force)
     except SolverError as err:
         raise fail(_failure_outputs(out, model, err, recorder.rows, log), err.step, err.load_fraction, err.residual,
                    err.result) from err
+    except TimeLimitReached as err:  # the warning may have come while an increment's files were written
+        for half_written in out.rglob("*.tmp"):
+            half_written.unlink()
+        last = recorder.rows[-1] if recorder.rows else {"step": "prestress", "load_fraction": 0.0}
+        stop = SolverError(str(err), last["step"], last["load_fraction"], float("nan"), None)
+        raise fail(_failure_outputs(out, model, stop, recorder.rows, log), stop.step, stop.load_fraction,
+                   stop.residual) from err
 
     quantities = _write_results(out, model, case, cfg, outcome)
     n_iter = int(quantities["newton_iterations"]["value"])
