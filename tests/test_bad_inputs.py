@@ -74,6 +74,8 @@ CATALOGUE = [
         "validation.tolerances.tens_area.relativ", "relativ", "allowed keys here: relative, absolute, reason"),
 
     # ---------------------------------------------------------------- wrong types
+    Bad("wrong_type", "runtime-scale-text", at("resources.runtime_scale", "2x"), "resources.runtime_scale", "'2x'",
+        "must be a number"),
     Bad("wrong_type", "number-with-unit-text", at("materials.nucleus.bulk_modulus_Pa", "27770 Pa"),
         "materials.nucleus.bulk_modulus_Pa", "'27770 Pa'", "must be a number"),
     Bad("wrong_type", "text-for-integer", at("mesh.seed", "zero"), "mesh.seed", "'zero'", "must be an integer"),
@@ -94,6 +96,9 @@ CATALOGUE = [
     Bad("wrong_type", "text-for-models-list", {"models": "flat"}, "models", "'flat'", "must be a list"),
 
     # ---------------------------------------------------------------- out-of-range values
+    Bad("out_of_range", "runtime-scale-zero", at("resources.runtime_scale", 0), "resources.runtime_scale", "0", GT0),
+    Bad("out_of_range", "runtime-scale-huge", at("resources.runtime_scale", 1000), "resources.runtime_scale", "1000",
+        "must be <= 100"),
     Bad("out_of_range", "cytoplasm-G-zero", at("materials.cytoplasm.shear_modulus_Pa", 0),
         "materials.cytoplasm.shear_modulus_Pa", "0", GT0),
     Bad("out_of_range", "cytoplasm-K-negative", at("materials.cytoplasm.bulk_modulus_Pa", -2770),

@@ -1,4 +1,5 @@
 """The Snakemake workflow parses, lists only real rules and stops early on a bad config."""
+import math
 import re
 import shutil
 import subprocess
@@ -90,6 +91,22 @@ def test_dry_run_of_the_load_cases(repo):
     assert longest == max(priority.values()) > priority["results/runs/suspended/tension/no_MT/status.json"] \
         > priority["results/runs/adherent/compression/hybrid/status.json"] \
         > priority["results/runs/flat/compression/hybrid/status.json"]
+
+
+def test_a_solve_time_limit_is_its_estimate_times_runtime_scale_plus_the_warning(repo):
+    """The solve's runtime (minutes; a cluster executor's time limit) is ceil(resources.runtime_scale
+    x estimate) + 2, the 2 for the SLURM profile's time-limit warning; its priority stays the
+    estimate, so the frames still outrank every solve."""
+    from endopipe.config.job_estimates import solve_runtime_min
+
+    estimate = solve_runtime_min("suspended", "compression", 2.5)  # config/ci.yaml's mesh
+    target = "results/ci/runs/suspended/compression/hybrid/status.json"
+    for scale, expected in ((None, estimate + 2), (2.5, math.ceil(2.5 * estimate) + 2)):
+        overlay = ["--config", f"resources={{runtime_scale: {scale}}}"] if scale else []
+        res = snakemake(repo, target, "--configfile", "config/ci.yaml", *overlay)
+        assert res.returncode == 0, res.stderr
+        block, = solve_blocks(res.stdout)
+        assert f"runtime={expected}," in block and block_priority(block) == estimate, block
 
 
 def job_blocks(stdout, rule) -> list[str]:

@@ -6,10 +6,24 @@
 # the outcome, increments, Newton iterations and wall time.
 
 
+import math
+
+from endopipe.scheduler import TIME_LIMIT_WARNING_MIN
+
+
 def solve_minutes(wildcards) -> int:
-    """The solve's wall-time estimate (minutes, endopipe.config.job_estimates), for its runtime
-    resource and its priority."""
+    """The solve's wall-time estimate (minutes, endopipe.config.job_estimates), for its priority
+    and its runtime resource."""
     return solve_runtime_min(wildcards.model, wildcards.case, CONFIGS[wildcards.root]["mesh"]["size_factor"])
+
+
+def solve_time_limit_minutes(wildcards) -> int:
+    """The solve's runtime resource (minutes), which a cluster executor makes the job's time limit
+    (SLURM: sbatch -t): the estimate times resources.runtime_scale (for slower or more crowded
+    nodes than the ones it was measured on), rounded up, plus TIME_LIMIT_WARNING_MIN, because the
+    SLURM profile's time-limit warning stops a job up to 2 min before its limit (endopipe.scheduler).
+    It is read from the main config: the cluster is the same for every tree."""
+    return math.ceil(CFG["resources"]["runtime_scale"] * solve_minutes(wildcards)) + TIME_LIMIT_WARNING_MIN
 
 
 rule runs:
@@ -43,8 +57,9 @@ rule solve:
     conda:
         "../envs/endopipe.yaml"
     resources:
-        # minutes: measured at the paper's density, scaled to the tree's mesh (endopipe.config.job_estimates)
-        runtime=solve_minutes,
+        # minutes: measured at the paper's density, scaled to the tree's mesh (endopipe.config.job_estimates),
+        # times resources.runtime_scale, plus 2 for the time-limit warning (solve_time_limit_minutes)
+        runtime=solve_time_limit_minutes,
         mem_mb=6000,
     shell:
         ONE_THREAD + "endopipe solve --config {params.config}"

@@ -1089,6 +1089,20 @@ properties:
         type: boolean
         default: true
 
+  # ------------------------------------------------------------------ resources
+  resources:
+    description: What the jobs ask a cluster's scheduler for (README, "Reruns, interruptions, a cluster"); changes no result and reruns no job.
+    type: object
+    additionalProperties: false
+    properties:
+      runtime_scale:
+        description: 'Multiplies each solve''s runtime estimate (minutes, endopipe.config.job_estimates: twice the slowest run measured on two cores, one job per core) in its runtime resource, which a cluster executor makes the job''s time limit (SLURM: sbatch -t, ceil(runtime_scale x estimate) + 2 min). Raise it on slower or more crowded nodes, or after a run was stopped at its time limit; 1 = the estimates as measured.'
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 1.0
+        x-bound-reason: it scales a time limit, a positive number of minutes
+
 
   # ------------------------------------------------------------------ studies
   studies:
