@@ -74,9 +74,9 @@ class SchedulerSignals:
         return TimeLimitReached(
             f"stopped at the scheduler's time limit: its warning ({TIME_LIMIT_SIGNAL.name}, sent 60 to 120 s "
             f"before the limit) came {self.warned_s:.0f} s into the job. The job's time limit (its runtime "
-            "resource, the estimate of endopipe.config.job_estimates) is too short on this cluster: raise "
-            "resources.runtime_scale (config/README.md), then run the job again (delete its status.json, or pass "
-            "that file to snakemake with --forcerun).")
+            "resource: the estimate of endopipe.config.job_estimates times resources.runtime_scale, plus 2 min) is "
+            "too short on this cluster: raise resources.runtime_scale (config/README.md), then run the job again "
+            "(delete its status.json, or pass that file to snakemake with --forcerun).")
 
     def _on_warning(self, signum, frame):
         if self.warned_s is None:
