@@ -194,6 +194,10 @@ solver:
 output:
   state_series: true                    # states.pvd + states/increment_NNNN.vtu, one per converged increment
 
+# ---- what the jobs ask a cluster's scheduler for; changes no result (config/README.md, "resources") ----
+resources:
+  runtime_scale: 1.0                    # a solve's time limit: ceil(this x its estimate) + 2 min
+
 # ---- studies (config/README.md, "Studies"): each point is an ordinary job under results/studies/ ----
 studies:
   mesh_convergence:                # paper Section 2.5: halving h changed nucleus strains by 3-4%

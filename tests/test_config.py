@@ -111,7 +111,7 @@ BAD = [
     ({"models": []}, "models: [] -- must list at least 1 entry"),
     ({"models": ["flat", "flat"]}, "models: [flat, flat] -- must list each entry at most once"),
     ({"solver": {"tol": 1}}, "solver.tol: unknown key -- allowed keys here: linear_solver, linear_forcing, correction_estimate, residual_rtol, increment_rtol, mt_stabilization_pN_per_um, sphere_tilt_stabilization_pN_per_um, truss_slack_smoothing_strain, max_iterations, contact_releases_per_increment, contact_pass_rtol, contact, contact_penalty_factor, contact_penalty_smoothing_um, contact_penetration_tol_um, contact_update, contact_update_on_cycle, contact_update_rtol, contact_update_max_in_newton, contact_status_rounds, predictor"),
-    ({"load": {}}, "load: unknown key -- allowed keys here: results_root, models, geometry, materials, mesh, topology, cases, solver, output, studies, validation"),
+    ({"load": {}}, "load: unknown key -- allowed keys here: results_root, models, geometry, materials, mesh, topology, cases, solver, output, resources, studies, validation"),
     ({"geometry": {"suspended": {"cell_diamter_um": 7.4}}},
      "geometry.suspended.cell_diamter_um: unknown key -- allowed keys here: cell_diameter_um, nucleus_diameter_um"),
     ({"geometry": {"flat": {"edge_um": "long"}}}, "geometry.flat.edge_um: 'long' -- must be a number"),

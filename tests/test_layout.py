@@ -15,7 +15,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "endopipe"
 
 #: shared modules that import no other endopipe module
-BASE_MODULES = {"endopipe", "endopipe.names", "endopipe.reference_elements", "endopipe.atomic"}
+BASE_MODULES = {"endopipe", "endopipe.names", "endopipe.reference_elements", "endopipe.atomic", "endopipe.scheduler"}
 SUBPACKAGES = ("fem", "config", "frame", "job", "results")
 ALLOWED = {
     "base": {"base"},
