@@ -30,5 +30,6 @@ default-resources:
   runtime: 60                 # minutes (every rule states its own)
   mem_mb: 4000
   cpus_per_task: 1            # every rule is single-threaded (threads: 1)
-  # the time-limit warning (above); quoted twice: the value is a Python string expression
+  # the time-limit warning (above); quoted twice: the value is a Python string expression.
+  # A slurm_extra of your own replaces this one: keep --signal=URG@60 in it.
   slurm_extra: "'--signal=URG@60'"
