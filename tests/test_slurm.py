@@ -1,7 +1,8 @@
 """Scheduler faults on a real SLURM, through the shipped profile (workflow/profiles/slurm): a solve
 cancelled with scancel mid-solve leaves nothing that looks complete and runs again on the next
 invocation, to the local run's result; a solve that reaches its time limit is stopped by the
-warning, and its log and run_status.csv say so.
+warning, and its log and run_status.csv say so; without the warning SLURM kills it, and its log
+says it was the time limit.
 
 These tests submit jobs, so they run only where ENDOPIPE_SLURM_TESTS=1 and sbatch is on the PATH:
 .ci/slurm_stage starts a one-node cluster and runs them (python -m pytest -q tests/test_slurm.py).
@@ -128,3 +129,16 @@ def test_a_solve_at_its_time_limit_says_so_in_its_log_and_run_status(repo, time_
     jobs = sorted((int(job), state) for job, comment, state in squeue("%i", "%k", "%T")
                   if comment.startswith("rule_solve") and "timelimit" in comment)
     assert jobs and jobs[-1][1] == "COMPLETED", jobs  # the latest such job
+
+
+def test_a_solve_killed_at_a_time_limit_without_the_warning_says_so_in_its_log(repo, time_limit_tree):
+    """A profile without the warning (slurm_extra of its own): SLURM kills the job at its limit with
+    SIGTERM; the solve's log says it was the time limit, and no status.json is left."""
+    run = f"{TIME_LIMIT_TREE['results_root']}/runs/suspended/compression/hybrid"
+    code, out = finish(snakemake(repo, time_limit_tree, f"{run}/status.json",
+                                 extra=("--forcerun", f"{run}/status.json",
+                                        "--set-resources", "solve:runtime=1", "solve:slurm_extra=''")))
+    assert code != 0 and "TIMEOUT" in out, out[-3000:]  # SLURM's state, as Snakemake reports it
+    assert not (repo / run / "status.json").exists() and not (repo / run / "summary.json").exists()
+    last = (repo / run / "solver.log").read_text().splitlines()[-1]
+    assert "killed by the scheduler (SIGTERM)" in last and "at its time limit (SLURM: " in last, last

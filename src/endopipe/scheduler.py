@@ -16,14 +16,15 @@ Snakemake processes around the solve go on; only the solve acts on it.
   comes before the solve starts stops it as soon as it starts; one that comes while the
   converged results are being written is noted in the log and the job finishes.
 - SIGTERM (scancel, or a time limit reached without the warning): a line in solver.log and in
-  the job's log says so, no status.json is written and the command exits 143 (128 + SIGTERM, as
-  a shell reports a process ended by it).  Snakemake sees a failed job and the next invocation
+  the job's log says which (from squeue: reason TimeLimit at a time limit), no status.json is
+  written and the command exits 143 (128 + SIGTERM, as a shell reports a process ended by it).  Snakemake sees a failed job and the next invocation
   runs it again from the start (`run_job` empties the run folder of the earlier attempt's files).
 """
 from __future__ import annotations
 
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -101,8 +102,13 @@ class SchedulerSignals:
 
     def _on_terminate(self, signum, frame):
         self.solving_now = False
-        if self.warned_s is not None:
+        job = slurm_job_state()
+        if job is not None and ("TimeLimit" in job or "TIMEOUT" in job):
+            why = f"at its time limit (SLURM: {' '.join(job)}); raise resources.runtime_scale (config/README.md)"
+        elif self.warned_s is not None:
             why = "at its time limit (after the time-limit warning)"
+        elif job is not None:
+            why = f"cancelled (scancel; SLURM: {' '.join(job)})"
         else:
             why = "cancelled (scancel, or the workflow stopping), or at a time limit that came without a warning"
         message = (f"killed by the scheduler (SIGTERM) {self._elapsed():.0f} s into the job: {why}. No status.json "
@@ -110,3 +116,20 @@ class SchedulerSignals:
         self._log(message)
         print(f"endopipe solve: {message}", file=sys.stderr, flush=True)
         raise SystemExit(EXIT_TERMINATED)
+
+
+def slurm_job_state() -> tuple[str, str] | None:
+    """(state, reason) of this SLURM job as squeue has it, or None where squeue does not answer
+    within 5 s.  At the SIGTERM of a time limit squeue shows (COMPLETING, TimeLimit) or
+    (TIMEOUT, TimeLimit); at that of scancel (COMPLETING, None) or (CANCELLED, None)."""
+    job = os.environ.get("SLURM_JOB_ID")
+    if not job:
+        return None
+    try:
+        out = subprocess.run(["squeue", "-h", "-j", job, "-o", "%T %r"], capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    fields = out.stdout.split()
+    if out.returncode != 0 or len(fields) != 2:
+        return None
+    return fields[0], fields[1]
