@@ -15,7 +15,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "endopipe"
 
 #: shared modules that import no other endopipe module
-BASE_MODULES = {"endopipe", "endopipe.names", "endopipe.reference_elements", "endopipe.atomic"}
+BASE_MODULES = {"endopipe", "endopipe.names", "endopipe.reference_elements", "endopipe.atomic", "endopipe.scheduler"}
 #: the load-case registry: the declarations every layer reads (what a case is, its keys); it loads
 #: the case modules (job code) by name on first use, so it imports no layer but the base statically
 CASE_REGISTRY = {"endopipe.job.cases", "endopipe.job.cases.base", "endopipe.job.cases.schema"}
