@@ -118,18 +118,25 @@ class SchedulerSignals:
         raise SystemExit(EXIT_TERMINATED)
 
 
-def slurm_job_state() -> tuple[str, str] | None:
-    """(state, reason) of this SLURM job as squeue has it, or None where squeue does not answer
-    within 5 s.  At the SIGTERM of a time limit squeue shows (COMPLETING, TimeLimit) or
-    (TIMEOUT, TimeLimit); at that of scancel (COMPLETING, None) or (CANCELLED, None)."""
+def slurm_job_state(attempts: int = 3) -> tuple[str, str] | None:
+    """(state, reason) of this SLURM job as squeue has it, or None where squeue does not answer.
+    At the SIGTERM of a time limit squeue shows (COMPLETING, TimeLimit) or (TIMEOUT, TimeLimit); at
+    that of scancel (COMPLETING, None) or (CANCELLED, None).  The controller is busiest just then
+    (it is ending the job), so squeue is asked up to `attempts` times, 5 s each, 1 s apart: at most
+    17 s of SLURM's default KillWait of 30 s before SIGKILL (a CI run once saw the single 5 s
+    attempt fail at a time limit)."""
     job = os.environ.get("SLURM_JOB_ID")
     if not job:
         return None
-    try:
-        out = subprocess.run(["squeue", "-h", "-j", job, "-o", "%T %r"], capture_output=True, text=True, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    fields = out.stdout.split()
-    if out.returncode != 0 or len(fields) != 2:
-        return None
-    return fields[0], fields[1]
+    for attempt in range(attempts):
+        if attempt:
+            time.sleep(1.0)
+        try:
+            out = subprocess.run(["squeue", "-h", "-j", job, "-o", "%T %r"], capture_output=True, text=True,
+                                 timeout=5)
+        except (OSError, subprocess.SubprocessError):
+            continue
+        fields = out.stdout.split()
+        if out.returncode == 0 and len(fields) == 2:
+            return fields[0], fields[1]
+    return None
