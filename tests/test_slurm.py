@@ -133,7 +133,12 @@ def test_a_solve_at_its_time_limit_says_so_in_its_log_and_run_status(repo, time_
 
 def test_a_solve_killed_at_a_time_limit_without_the_warning_says_so_in_its_log(repo, time_limit_tree):
     """A profile without the warning (slurm_extra of its own): SLURM kills the job at its limit with
-    SIGTERM; the solve's log says it was the time limit, and no status.json is left."""
+    SIGTERM; the solve's log says so, and no status.json is left.  The log names the time limit
+    from squeue's reason where squeue answers in the seconds after SIGTERM (it did on the machine
+    this was written on); in two clean CI runs it did not, and the log then says the kill was a
+    cancel or a time limit without a warning, which is all the job can know.  Without the warning,
+    run_status.csv cannot list the run (Snakemake's executor deletes a timed-out job's outputs):
+    the warning, on by default in the profile, is what makes a time limit a listed failure."""
     run = f"{TIME_LIMIT_TREE['results_root']}/runs/suspended/compression/hybrid"
     code, out = finish(snakemake(repo, time_limit_tree, f"{run}/status.json",
                                  extra=("--forcerun", f"{run}/status.json",
@@ -141,4 +146,6 @@ def test_a_solve_killed_at_a_time_limit_without_the_warning_says_so_in_its_log(r
     assert code != 0 and "TIMEOUT" in out, out[-3000:]  # SLURM's state, as Snakemake reports it
     assert not (repo / run / "status.json").exists() and not (repo / run / "summary.json").exists()
     last = (repo / run / "solver.log").read_text().splitlines()[-1]
-    assert "killed by the scheduler (SIGTERM)" in last and "at its time limit (SLURM: " in last, last
+    assert "killed by the scheduler (SIGTERM)" in last, last
+    assert ("at its time limit (SLURM: " in last and "TimeLimit" in last) or "a time limit that came without a warning" in last, last
+    assert "cancelled (scancel; SLURM:" not in last, last  # squeue answered: then it must say time limit
