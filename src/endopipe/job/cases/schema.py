@@ -10,6 +10,8 @@ schema under `cases`.
 """
 from __future__ import annotations
 
+import copy
+import functools
 from pathlib import Path
 
 import yaml
@@ -19,9 +21,16 @@ from endopipe.job.cases import cases_by_model, case_module, load_case
 COMMON_SCHEMA = Path(__file__).with_name("common.schema.yaml")
 
 
-def _read(path: Path) -> dict:
+@functools.lru_cache(maxsize=None)
+def _parsed(path: Path) -> dict:
     with open(path, encoding="utf-8") as f:
         return yaml.safe_load(f) or {}
+
+
+def _read(path: Path) -> dict:
+    """The YAML file at `path`, parsed once per process (the common keys serve every case, a
+    two-model fragment both models); a fresh copy each call, so no two cases share an object."""
+    return copy.deepcopy(_parsed(path))
 
 
 def fragment_path(model: str, case: str) -> Path:
