@@ -93,6 +93,26 @@ studies:
       actin_first: {topology.prestress_order: actin_first}
     quantities: [reaction_force_at_max, force_ratio_to_hybrid, nucleus_max_eps1, prestress_AF_force_fraction, fa_bonded_count, MT_max_axial_force_pN]
 
+  morris_small:                  # the plumbing of a sensitivity study: 2 Morris trajectories of 4 parameters
+    description: Morris screening of four material parameters, 2 trajectories (10 points) at size factor 3 (CI; config/sensitivity.yaml is the study).
+    runs: [suspended/compression/hybrid, suspended/compression/no_CSK, flat/shear/hybrid]
+    overrides: {mesh.size_factor: 3.0}
+    sensitivity:
+      method: morris
+      samples: 2
+      levels: 4
+      seed: 0
+      resamples: 100
+      parameters:
+        cytoplasm_g: {key: materials.cytoplasm.shear_modulus_Pa, range: [85.0, 340.0], distribution: log_uniform}
+        nucleus_g: {key: [materials.nucleus.shear_modulus_Pa, materials.nucleus.bulk_modulus_Pa], times: [0.5, 2.0], distribution: log_uniform}
+        membrane_g: {key: materials.membrane.shear_modulus_Pa, times: [0.1, 10.0], distribution: log_uniform}
+        af_prestrain: {key: materials.actin_filament.prestrain, range: [-0.30, -0.10]}
+      outputs:
+        compression_no_csk: {run: suspended/compression/no_CSK, quantity: force_ratio_to_hybrid, target: ko_susp_comp_nocsk}
+        compression_nucleus: {run: suspended/compression/hybrid, quantity: nucleus_max_eps1, target: nuc_eps1_susp_comp}
+        flat_shear_force: {run: flat/shear/hybrid, quantity: shear_force_pN, target: shear_force_flat}
+
 validation:
   expected_failures:             # merged with the default's (whose studies are off here)
     readings/mt_single_beam:

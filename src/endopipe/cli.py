@@ -124,6 +124,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-png", required=True, metavar="FILE")
     p.set_defaults(func=cmd_collect_study)
 
+    p = sub.add_parser("analyse-sensitivity", help="one sensitivity study's indices (Morris mu*, or Sobol S1/ST)",
+                       description="From a sensitivity study's study_summary.csv write its sample with the outputs, "
+                                   "the indices of every output and parameter, the range each output reached "
+                                   "against the paper's value, and a bar chart of the indices.")
+    _add_config_args(p)
+    p.add_argument("--study", required=True, help="a sensitivity study of the config")
+    p.add_argument("--study-summary", required=True, metavar="STUDY_SUMMARY_CSV")
+    p.add_argument("--out-samples-csv", required=True, metavar="FILE")
+    p.add_argument("--out-indices-csv", required=True, metavar="FILE")
+    p.add_argument("--out-ranges-csv", required=True, metavar="FILE")
+    p.add_argument("--out-png", required=True, metavar="FILE")
+    p.set_defaults(func=cmd_analyse_sensitivity)
+
     p = sub.add_parser("validate", help="compare the runs with the paper's numbers (validation.csv)",
                        description="Write results/validation.csv: every paper target and check, ours beside the "
                                    "paper's, with tolerance and verdict.")
@@ -333,6 +346,20 @@ def cmd_collect_study(args) -> int:
     from endopipe.results.study_results import collect_study
 
     collect_study(cfg, args.study, args.point_summaries, args.out_csv, args.out_changes_csv, args.out_png)
+    return 0
+
+
+def cmd_analyse_sensitivity(args) -> int:
+    cfg = _config(args)
+    sensitivity = [name for name, spec in cfg["studies"].items() if spec.get("sensitivity")]
+    if args.study not in sensitivity:
+        raise UsageError(f"--study {args.study!r}: not a sensitivity study of the config; its sensitivity studies: "
+                         f"{', '.join(sensitivity) or '(none)'}")
+    _existing("--study-summary", [args.study_summary])
+    from endopipe.results.sensitivity import write_sensitivity
+
+    write_sensitivity(cfg, args.study, args.study_summary, args.out_samples_csv, args.out_indices_csv,
+                      args.out_ranges_csv, args.out_png)
     return 0
 
 

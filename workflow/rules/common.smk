@@ -224,9 +224,16 @@ def study_run_status_files():
     return sorted({f"{p.root}/run_status.csv" for p in STUDY_POINTS if p.root != MAIN})
 
 
+SENSITIVITY_OUTPUTS = ("sensitivity_samples.csv", "sensitivity_indices.csv", "sensitivity_ranges.csv",
+                       "sensitivity.png")
+
+
 def study_targets():
-    return [f"{MAIN}/studies/{name}/{out}" for name in STUDIES
-            for out in ("study_summary.csv", "changes.csv", "plot.png")]
+    """Every study's table, changes and plot, and a sensitivity study's analysis."""
+    return [*(f"{MAIN}/studies/{name}/{out}" for name in STUDIES
+              for out in ("study_summary.csv", "changes.csv", "plot.png")),
+            *(f"{MAIN}/studies/{name}/{out}" for name in STUDIES if CFG["studies"][name].get("sensitivity")
+              for out in SENSITIVITY_OUTPUTS)]
 
 
 def all_targets():

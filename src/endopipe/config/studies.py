@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from endopipe.config.canonical import canonical_json
 from endopipe.config.layers import apply_overrides
 from endopipe.config.schema import ConfigError, _show, check_config, load_schema
+from endopipe.config.sensitivity import sample_points, sensitivity_problems
 from endopipe.job.cases import cases_by_model, run_inputs
 
 MAIN_ROOT = "results"  # the default of `results_root`: the main tree of a config
@@ -128,15 +129,27 @@ def _base_config(cfg: dict) -> dict:
     return base
 
 
-def _point_overrides(spec: dict) -> list[tuple[str, object, dict]]:
-    """[(point name, swept value, overrides)] of one study spec; a named point's value is its name."""
+def _point_overrides(spec: dict, base: dict) -> list[tuple[str, object, dict]]:
+    """[(point name, swept value, overrides)] of one study spec; a named point's value is its name,
+    a sensitivity sample's too (its values drawn by `endopipe.config.sensitivity`, whose `times`
+    and `ratio_to` read `base` with the study's overrides)."""
     overrides = dict(spec.get("overrides") or {})
+    if spec.get("sensitivity"):
+        return [(point, point, {**overrides, **own}) for point, _, own in sensitivity_design(base, spec)]
     if spec.get("points"):
         return [(str(point), str(point), {**overrides, **(own or {})}) for point, own in spec["points"].items()]
     sweep = spec.get("sweep")
     if not sweep:
         return [("base", None, overrides)]
     return [(point_name(sweep["key"], v), v, {**overrides, sweep["key"]: v}) for v in sweep["values"]]
+
+
+def sensitivity_design(cfg: dict, spec: dict) -> list[tuple[str, dict, dict]]:
+    """[(point, {parameter: unit coordinate}, {key: value})] of a sensitivity study of `cfg`
+    (endopipe.config.sensitivity.sample_points): its `times` and `ratio_to` read the main config
+    with the study's overrides."""
+    study_base = apply_overrides(copy.deepcopy(cfg), resolve_scaled(cfg, spec.get("overrides") or {}, "")[0])
+    return sample_points(spec, functools.partial(_setting, study_base))
 
 
 SCALE_KEY = "times"  # a study value {times: f} = f times the main config's value of that setting
@@ -203,6 +216,11 @@ def study_problems(cfg: dict) -> list[str]:
             if case not in cases_by_model()[model]:
                 problems.append(f"{where}.runs[{i}]: {run!r} -- model {model} has no case {case}; "
                                 f"its cases: {', '.join(cases_by_model()[model])}")
+        if spec.get("sensitivity"):
+            sens_problems = sensitivity_problems(name, spec, functools.partial(_setting, cfg))
+            if sens_problems:
+                problems += sens_problems
+                continue
         if spec.get("points") and spec.get("sweep"):
             problems.append(f"{where}: both sweep and points given -- give either sweep (one key over a list of "
                             "values) or points (named sets of overrides); a swept value can be a point, "
@@ -229,7 +247,7 @@ def study_problems(cfg: dict) -> list[str]:
         if bad_key:
             continue
         names = set()
-        for point, value, overrides in _point_overrides(spec):
+        for point, value, overrides in _point_overrides(spec, cfg):
             if point in names:
                 problems.append(f"{where}.sweep.values: {_show(spec['sweep']['values'])} -- two values give the "
                                 f"same folder name {point!r}; give distinct values")
@@ -296,6 +314,8 @@ def _point_label(where: str, spec: dict, point: str, value, problem: str) -> str
     """'studies.X.overrides.<key>: <value>' when `problem` is about an override, else the sweep value,
     or for a `points` study 'studies.X.points.<point>.<key>: <value>' (the point's keys first)."""
     path = problem.split(":", 1)[0]
+    if spec.get("sensitivity"):
+        return f"{where}.sensitivity ({point})"
     if spec.get("points"):
         own = spec["points"][point] or {}
         for key, override in own.items():
@@ -331,7 +351,7 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
     for name, spec in (cfg.get("studies") or {}).items():
         if not spec.get("enabled", True):
             continue
-        for point, value, overrides in _point_overrides(spec):
+        for point, value, overrides in _point_overrides(spec, base):
             overrides, _ = resolve_scaled(base, overrides, f"studies.{name}")  # checked by study_problems
             point_cfg = check_config(apply_overrides(copy.deepcopy(base), overrides))
             runs = with_reference_runs(parse_run(r) for r in spec["runs"])

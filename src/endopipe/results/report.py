@@ -7,7 +7,7 @@ cytoskeletons, the prestressed state, force-deformation curves per case with the
 experimental curves where the experimental-data folder has them), knockout bars laid out like the
 paper's Figures 15-16, the cytoskeleton readings, nucleus and cytoplasm strain pictures, the
 paper-vs-ours table, where we differ and why, beyond the paper (biaxial stretch and the two
-claims tested on it), mesh convergence, studies, and provenance (config,
+claims tested on it), mesh convergence, studies, what the numbers depend on (the sensitivity studies), and provenance (config,
 versions, commit, per-run wall times).
 
 This module is the driver: each section is built by its own function (`report_headline`,
@@ -28,6 +28,7 @@ from endopipe.results.readings_report import readings_section
 from endopipe.results.report_differences import differences_section
 from endopipe.results.report_headline import about_note, headline_section
 from endopipe.results.report_provenance import provenance_section
+from endopipe.results.report_sensitivity import dependence_section
 from endopipe.results.study_runs import study_run_status
 from endopipe.results.report_sections import (convergence_section, curves_section, knockouts_section, models_section,
                                               prestress_section, strains_section, studies_section, validation_section,
@@ -67,6 +68,7 @@ def build_report(cfg: dict, results_dir, out_dir, *, experimental_dir, config_na
         keeping_warnings(biaxial_section(cfg, results, out, summary, validation)),
         convergence_section(cfg, results),
         studies_section(cfg, results, out),
+        dependence_section(cfg, results, out),
     ]
     sections += [warnings_section(warnings), provenance_section(cfg, status)]
     index = out / "index.html"

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from endopipe.atomic import write_csv, write_figure
-from endopipe.config.studies import expand_studies
+from endopipe.config.studies import expand_studies, sensitivity_design
 
 STANDARD_QUANTITIES = ("reaction_force_at_max", "nucleus_max_eps1", "nucleus_min_eps3", "secant_modulus",
                        "shear_force_pN", "cytoplasm_max_shear_strain", "force_ratio_to_hybrid",
@@ -32,6 +32,8 @@ def study_table(cfg: dict, study: str, point_summaries) -> pd.DataFrame:
     by_root = {str(Path(s).parent): s for s in point_summaries}
     spec = cfg["studies"][study]
     named = spec.get("points") or {}
+    if spec.get("sensitivity"):  # a sample's own settings are its sampled values
+        named = {point: own for point, _, own in sensitivity_design(cfg, spec)}
     key = "point" if named else (spec.get("sweep") or {}).get("key", "")
     frames = []
     for p in points:

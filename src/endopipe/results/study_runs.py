@@ -10,7 +10,8 @@ its reason, in `validation.expected_failures` (the one place that list lives):
         reason: inverted element in the prestress (docs/limitations.md)
 
 A failure not listed there fails the final check, as a failed main run does; a listed run that
-converged is reported as such (the list is then stale), without failing it.
+converged is reported as such (the list is then stale), without failing it.  A failed run of a
+sensitivity study's sample is expected by construction (`SAMPLE_FAILURE_REASON`).
 """
 from __future__ import annotations
 
@@ -19,6 +20,11 @@ from pathlib import Path
 import pandas as pd
 
 from endopipe.config.studies import expand_studies, tree_jobs
+
+#: why a failed run of a sensitivity sample does not fail the check: where in the sampled space a
+#: run fails is one of the study's results, counted in its tables (endopipe.results.sensitivity)
+SAMPLE_FAILURE_REASON = ("a sample of a sensitivity study: its failure is a result of the sampled space, "
+                         "counted in the study's sensitivity tables")
 
 COLUMNS = ["tree", "model", "case", "variant", "status", "step", "load_fraction", "message", "points",
            "expected_reason"]
@@ -31,6 +37,7 @@ def study_run_status(cfg: dict, results_dir) -> pd.DataFrame:
     root = cfg.get("results_root", "results")
     points = [p for p in expand_studies(cfg) if p.root != root]
     listed = _expected(cfg)
+    sampled = {name for name, spec in (cfg.get("studies") or {}).items() if spec.get("sensitivity")}
     rows = []
     for tree in sorted({p.root for p in points}):
         local = Path(results_dir) / Path(tree).relative_to(root)
@@ -41,6 +48,8 @@ def study_run_status(cfg: dict, results_dir) -> pd.DataFrame:
         for job in sorted(jobs):
             readers = [f"{p.study}/{p.name}" for p in points if p.root == tree and job in p.runs]
             reason = next((listed[(reader, "/".join(job))] for reader in readers if (reader, "/".join(job)) in listed), "")
+            if not reason and any(p.study in sampled for p in points if p.root == tree and job in p.runs):
+                reason = SAMPLE_FAILURE_REASON
             r = found.get(job)
             rows.append({"tree": str(Path(tree).relative_to(root)), "model": job[0], "case": job[1], "variant": job[2],
                          "status": r.status if r is not None else "missing",
@@ -71,7 +80,8 @@ def study_counts(table: pd.DataFrame) -> dict:
             "missing": int((table["status"] == "missing").sum()),
             "expected": failed[failed["expected_reason"] != ""],
             "unexpected": failed[failed["expected_reason"] == ""],
-            "stale": table[(table["status"] == "converged") & (table["expected_reason"] != "")]}
+            "stale": table[(table["status"] == "converged") & (table["expected_reason"] != "")
+                           & (table["expected_reason"] != SAMPLE_FAILURE_REASON)]}
 
 
 def study_sentence(counts: dict) -> str:

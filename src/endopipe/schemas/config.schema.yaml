@@ -864,6 +864,113 @@ properties:
                 x-free-mapping: dotted config key paths
                 default: {}
             default: {}
+          sensitivity:
+            description: 'A global sensitivity study (not with sweep or points): its points are sampled by SALib from the ranges of `parameters`, sample_0000, sample_0001, ..., each an ordinary study point; `outputs` are analysed by Morris elementary effects or Sobol'' indices (config/README.md, "Sensitivity studies"; endopipe.config.sensitivity).'
+            type: object
+            additionalProperties: false
+            required: [method, samples, parameters, outputs]
+            properties:
+              method:
+                description: 'morris = elementary effects (mu*, sigma; samples x (k + 1) points), sobol = Saltelli sampling with first-order and total Sobol'' indices (samples x (k + 2) points).'
+                type: string
+                enum: [morris, sobol]
+                default: morris
+              samples:
+                description: 'morris: the number of trajectories r; sobol: the base sample N (a power of 2).'
+                type: integer
+                minimum: 2
+                default: 4
+              levels:
+                description: Morris's grid levels p (even); unused by sobol.
+                type: integer
+                minimum: 2
+                default: 4
+              seed:
+                description: Seed of the sampling and of the bootstrap (the same config gives the same points and intervals).
+                type: integer
+                minimum: 0
+                default: 0
+              confidence_level:
+                description: Level of the bootstrap confidence intervals of mu* and of S1, ST (1).
+                type: number
+                exclusiveMinimum: 0
+                exclusiveMaximum: 1
+                default: 0.95
+              resamples:
+                description: Bootstrap resamples of the confidence intervals.
+                type: integer
+                minimum: 10
+                default: 1000
+              parameters:
+                description: 'Parameter name -> {key, range or times, distribution[, ratio_to]}: the config key(s) it sets and the range it is sampled over.'
+                type: object
+                minProperties: 1
+                additionalProperties: false
+                x-name-pattern: lowercase letters, digits and _, starting with a letter
+                patternProperties:
+                  "^[a-z][a-z0-9_]*$":
+                    description: One sampled parameter.
+                    type: object
+                    additionalProperties: false
+                    required: [key]
+                    properties:
+                      key:
+                        description: 'The dotted config key it sets, or a list of keys scaled together by one factor (with times), e.g. [materials.nucleus.shear_modulus_Pa, materials.nucleus.bulk_modulus_Pa].'
+                        type: [string, array]
+                        items:
+                          type: string
+                        minItems: 1
+                      range:
+                        description: '[lo, hi] of the value itself (not with times).'
+                        type: array
+                        items:
+                          type: number
+                        minItems: 2
+                        maxItems: 2
+                      times:
+                        description: '[lo, hi] of a factor of the main config''s value of each key, as a study''s {times: f} (not with range).'
+                        type: array
+                        items:
+                          type: number
+                        minItems: 2
+                        maxItems: 2
+                      distribution:
+                        description: 'uniform or log_uniform (lo > 0) over the range.'
+                        type: string
+                        enum: [uniform, log_uniform]
+                        default: uniform
+                      ratio_to:
+                        description: 'The value sampled is key / this key in the same point (e.g. the cytoplasm''s K/G: key materials.cytoplasm.bulk_modulus_Pa, ratio_to materials.cytoplasm.shear_modulus_Pa).'
+                        type: string
+                      why:
+                        description: The range's source or argument (config/README.md, "Sensitivity studies").
+                        type: string
+                        default: ""
+              outputs:
+                description: 'Output name -> {run, quantity[, target]}: a summary quantity of one of the study''s runs; force_ratio_to_hybrid needs the run''s hybrid partner in runs.'
+                type: object
+                minProperties: 1
+                additionalProperties: false
+                x-name-pattern: lowercase letters, digits and _, starting with a letter
+                patternProperties:
+                  "^[a-z][a-z0-9_]*$":
+                    description: One analysed output.
+                    type: object
+                    additionalProperties: false
+                    required: [run, quantity]
+                    properties:
+                      run:
+                        description: model/case/variant, one of the study's runs.
+                        type: string
+                        pattern: "^(suspended|adherent|flat|dome)/(compression|tension|shear|biaxial)/(hybrid|no_AF|no_MT|no_IF|no_CSK)$"
+                        x-pattern-reason: model/case/variant with model in suspended, adherent, flat, dome; case in compression, tension, shear, biaxial; variant in hybrid, no_AF, no_MT, no_IF, no_CSK
+                      quantity:
+                        description: A quantity of the run in its tree's summary.csv (docs/outputs.md).
+                        type: string
+                      target:
+                        description: 'The id of the paper''s number it stands for (src/endopipe/data/paper_targets.csv): the report sets the sampled range beside it.'
+                        type: string
+                        default: ""
           quantities:
             description: Quantities of results/summary.csv plotted against the swept value (empty = a standard set).
             type: array

@@ -1,0 +1,206 @@
+"""One sensitivity study analysed: its sample, its outputs and their indices (SALib).
+
+From the study's study_summary.csv (every sample point's summary rows) this writes, beside it:
+
+- `sensitivity_samples.csv`: one row per sample point: its unit coordinate u_<parameter>, the
+  parameter's value (a `times` parameter: the factor; a `ratio_to` one: the ratio) and each
+  output (empty where the run failed);
+- `sensitivity_indices.csv`: per output and parameter, Morris's mu* (mean |elementary effect|,
+  in the output's unit per unit range of the parameter; Campolongo et al. 2007), its bootstrap
+  confidence interval, mu and sigma; or Sobol's S1 and ST with theirs (Saltelli et al. 2010);
+  the parameter's rank for that output, and how many samples the analysis used;
+- `sensitivity_ranges.csv`: per output, the range the sample reached, the paper's value where
+  the output names a target, whether the range holds it, and the sample closest to it;
+- `sensitivity.png`: per output, a bar chart of mu* (or S1 and ST) with the intervals.
+
+A sample whose run failed has no output: Morris drops the trajectories with such a point (the
+elementary effects need both ends), Sobol cannot drop points of its design and leaves that
+output unanalysed; both say so in the tables.  The analysis code (`analyse`) is the one the
+tests feed the Ishigami function through.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from endopipe.atomic import write_csv, write_figure
+from endopipe.config.sensitivity import salib_problem, sensitivity_section, unit_to_value
+from endopipe.config.studies import sensitivity_design
+from endopipe.config.targets import paper_targets
+
+INDEX_COLUMNS = ["study", "method", "output", "run", "quantity", "unit", "parameter", "keys", "mu_star",
+                 "mu_star_conf", "mu", "sigma", "S1", "S1_conf", "ST", "ST_conf", "rank", "samples_used",
+                 "samples_failed", "note"]
+RANGE_COLUMNS = ["study", "output", "run", "quantity", "unit", "target", "paper_value", "min", "max",
+                 "reaches_paper_value", "closest_sample", "closest_value", "closest_parameters", "samples_used"]
+DOMINANT_SHARE = 0.5  # a dominant parameter: its index is at least this share of the largest one
+
+
+def analyse(method: str, names, unit_x: np.ndarray, y: np.ndarray, *, levels: int = 4, resamples: int = 1000,
+            confidence_level: float = 0.95, seed: int = 0) -> tuple[pd.DataFrame, int, str]:
+    """(indices per parameter, samples used, note) of one output `y` over the unit sample `unit_x`
+    (rows in SALib's sampling order).  Morris: columns mu_star, mu_star_conf, mu, sigma; Sobol:
+    S1, S1_conf, ST, ST_conf.  Rows whose y is not finite are handled as the module says."""
+    names = list(names)
+    k = len(names)
+    problem = salib_problem(names)
+    y = np.asarray(y, dtype=float)
+    unit_x = np.asarray(unit_x, dtype=float)
+    empty = pd.DataFrame({"parameter": names})
+    if method == "morris":
+        from SALib.analyze import morris
+
+        per = k + 1
+        trajectories = len(y) // per
+        keep = [t for t in range(trajectories) if np.all(np.isfinite(y[t * per:(t + 1) * per]))]
+        note = (f"{trajectories - len(keep)} of {trajectories} trajectories dropped (a failed run)"
+                if len(keep) < trajectories else "")
+        if len(keep) < 2:
+            return empty, len(keep) * per, note or "fewer than 2 trajectories"
+        rows = np.concatenate([np.arange(t * per, (t + 1) * per) for t in keep])
+        res = morris.analyze(problem, unit_x[rows], y[rows], num_resamples=resamples, conf_level=confidence_level,
+                             num_levels=levels, seed=seed)
+        out = pd.DataFrame({"parameter": names, "mu_star": res["mu_star"], "mu_star_conf": res["mu_star_conf"],
+                            "mu": res["mu"], "sigma": res["sigma"]})
+        return out, len(rows), note
+    from SALib.analyze import sobol
+
+    failed = int(np.sum(~np.isfinite(y)))
+    if failed:
+        return empty, len(y) - failed, (f"{failed} of {len(y)} samples failed: Saltelli's design cannot lose a "
+                                        "point, so this output is not analysed")
+    res = sobol.analyze(problem, y, calc_second_order=False, num_resamples=resamples, conf_level=confidence_level,
+                        seed=seed)
+    out = pd.DataFrame({"parameter": names, "S1": res["S1"], "S1_conf": res["S1_conf"], "ST": res["ST"],
+                        "ST_conf": res["ST_conf"]})
+    return out, len(y), ""
+
+
+def sample_table(cfg: dict, study: str, table: pd.DataFrame) -> pd.DataFrame:
+    """One row per sample point (study order): u_<parameter>, <parameter> and each output."""
+    spec = cfg["studies"][study]
+    sens = sensitivity_section(spec)
+    rows = []
+    by_point = {name: grp for name, grp in table.groupby("point", sort=False)}
+    for point, coords, _ in sensitivity_design(cfg, spec):
+        row = {"point": point}
+        for pname, param in sens["parameters"].items():
+            row[f"u_{pname}"] = coords[pname]
+            row[pname] = unit_to_value(param, coords[pname])
+        grp = by_point.get(point, pd.DataFrame(columns=table.columns))
+        for oname, out in sens["outputs"].items():
+            model, case, variant = out["run"].split("/")
+            hit = grp[(grp.model == model) & (grp.case == case) & (grp.variant == variant)
+                      & (grp.quantity == out["quantity"])]
+            row[oname] = float(hit["value"].iloc[0]) if len(hit) else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def analyse_study(cfg: dict, study: str, table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """(samples, indices, ranges) of one sensitivity study from its study_summary table."""
+    spec = cfg["studies"][study]
+    sens = sensitivity_section(spec)
+    samples = sample_table(cfg, study, table)
+    names = list(sens["parameters"])
+    unit_x = samples[[f"u_{p}" for p in names]].to_numpy(float)
+    units = dict(zip(zip(table.model, table.case, table.variant, table.quantity), table.unit))
+    targets = {t["id"]: t for t in paper_targets()}
+    index_frames, ranges = [], []
+    for oname, out in sens["outputs"].items():
+        model, case, variant = out["run"].split("/")
+        unit = units.get((model, case, variant, out["quantity"]), "")
+        y = samples[oname].to_numpy(float)
+        idx, used, note = analyse(sens["method"], names, unit_x, y, levels=sens["levels"],
+                                  resamples=sens["resamples"], confidence_level=sens["confidence_level"],
+                                  seed=sens["seed"])
+        idx = idx.reindex(columns=INDEX_COLUMNS)
+        idx["parameter"] = names
+        idx["keys"] = [", ".join([p["key"]] if isinstance(p["key"], str) else p["key"])
+                       for p in sens["parameters"].values()]
+        score = idx["mu_star"] if sens["method"] == "morris" else idx["ST"]
+        idx["rank"] = score.rank(ascending=False, method="min")
+        idx = idx.assign(study=study, method=sens["method"], output=oname, run=out["run"], quantity=out["quantity"],
+                         unit=unit, samples_used=used, samples_failed=int(np.sum(~np.isfinite(y))), note=note)
+        index_frames.append(idx[INDEX_COLUMNS])
+        ranges.append(_range_row(study, oname, out, unit, samples, y, targets.get(out.get("target") or ""), names))
+    return samples, pd.concat(index_frames, ignore_index=True), pd.DataFrame(ranges, columns=RANGE_COLUMNS)
+
+
+def _range_row(study, oname, out, unit, samples, y, target, names) -> dict:
+    finite = np.isfinite(y)
+    row = {"study": study, "output": oname, "run": out["run"], "quantity": out["quantity"], "unit": unit,
+           "target": out.get("target") or "", "paper_value": math.nan, "min": math.nan, "max": math.nan,
+           "reaches_paper_value": "", "closest_sample": "", "closest_value": math.nan, "closest_parameters": "",
+           "samples_used": int(finite.sum())}
+    if finite.any():
+        row["min"], row["max"] = float(np.min(y[finite])), float(np.max(y[finite]))
+    if target is not None and target["value"] not in ("", None) and finite.any():
+        paper = float(target["value"])
+        row["paper_value"] = paper
+        row["reaches_paper_value"] = "yes" if row["min"] <= paper <= row["max"] else "no"
+        i = int(np.nanargmin(np.where(finite, np.abs(y - paper), np.inf)))
+        row["closest_sample"] = samples["point"].iloc[i]
+        row["closest_value"] = float(y[i])
+        row["closest_parameters"] = "; ".join(f"{p}={samples[p].iloc[i]:.4g}" for p in names)
+    return row
+
+
+def dominant_parameters(indices: pd.DataFrame, output: str) -> list[tuple[str, float]]:
+    """[(parameter, index)] of one output whose index (mu*, or ST) is at least DOMINANT_SHARE of the
+    largest, largest first (at most three); [] when the output was not analysed."""
+    sub = indices[indices.output == output]
+    col = "mu_star" if (sub["method"] == "morris").all() else "ST"
+    sub = sub[np.isfinite(sub[col].astype(float))]
+    if sub.empty:
+        return []
+    top = float(sub[col].max())
+    sub = sub.sort_values(col, ascending=False)
+    return [(r.parameter, float(getattr(r, col))) for r in sub.itertuples()
+            if top > 0 and float(getattr(r, col)) >= DOMINANT_SHARE * top][:3]
+
+
+def sensitivity_figure(indices: pd.DataFrame):
+    """Per output a panel of mu* (Morris) or S1 and ST (Sobol) per parameter with the intervals."""
+    from matplotlib.figure import Figure
+
+    outputs = list(dict.fromkeys(indices["output"]))
+    cols = min(len(outputs), 3) or 1
+    rows = math.ceil(len(outputs) / cols) or 1
+    fig = Figure(figsize=(4.6 * cols, 3.4 * rows), dpi=100, layout="constrained")
+    for i, oname in enumerate(outputs):
+        sub = indices[indices.output == oname]
+        ax = fig.add_subplot(rows, cols, i + 1)
+        pos = np.arange(len(sub))
+        if (sub["method"] == "morris").all():
+            ax.barh(pos, sub["mu_star"].astype(float), xerr=sub["mu_star_conf"].astype(float), color="C0")
+            ax.set_xlabel(f"mu* ({sub['unit'].iloc[0] or '-'} per range)")
+        else:
+            ax.barh(pos - 0.2, sub["S1"].astype(float), 0.4, xerr=sub["S1_conf"].astype(float), label="S1")
+            ax.barh(pos + 0.2, sub["ST"].astype(float), 0.4, xerr=sub["ST_conf"].astype(float), label="ST")
+            ax.set_xlabel("Sobol' index")
+            ax.legend(fontsize=7)
+        ax.set_yticks(pos, sub["parameter"], fontsize=7)
+        ax.invert_yaxis()
+        note = sub["note"].iloc[0]
+        analysed = np.isfinite(sub[["mu_star", "ST"]].astype(float).to_numpy()).any()
+        ax.set_title(oname + ("" if analysed else " (not analysed)"), fontsize=9)
+        if isinstance(note, str) and note:
+            ax.text(0.98, 0.02, note, transform=ax.transAxes, fontsize=6, ha="right", va="bottom", wrap=True)
+    return fig
+
+
+def write_sensitivity(cfg: dict, study: str, study_summary_csv, out_samples_csv, out_indices_csv, out_ranges_csv,
+                      out_png) -> pd.DataFrame:
+    """The four files of one sensitivity study (module docstring); returns the indices."""
+    table = pd.read_csv(study_summary_csv, keep_default_na=False, na_values=[""])
+    samples, indices, ranges = analyse_study(cfg, study, table)
+    write_csv(Path(out_samples_csv), samples)
+    write_csv(Path(out_indices_csv), indices)
+    write_csv(Path(out_ranges_csv), ranges)
+    write_figure(sensitivity_figure(indices), out_png)
+    return indices
+
