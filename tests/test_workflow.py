@@ -8,7 +8,7 @@ import sys
 import pytest
 
 RULES = {"topology", "mesh", "collect_frame", "all", "solve", "collect_runs", "runs", "collect_study", "validate",
-         "report", "check"}
+         "report", "check", "analyse_sensitivity"}
 
 pytestmark = pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
 
@@ -76,6 +76,21 @@ def test_dry_run_of_the_default_config(repo):
         assert frame_priority[mesh] > priority and frame_priority[topology] > priority, block
     assert frame_priority["results/meshes/suspended.npz"] > max(frame_priority[f"results/meshes/{m}.npz"]
                                                                 for m in ("adherent", "flat", "dome"))
+
+
+def test_dry_run_of_the_sensitivity_overlay(repo):
+    """config/sensitivity.yaml alone over the default: the main runs at size factor 3, the Morris
+    screening's 4 x (9 + 1) sample trees of 8 runs each, one analysis, no default study."""
+    res = snakemake(repo, "--configfile", "config/sensitivity.yaml")
+    assert res.returncode == 0, res.stderr
+    counts = job_counts(res.stdout)
+    assert counts["solve"] == 32 + 40 * 8 and counts["collect_runs"] == 1 + 40
+    assert counts["collect_study"] == counts["analyse_sensitivity"] == 1
+    # samples share a frame when they sample the same FA latitude and MT turn fraction: fewer
+    # frames than samples, more than the main four
+    assert 4 < counts["topology"] == counts["mesh"] < 4 + 2 * 40
+    assert "results/sensitivity/studies/morris_screening/sensitivity_indices.csv" in res.stdout
+    assert "results/sensitivity/studies/morris_screening/sample_0039/runs/flat/shear/hybrid/status.json" in res.stdout
 
 
 def test_dry_run_of_the_load_cases(repo):

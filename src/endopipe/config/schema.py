@@ -110,6 +110,22 @@ def _fill_defaults(value, schema: dict):
                 value[key] = _fill_defaults(value[key], sub)
         order = list(schema["properties"]) + [k for k in value if k not in schema["properties"]]
         return {k: value[k] for k in order if k in value}
+    return _coerce_numbers(value, schema)  # named entries (studies, tolerances): numbers read, no defaults
+
+
+def _coerce_numbers(value, schema: dict):
+    """`value` with every numeric string at a number or integer setting read as a number, recursively
+    through properties, named entries and list items (no default filled): Snakemake hands nested
+    --config values over as strings, e.g. studies='{s: {sensitivity: {samples: 4}}}'."""
+    if isinstance(value, dict):
+        out = {}
+        for key, item in value.items():
+            sub = (schema.get("properties") or {}).get(key) or next(
+                (s for pattern, s in (schema.get("patternProperties") or {}).items() if re.match(pattern, key)), None)
+            out[key] = _coerce_numbers(item, sub) if sub else item
+        return out
+    if isinstance(value, list) and isinstance(schema.get("items"), dict):
+        return [_coerce_numbers(v, schema["items"]) for v in value]
     if _types(schema) & {"number", "integer"} and isinstance(value, str) and _FLOAT_RE.match(value.strip()):
         number = float(value)
         if "integer" in _types(schema) and number.is_integer():

@@ -1,4 +1,5 @@
-"""Parameter studies (config key `studies`): named override sets, one-key sweeps and named points.
+"""Parameter studies (config key `studies`): named override sets, one-key sweeps, named points and
+sampled points (a `sensitivity` section: endopipe.config.sensitivity).
 
 A study reruns chosen (model, case, variant) jobs with its `overrides` applied to the main
 config and, with a `sweep`, once per value of one config key, or, with `points`, once per named

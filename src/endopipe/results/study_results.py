@@ -97,7 +97,9 @@ def study_figure(cfg: dict, study: str, table: pd.DataFrame):
     from matplotlib.figure import Figure
 
     spec = cfg["studies"][study]
-    wanted = list(spec.get("quantities") or STANDARD_QUANTITIES)
+    outputs = (spec.get("sensitivity") or {}).get("outputs") or {}
+    wanted = list(spec.get("quantities") or dict.fromkeys(o["quantity"] for o in outputs.values())
+                  or STANDARD_QUANTITIES)
     present = [q for q in wanted if q in set(table["quantity"])]
     if set(table["variant"]) == {"hybrid"}:  # the ratio of a hybrid run to itself is 1: nothing to show
         present = [q for q in present if q != "force_ratio_to_hybrid"]
