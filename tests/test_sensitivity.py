@@ -16,7 +16,7 @@ import pytest
 
 from endopipe.config import ConfigError, validate_config
 from endopipe.config.canonical import canonical_json
-from endopipe.config.sensitivity import sensitivity_section, unit_sample, unit_to_value
+from endopipe.config.sensitivity import salib_problem, sensitivity_section, unit_sample, unit_to_value
 from endopipe.config.studies import expand_studies
 from endopipe.results.sensitivity import analyse, analyse_study, dominant_parameters
 from endopipe.results.study_runs import SAMPLE_FAILURE_REASON, study_counts, study_run_status
@@ -132,6 +132,25 @@ def test_ishigami_sobol_indices_through_the_sampling_and_analysis_of_the_studies
     assert abs(idx["S1"].iloc[2]) < 0.05 and idx["ST"].iloc[2] > 0.15
 
 
+def test_morris_statistics_of_complete_trajectories_are_salibs():
+    """Our elementary effects (which can drop single steps) give SALib's mu, mu*, sigma and the
+    same bootstrap interval on complete trajectories (the Ishigami function, 20 trajectories)."""
+    from SALib.analyze import morris
+
+    names = ["x1", "x2", "x3"]
+    params = {n: {"key": "unused", "range": [-math.pi, math.pi]} for n in names}
+    sens = {"method": "morris", "samples": 20, "levels": 4, "seed": 5, "parameters": params}
+    unit = np.asarray(unit_sample(canonical_json(sens)))
+    y = _ishigami(-math.pi + 2 * math.pi * unit)
+    ours, used, note = analyse("morris", names, unit, y, resamples=200, seed=7)
+    theirs = morris.analyze(salib_problem(names), unit, y, num_resamples=200, num_levels=4, seed=7)
+    assert used == 80 and note == ""
+    for column in ("mu", "mu_star", "sigma", "mu_star_conf"):
+        assert ours[column].to_numpy() == pytest.approx(np.asarray(theirs[column]), rel=1e-12), column
+    # x2 enters additively and x3 only through x1: x1 and x2 outrank x3
+    assert ours["mu_star"].iloc[2] < min(ours["mu_star"].iloc[0], ours["mu_star"].iloc[1])
+
+
 def test_an_output_of_one_parameter_gives_the_others_no_index():
     names = ["a", "b", "c"]
     params = {n: {"key": "unused", "range": [0.0, 1.0]} for n in names}
@@ -181,7 +200,7 @@ def test_the_collection_path_finds_each_output_and_its_known_effects():
                                                         + 10.0 * samples["u_nucleus_g"])
 
 
-def test_a_failed_sample_drops_its_morris_trajectory_and_leaves_a_sobol_output_unanalysed():
+def test_a_failed_sample_drops_its_morris_steps_and_leaves_a_sobol_output_unanalysed():
     names = ["a", "b"]
     unit = np.asarray(unit_sample(canonical_json(
         {"method": "morris", "samples": 3, "levels": 4, "seed": 0,
@@ -189,8 +208,9 @@ def test_a_failed_sample_drops_its_morris_trajectory_and_leaves_a_sobol_output_u
     y = 2.0 * unit[:, 0]
     y[4] = np.nan  # a point of the second trajectory
     idx, used, note = analyse("morris", names, unit, y, resamples=50)
-    assert used == 6 and note.startswith("1 of 3 trajectories dropped")
-    assert idx["mu_star"].iloc[0] == pytest.approx(2.0)
+    # the two steps with that point at one end are dropped, not the whole trajectory
+    assert used == 8 and note == "2 of 6 steps dropped (a failed run at one end)"
+    assert idx["mu_star"].iloc[0] == pytest.approx(2.0) and idx["mu_star"].iloc[1] == 0.0
     y = np.ones(2 * 4)
     y[0] = np.nan
     idx, used, note = analyse("sobol", names, np.zeros((8, 2)), y)
@@ -288,3 +308,32 @@ def test_numbers_given_as_text_on_the_command_line_are_read_as_numbers():
     sens = cfg["studies"]["screen"]["sensitivity"]
     assert (sens["samples"], sens["parameters"]["af_prestrain"]["range"]) == (3, [-0.3, -0.1])
     assert len(expand_studies(cfg)) == 3 * 5
+
+
+def test_the_report_section_names_each_outputs_dominant_parameters_and_its_range(tmp_path):
+    from endopipe.results.report_sensitivity import dependence_section
+    from endopipe.results.sensitivity import write_sensitivity
+
+    cfg = _cfg(samples=3)
+
+    def values(u):
+        return {("suspended", "compression", "no_CSK", "force_ratio_to_hybrid", "1"): 0.9 - 0.1 * u[3],
+                ("flat", "shear", "hybrid", "shear_force_pN", "pN"): 1000.0 * u[0] + 10.0 * u[2]}
+
+    study = tmp_path / "results" / "studies" / "screen"
+    study.mkdir(parents=True)
+    _summary_table(cfg, values).to_csv(study / "study_summary.csv", index=False)
+    write_sensitivity(cfg, "screen", study / "study_summary.csv", study / "sensitivity_samples.csv",
+                      study / "sensitivity_indices.csv", study / "sensitivity_ranges.csv", study / "sensitivity.png")
+    out = tmp_path / "report"
+    (out / "figures").mkdir(parents=True)
+    html = dependence_section(cfg, tmp_path / "results", out)
+    assert "What the numbers depend on" in html and "15 sample points" in html
+    assert "shear (shear_force_pN of flat/shear/hybrid) is decided by cytoplasm_g (mu* 1000 pN)." in html
+    # the ratio's range 0.8-0.9 does not hold the paper's 0.68
+    assert "ratio (force_ratio_to_hybrid of suspended/compression/no_CSK) is decided by af_prestrain" in html
+    assert "does not reach the paper&#x27;s 0.68 (ko_susp_comp_nocsk)" in html
+    assert (out / "figures" / "sensitivity_screen.png").is_file()
+    assert (out / "sensitivity" / "screen" / "sensitivity_indices.csv").read_bytes() == \
+        (study / "sensitivity_indices.csv").read_bytes()
+    assert dependence_section(validate_config({}), tmp_path / "results", out) == ""

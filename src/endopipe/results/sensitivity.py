@@ -13,15 +13,18 @@ From the study's study_summary.csv (every sample point's summary rows) this writ
   the output names a target, whether the range holds it, and the sample closest to it;
 - `sensitivity.png`: per output, a bar chart of mu* (or S1 and ST) with the intervals.
 
-A sample whose run failed has no output: Morris drops the trajectories with such a point (the
-elementary effects need both ends), Sobol cannot drop points of its design and leaves that
-output unanalysed; both say so in the tables.  The analysis code (`analyse`) is the one the
+A sample whose run failed has no output: Morris drops the steps with such a point at either end
+(an elementary effect needs both), Sobol cannot drop points of its design and leaves that
+output unanalysed; both say so in the tables.  Morris's statistics are computed here from the
+steps (`morris_elementary_effects`), as SALib's `morris.analyze` computes them from complete
+trajectories (a test checks they agree there); SALib's analysis would drop whole trajectories.  The analysis code (`analyse`) is the one the
 tests feed the Ishigami function through.
 """
 from __future__ import annotations
 
 import math
 from pathlib import Path
+from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
@@ -39,44 +42,65 @@ RANGE_COLUMNS = ["study", "output", "run", "quantity", "unit", "target", "paper_
 DOMINANT_SHARE = 0.5  # a dominant parameter: its index is at least this share of the largest one
 
 
-def analyse(method: str, names, unit_x: np.ndarray, y: np.ndarray, *, levels: int = 4, resamples: int = 1000,
+def analyse(method: str, names, unit_x: np.ndarray, y: np.ndarray, *, resamples: int = 1000,
             confidence_level: float = 0.95, seed: int = 0) -> tuple[pd.DataFrame, int, str]:
     """(indices per parameter, samples used, note) of one output `y` over the unit sample `unit_x`
     (rows in SALib's sampling order).  Morris: columns mu_star, mu_star_conf, mu, sigma; Sobol:
     S1, S1_conf, ST, ST_conf.  Rows whose y is not finite are handled as the module says."""
     names = list(names)
     k = len(names)
-    problem = salib_problem(names)
     y = np.asarray(y, dtype=float)
     unit_x = np.asarray(unit_x, dtype=float)
-    empty = pd.DataFrame({"parameter": names})
     if method == "morris":
-        from SALib.analyze import morris
-
-        per = k + 1
-        trajectories = len(y) // per
-        keep = [t for t in range(trajectories) if np.all(np.isfinite(y[t * per:(t + 1) * per]))]
-        note = (f"{trajectories - len(keep)} of {trajectories} trajectories dropped (a failed run)"
-                if len(keep) < trajectories else "")
-        if len(keep) < 2:
-            return empty, len(keep) * per, note or "fewer than 2 trajectories"
-        rows = np.concatenate([np.arange(t * per, (t + 1) * per) for t in keep])
-        res = morris.analyze(problem, unit_x[rows], y[rows], num_resamples=resamples, conf_level=confidence_level,
-                             num_levels=levels, seed=seed)
-        out = pd.DataFrame({"parameter": names, "mu_star": res["mu_star"], "mu_star_conf": res["mu_star_conf"],
-                            "mu": res["mu"], "sigma": res["sigma"]})
-        return out, len(rows), note
+        effects, dropped, steps = morris_elementary_effects(unit_x, y, k)
+        notes = [f"{dropped} of {steps} steps dropped (a failed run at one end)"] if dropped else []
+        few = [n for n, e in zip(names, effects) if len(e) < 2]
+        if few:
+            notes.append(f"fewer than 2 elementary effects for {', '.join(few)}")
+        rng = np.random.default_rng(seed)
+        z = NormalDist().inv_cdf(0.5 + confidence_level / 2)
+        rows = []
+        for e in effects:  # the bootstrap of mu* as SALib's (the same draws for complete trajectories)
+            if len(e) < 2:
+                rows.append((np.mean(np.abs(e)) if len(e) else math.nan, math.nan,
+                             np.mean(e) if len(e) else math.nan, math.nan))
+                continue
+            resampled = e[rng.integers(len(e), size=(resamples, len(e)))]
+            rows.append((np.mean(np.abs(e)), z * np.mean(np.abs(resampled), axis=1).std(ddof=1), np.mean(e),
+                         np.std(e, ddof=1)))
+        out = pd.DataFrame(rows, columns=["mu_star", "mu_star_conf", "mu", "sigma"])
+        out.insert(0, "parameter", names)
+        return out, int(np.isfinite(y).sum()), "; ".join(notes)
     from SALib.analyze import sobol
 
     failed = int(np.sum(~np.isfinite(y)))
     if failed:
-        return empty, len(y) - failed, (f"{failed} of {len(y)} samples failed: Saltelli's design cannot lose a "
+        return pd.DataFrame({"parameter": names}), len(y) - failed, (f"{failed} of {len(y)} samples failed: Saltelli's design cannot lose a "
                                         "point, so this output is not analysed")
-    res = sobol.analyze(problem, y, calc_second_order=False, num_resamples=resamples, conf_level=confidence_level,
+    res = sobol.analyze(salib_problem(names), y, calc_second_order=False, num_resamples=resamples, conf_level=confidence_level,
                         seed=seed)
     out = pd.DataFrame({"parameter": names, "S1": res["S1"], "S1_conf": res["S1_conf"], "ST": res["ST"],
                         "ST_conf": res["ST_conf"]})
     return out, len(y), ""
+
+
+def morris_elementary_effects(unit_x: np.ndarray, y: np.ndarray, k: int) -> tuple[list, int, int]:
+    """([elementary effects of each parameter], steps dropped, steps in all) of Morris trajectories
+    of k + 1 consecutive points: each step moves one parameter by +/- Delta in the unit cube and
+    gives EE = (y_after - y_before) / (u_after - u_before) (Morris 1991; SALib's EE for a complete
+    trajectory).  A step with a failed run at either end is dropped, not its whole trajectory."""
+    effects = [[] for _ in range(k)]
+    dropped = steps = 0
+    for start in range(0, len(y) - k, k + 1):
+        for j in range(start, start + k):
+            du = unit_x[j + 1] - unit_x[j]
+            i = int(np.argmax(np.abs(du)))
+            steps += 1
+            if not (np.isfinite(y[j]) and np.isfinite(y[j + 1])):
+                dropped += 1
+                continue
+            effects[i].append((y[j + 1] - y[j]) / du[i])
+    return [np.asarray(e, dtype=float) for e in effects], dropped, steps
 
 
 def sample_table(cfg: dict, study: str, table: pd.DataFrame) -> pd.DataFrame:
@@ -114,9 +138,8 @@ def analyse_study(cfg: dict, study: str, table: pd.DataFrame) -> tuple[pd.DataFr
         model, case, variant = out["run"].split("/")
         unit = units.get((model, case, variant, out["quantity"]), "")
         y = samples[oname].to_numpy(float)
-        idx, used, note = analyse(sens["method"], names, unit_x, y, levels=sens["levels"],
-                                  resamples=sens["resamples"], confidence_level=sens["confidence_level"],
-                                  seed=sens["seed"])
+        idx, used, note = analyse(sens["method"], names, unit_x, y, resamples=sens["resamples"],
+                                  confidence_level=sens["confidence_level"], seed=sens["seed"])
         idx = idx.reindex(columns=INDEX_COLUMNS)
         idx["parameter"] = names
         idx["keys"] = [", ".join([p["key"]] if isinstance(p["key"], str) else p["key"])
