@@ -322,7 +322,10 @@ def test_the_report_section_names_each_outputs_dominant_parameters_and_its_range
 
     study = tmp_path / "results" / "studies" / "screen"
     study.mkdir(parents=True)
-    _summary_table(cfg, values).to_csv(study / "study_summary.csv", index=False)
+    table = _summary_table(cfg, values)
+    # sample_0002's shear run failed: no row of its quantity
+    table = table[~((table.point == "sample_0002") & (table.quantity == "shear_force_pN"))]
+    table.to_csv(study / "study_summary.csv", index=False)
     write_sensitivity(cfg, "screen", study / "study_summary.csv", study / "sensitivity_samples.csv",
                       study / "sensitivity_indices.csv", study / "sensitivity_ranges.csv", study / "sensitivity.png")
     out = tmp_path / "report"
@@ -333,6 +336,9 @@ def test_the_report_section_names_each_outputs_dominant_parameters_and_its_range
     # the ratio's range 0.8-0.9 does not hold the paper's 0.68
     assert "ratio (force_ratio_to_hybrid of suspended/compression/no_CSK) is decided by af_prestrain" in html
     assert "does not reach the paper&#x27;s 0.68 (ko_susp_comp_nocsk)" in html
+    assert "1 of 15 samples lack an output" in html and "<td class=\"point\">sample_0002</td>" in html
+    assert "<td class=\"missing_outputs\">shear</td>" in html and "2 of 12 steps dropped" in \
+        pd.read_csv(study / "sensitivity_indices.csv").set_index("output").loc["shear", "note"].iloc[0]
     assert (out / "figures" / "sensitivity_screen.png").is_file()
     assert (out / "sensitivity" / "screen" / "sensitivity_indices.csv").read_bytes() == \
         (study / "sensitivity_indices.csv").read_bytes()

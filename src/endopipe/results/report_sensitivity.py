@@ -61,6 +61,7 @@ def _study_part(name: str, spec: dict, folder: Path, out: Path) -> str:
     parts.append("<p>The range each output reached over the sample, against the paper's value where it names "
                  "one (the closest sample's parameters beside it):</p><div class='scroll'>" + table_html(shown)
                  + "</div>")
+    parts.append(_failed_samples_html(samples, sens))
     png = folder / "sensitivity.png"
     if png.exists():
         shutil.copyfile(png, out / "figures" / f"sensitivity_{name}.png")
@@ -72,6 +73,21 @@ def _study_part(name: str, spec: dict, folder: Path, out: Path) -> str:
     parts.append("<p>Tables: " + ", ".join(f"<a href='sensitivity/{escape_html(name)}/{f}'>{f}</a>" for f in TABLES)
                  + "</p>")
     return "".join(parts)
+
+
+def _failed_samples_html(samples: pd.DataFrame, sens: dict) -> str:
+    """Where in the sampled space runs failed: each sample with a missing output, its parameter
+    values and the outputs it lacks."""
+    outputs = list(sens["outputs"])
+    missing = samples[outputs].isna()
+    failed = samples[missing.any(axis=1)]
+    if failed.empty:
+        return "<p>Every run of every sample converged.</p>"
+    table = failed[["point", *sens["parameters"]]].copy()
+    table["missing_outputs"] = [", ".join(o for o in outputs if missing.at[i, o]) for i in failed.index]
+    return (f"<p>{len(failed)} of {len(samples)} samples lack an output (a run failed there; Morris drops the "
+            "steps at such a sample, Sobol leaves the output unanalysed). Their parameters:</p>"
+            "<div class='scroll'>" + table_html(table) + "</div>")
 
 
 def dominance_sentences(indices: pd.DataFrame, ranges: pd.DataFrame) -> list[str]:
