@@ -298,6 +298,19 @@ def _validation_problems(v: dict) -> list[str]:
 
 
 def _adherent_problems(g: dict) -> list[str]:
+    """The cap's checks (its keys passed the schema: numbers)."""
+    return list(_adherent_geometry_problems(tuple(float(g[k]) for k in ADHERENT_KEYS)))
+
+
+ADHERENT_KEYS = ("base_diameter_um", "height_um", "nucleus_horizontal_axis_um", "nucleus_height_um",
+                 "nucleus_center_height_um")
+
+
+@functools.lru_cache(maxsize=64)
+def _adherent_geometry_problems(values: tuple) -> tuple:
+    """The cap's checks of the values of ADHERENT_KEYS, cached: every study point checks the same
+    geometry again, and the meridian scan costs 5 ms."""
+    g = dict(zip(ADHERENT_KEYS, values))
     a, h = 0.5 * g["base_diameter_um"], g["height_um"]
     out = []
     if h > a:
@@ -317,7 +330,7 @@ def _adherent_problems(g: dict) -> list[str]:
             f"geometry.adherent.nucleus_horizontal_axis_um: {_num(g['nucleus_horizontal_axis_um'])} -- the nucleus "
             f"(horizontal axis {2 * ha:g}, height {2 * hc:g}, centre at z = {zc:g}) must fit inside the cap "
             f"(base diameter {2 * a:g}, height {h:g}); it reaches {reach - big_r:.3g} um beyond the cell surface")
-    return out
+    return tuple(out)
 
 
 def check_config(cfg, source: str | None = None, study_problems=None) -> dict:

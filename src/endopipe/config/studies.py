@@ -124,6 +124,27 @@ def main_jobs(cfg: dict) -> tuple:
     return with_reference_runs(jobs)
 
 
+_CHECKED: dict[str, dict] = {}  # canonical JSON of (main config, point overrides) -> its checked config
+
+
+def checked_point_config(cfg: dict, overrides: dict) -> dict:
+    """`check_config` of the main config (studies emptied) with a point's `overrides`, computed once
+    per process: the study checks and the expansion both need every point's, and a sensitivity
+    study has thousands (each check about 30 ms).  Raises ConfigError as check_config does."""
+    key = canonical_json({"config": {k: v for k, v in cfg.items() if k != "studies"}, "overrides": overrides})
+    if key not in _CHECKED:
+        if len(_CHECKED) > 20000:
+            _CHECKED.clear()
+        try:
+            _CHECKED[key] = check_config(apply_overrides(_base_config(cfg), overrides))
+        except ConfigError as exc:
+            _CHECKED[key] = exc
+    found = _CHECKED[key]
+    if isinstance(found, ConfigError):
+        raise found
+    return copy.deepcopy(found)
+
+
 def _base_config(cfg: dict) -> dict:
     base = copy.deepcopy(cfg)
     base["studies"] = {}
@@ -259,7 +280,7 @@ def study_problems(cfg: dict) -> list[str]:
                 problems += [p for p in scale_problems if p not in problems]
                 continue
             try:
-                check_config(apply_overrides(_base_config(cfg), overrides))
+                checked_point_config(cfg, overrides)
             except ConfigError as exc:
                 for p in exc.problems:
                     line = f"{_point_label(where, spec, point, value, p)} -- gives an invalid config: {p}"
@@ -354,7 +375,7 @@ def expand_studies(cfg: dict) -> list[StudyPoint]:
             continue
         for point, value, overrides in _point_overrides(spec, base):
             overrides, _ = resolve_scaled(base, overrides, f"studies.{name}")  # checked by study_problems
-            point_cfg = check_config(apply_overrides(copy.deepcopy(base), overrides))
+            point_cfg = checked_point_config(base, overrides)
             runs = with_reference_runs(parse_run(r) for r in spec["runs"])
             key, folder = _config_key(point_cfg), f"{root}/studies/{name}/{point}"
             shared = root if key == main_key and set(runs) <= on_main else first_tree.setdefault(key, folder)
