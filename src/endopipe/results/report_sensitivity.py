@@ -8,6 +8,7 @@ study's CSV tables, copied beside the page.
 """
 from __future__ import annotations
 
+import math
 import shutil
 from pathlib import Path
 
@@ -103,7 +104,10 @@ def dominance_sentences(indices: pd.DataFrame, ranges: pd.DataFrame) -> list[str
             note = sub["note"].iloc[0] if len(sub) and isinstance(sub["note"].iloc[0], str) else ""
             out.append(f"{what}: not analysed ({note or 'no index'}).")
             continue
-        named = ", then ".join(f"{p} ({col} {format_cell(v)}{unit})" for p, v in top)
+        conf = dict(zip(sub["parameter"], sub["mu_star_conf" if col == "mu*" else "ST_conf"].astype(float)))
+        named = ", then ".join(f"{p} ({col} {format_cell(v)}{unit}"
+                               + (", from one elementary effect" if col == "mu*" and math.isnan(conf[p]) else "")
+                               + ")" for p, v in top)
         text = f"{what} is decided by {named}."
         if r.target:
             reach = ("reaches" if r.reaches_paper_value == "yes" else "does not reach")
