@@ -256,6 +256,10 @@ def test_a_failed_sample_run_is_a_result_not_a_failure_of_the_check(tmp_path):
      "parameter cytoplasm_g"),
     (lambda s: s["sensitivity"]["outputs"]["ratio"].update(target="ko_nothing"),
      "studies.screen.sensitivity.outputs.ratio.target: 'ko_nothing' -- not a paper target id"),
+    (lambda s: s["sensitivity"]["parameters"].update(tol={"key": "validation.default_relative_tolerance",
+                                                          "range": [0.05, 0.2]}),
+     "studies.screen.sensitivity.parameters.tol.key: 'validation.default_relative_tolerance' -- a study cannot "
+     "change validation"),
     (lambda s: s.update(sweep={"key": P, "values": [0.0]}),
      "studies.screen: sensitivity with sweep -- a sensitivity study samples its points"),
 ])

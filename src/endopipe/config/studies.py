@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from endopipe.config.canonical import canonical_json
 from endopipe.config.layers import apply_overrides
 from endopipe.config.schema import ConfigError, _show, check_config, load_schema
-from endopipe.config.sensitivity import sample_points, sensitivity_problems
+from endopipe.config.sensitivity import parameter_keys, sample_points, sensitivity_problems
 from endopipe.job.cases import cases_by_model, run_inputs
 
 MAIN_ROOT = "results"  # the default of `results_root`: the main tree of a config
@@ -251,6 +251,8 @@ def study_problems(cfg: dict) -> list[str]:
         keys = [(f"{where}.overrides.{k}", k) for k in (spec.get("overrides") or {})]
         for point, own in (spec.get("points") or {}).items():
             keys += [(f"{where}.points.{point}.{k}", k) for k in (own or {})]
+        for pname, param in ((spec.get("sensitivity") or {}).get("parameters") or {}).items():
+            keys += [(f"{where}.sensitivity.parameters.{pname}.key", k) for k in parameter_keys(param)]
         if spec.get("sweep"):
             keys.append((f"{where}.sweep.key", spec["sweep"]["key"]))
             if spec["sweep"]["key"] in (spec.get("overrides") or {}):
