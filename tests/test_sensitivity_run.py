@@ -60,3 +60,17 @@ def test_the_knockout_ratios_quoted_are_the_runs(repo, run):
     assert f"(lowest {by.at['tension_no_csk', 'min']:.2f})" in readme
     assert f"one reaches {by.at['compression_no_csk', 'min']:.2f} (paper 0.68)" in readme
     assert by.at["tension_no_csk", "reaches_paper_value"] == "no"
+
+
+def test_the_sobol_worked_example_quoted_is_the_runs(repo):
+    doc = (repo / "docs" / "sensitivity.md").read_text()
+    forces, strains = (json.loads((repo / "docs" / "sensitivity_run" / s / "run.json").read_text())
+                       for s in ("sobol_forces", "sobol_strains"))
+    assert forces["wall_time_s"] == strains["wall_time_s"]  # one run of the overlay
+    assert f"in {round(forces['wall_time_s'] / 60)} min ({forces['wall_time_s']:,.0f} s)" in doc
+    assert f"{forces['sample_runs_failed']} of the {forces['sample_runs']} `sobol_forces` runs failed" in doc
+    assert f"{strains['sample_runs_failed']} of the {strains['sample_runs']} `sobol_strains` runs" in doc
+    ranges = pd.read_csv(repo / "docs" / "sensitivity_run" / "sobol_forces" / "sensitivity_ranges.csv")
+    by = ranges.set_index("output")
+    assert f"reaches {by.at['compression_no_csk', 'min']:.2f} (paper 0.68)" in doc
+    assert f"within {by.at['tension_no_csk', 'min']:.2f}-{by.at['tension_no_csk', 'max']:.2f}" in doc
