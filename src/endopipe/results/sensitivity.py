@@ -208,11 +208,11 @@ def sensitivity_figure(indices: pd.DataFrame):
             ax.legend(fontsize=7)
         ax.set_yticks(pos, sub["parameter"], fontsize=7)
         ax.invert_yaxis()
-        note = sub["note"].iloc[0]
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
         analysed = np.isfinite(sub[["mu_star", "ST"]].astype(float).to_numpy()).any()
-        ax.set_title(oname + ("" if analysed else " (not analysed)"), fontsize=9)
-        if isinstance(note, str) and note:
-            ax.text(0.98, 0.02, note, transform=ax.transAxes, fontsize=6, ha="right", va="bottom", wrap=True)
+        used, failed = int(sub["samples_used"].iloc[0]), int(sub["samples_failed"].iloc[0])
+        ax.set_title(oname + ("" if analysed else " (not analysed)")
+                     + (f"\n{failed} of {used + failed} samples failed" if failed else ""), fontsize=9)
     return fig
 
 
