@@ -189,7 +189,7 @@ def test_a_config_error_is_printed_plainly_without_a_traceback(repo):
     ("results/runs/suspended/tension/hybrid", "a run folder is not a target; give its status.json"),
     ("results/ci/runs/suspended/tension/hybrid/status.json", "(e.g. results/ci: --configfile config/ci.yaml)"),
     ("elsewhere/summary.csv", "not under this config's results_root (results/)"),
-    ("hybird", "no such rule; the rules: all, check"),
+    ("hybird", "no such rule; the rules: all, analyse_sensitivity, check"),
 ])
 def test_a_mistyped_target_is_named_with_the_valid_names(repo, target, message):
     res = snakemake(repo, target)
