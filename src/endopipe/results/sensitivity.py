@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 from endopipe.atomic import write_csv, write_figure
-from endopipe.config.sensitivity import salib_problem, sensitivity_section, unit_to_value
+from endopipe.config.sensitivity import parameter_keys, salib_problem, sensitivity_section, unit_to_value
 from endopipe.config.studies import sensitivity_design
 from endopipe.config.targets import paper_targets
 
@@ -142,8 +142,7 @@ def analyse_study(cfg: dict, study: str, table: pd.DataFrame) -> tuple[pd.DataFr
                                   confidence_level=sens["confidence_level"], seed=sens["seed"])
         idx = idx.reindex(columns=INDEX_COLUMNS)
         idx["parameter"] = names
-        idx["keys"] = [", ".join([p["key"]] if isinstance(p["key"], str) else p["key"])
-                       for p in sens["parameters"].values()]
+        idx["keys"] = [", ".join(parameter_keys(p)) for p in sens["parameters"].values()]
         score = idx["mu_star"] if sens["method"] == "morris" else idx["ST"]
         idx["rank"] = score.rank(ascending=False, method="min")
         idx = idx.assign(study=study, method=sens["method"], output=oname, run=out["run"], quantity=out["quantity"],
