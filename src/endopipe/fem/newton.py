@@ -30,6 +30,7 @@ from endopipe.fem.contact import PenaltyPlanes, PlaneContacts, ProvisionalSuppor
 from endopipe.fem.elements import declared_load_parameters
 from endopipe.fem.elements.stabilization import PseudoViscousStabilization
 from endopipe.fem.linsolve import LinearSolverError, make_linear_solver
+from endopipe.fem.periodic import PeriodicConstraints
 from endopipe.fem.state import DofMap, State
 from endopipe.fem.steps import LoadStep, SolveResult, SolverOptions
 
@@ -81,12 +82,19 @@ class _IncrementFailed(Exception):
 
 
 class _Evaluator:
-    """Sums the element sets' contributions on a fixed sparsity pattern."""
+    """Sums the element sets' contributions on a fixed sparsity pattern; with `periodic`
+    constraints, each slave translation's entries into its master's (the reduced system
+    T^T K T, T^T R; `endopipe.fem.periodic`), the slave rows left empty."""
 
-    def __init__(self, element_sets, dofmap: DofMap):
+    def __init__(self, element_sets, dofmap: DofMap, periodic: PeriodicConstraints | None = None):
         self.element_sets = list(element_sets)
         self.n = dofmap.n_dofs
+        self.periodic = periodic
         self.dof_maps = [np.asarray(es.dofs, dtype=np.int64) for es in self.element_sets]
+        if periodic is not None:
+            alias = periodic.alias(self.n)
+            self.dof_maps = [alias[dofs] for dofs in self.dof_maps]
+        self.slave_mask = np.zeros(self.n, dtype=bool) if periodic is None else periodic.slave_mask(self.n)
         self.pattern = SparsePattern(self.dof_maps, self.n)
         self.force_reference_sets = [k for k, es in enumerate(self.element_sets)
                                      if getattr(es, "in_force_reference", True)]
@@ -129,6 +137,13 @@ class _StepLoads:
     f_ext_end: np.ndarray
     parameters_start: dict
     parameters_end: dict
+    # F - I of the periodic constraints where the step starts and ends (LoadStep.deformation_gradient)
+    displacement_gradient_start: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    displacement_gradient_end: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+
+    def displacement_gradient_at(self, lam: float) -> np.ndarray:
+        start, end = self.displacement_gradient_start, self.displacement_gradient_end
+        return start + lam * (end - start)
 
     def dirichlet_at(self, lam: float) -> np.ndarray:
         return self.dirichlet_start_um + lam * (self.dirichlet_end_um - self.dirichlet_start_um)
@@ -174,10 +189,20 @@ def _dirichlet_end_values(step: LoadStep, n: int) -> tuple[np.ndarray, np.ndarra
 
 
 def _step_loads(step: LoadStep, state: State, dofmap: DofMap, f_ext_prev: np.ndarray, parameters_prev: dict,
-                declared: dict) -> _StepLoads:
-    """What `step` ramps, starting from `state`, the previous step's forces and parameters."""
+                declared: dict, periodic: PeriodicConstraints | None = None,
+                gradient_prev: np.ndarray | None = None) -> _StepLoads:
+    """What `step` ramps, starting from `state`, the previous step's forces, parameters and
+    macroscopic displacement gradient F - I."""
     n, n_t = dofmap.n_dofs, 3 * dofmap.n_nodes
     d_dofs, d_end, d_relative = _dirichlet_end_values(step, n)
+    gradient_end = np.zeros((3, 3))
+    if step.deformation_gradient is not None:
+        if periodic is None:
+            raise ValueError(f"step {step.name!r}: a deformation_gradient is the periodic constraints' load; "
+                             "this history has none")
+        gradient_end = np.asarray(step.deformation_gradient, float).reshape(3, 3) - np.eye(3)
+    if periodic is not None:
+        periodic.check_not_prescribed(d_dofs, f"step {step.name!r}: a Dirichlet condition")
     d_start = _current_dof_values(state, d_dofs)
     if np.any(d_end[d_dofs >= n_t] != 0.0):
         raise ValueError(f"step {step.name!r}: prescribed rotations must be 0 (clamped); "
@@ -186,11 +211,14 @@ def _step_loads(step: LoadStep, state: State, dofmap: DofMap, f_ext_prev: np.nda
     shifted = d_relative & (d_dofs < n_t)
     d_end[shifted] += d_start[shifted]
     f_ext_end = np.zeros(n)
+    alias = None if periodic is None else periodic.alias(n)  # a slave's load acts on its master (T^T f)
     for fl in step.forces:
         dofs = np.asarray(fl.dofs, dtype=np.int64).reshape(-1)
-        np.add.at(f_ext_end, dofs, _as_values(fl.values, dofs.size))
+        np.add.at(f_ext_end, dofs if alias is None else alias[dofs], _as_values(fl.values, dofs.size))
     parameters_end = {name: float(step.parameters.get(name, p.step_default)) for name, p in declared.items()}
-    return _StepLoads(d_dofs, d_start, d_end, f_ext_prev.copy(), f_ext_end, dict(parameters_prev), parameters_end)
+    gradient_start = np.zeros((3, 3)) if gradient_prev is None else np.asarray(gradient_prev, float).copy()
+    return _StepLoads(d_dofs, d_start, d_end, f_ext_prev.copy(), f_ext_end, dict(parameters_prev), parameters_end,
+                      gradient_start, gradient_end)
 
 
 def _check_parameters(steps: list, declared: dict) -> None:
@@ -239,7 +267,7 @@ def _targets(loads: _StepLoads, constraints: list, lam: float, state: State) -> 
 # --- the load history ---------------------------------------------------------------------------
 def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: SolverOptions | None = None,
           on_increment=None, resume: SolveResult | None = None, stabilization=None, on_checkpoint=None,
-          restart: "Checkpoint | None" = None) -> SolveResult:
+          restart: "Checkpoint | None" = None, periodic: PeriodicConstraints | None = None) -> SolveResult:
     """Run the load history `steps`; see the module docstring and `endopipe.fem.steps`.
 
     `on_increment(record, state, result)` is called after every converged increment (e.g. to
@@ -255,10 +283,15 @@ def solve(element_sets, dofmap: DofMap, state0: State, steps: list, options: Sol
     the same bit for bit (with a linear solver that keeps no factorisation between solves).  A
     step with plates or provisional supports keeps active sets a checkpoint does not hold: its
     checkpoints say `resumable` False, and a restart from one is refused.
+
+    `periodic`: `endopipe.fem.periodic.PeriodicConstraints`, u_slave = u_master + (F - I) a,
+    with F each step's `LoadStep.deformation_gradient` (ramped like every load; the identity
+    where a step names none).  `state0` must satisfy them at F = I (e.g. u = 0).  A slave
+    node prescribed by a Dirichlet condition or a plate is an error.
     """
     opt = options or SolverOptions()
     return _History(element_sets, dofmap, opt, stabilization or opt.stabilization, on_increment,
-                    on_checkpoint).run(state0, steps, resume, restart)
+                    on_checkpoint, periodic).run(state0, steps, resume, restart)
 
 
 @dataclass
@@ -300,6 +333,7 @@ def _starting_result(element_sets, dofmap: DofMap, state0: State, resume: SolveR
                          resume.residual.copy(), active, [])
     result.constrained_dofs = resume.constrained_dofs
     result.contact_planes = dict(resume.contact_planes)
+    result.deformation_gradient = np.array(resume.deformation_gradient, float)
     time_offset = int(round(resume.increments[-1]["time"])) if resume.increments else 0
     return result, time_offset
 
@@ -308,7 +342,7 @@ class _History:
     """One `solve`: the evaluator, the linear solver, and the costs spent so far."""
 
     def __init__(self, element_sets, dofmap: DofMap, opt: SolverOptions, stabilization, on_increment,
-                 on_checkpoint=None):
+                 on_checkpoint=None, periodic: PeriodicConstraints | None = None):
         self.opt = opt
         self.on_checkpoint = on_checkpoint
         self.log = opt.log or (lambda msg: None)
@@ -316,7 +350,8 @@ class _History:
         self.element_sets = list(element_sets)
         self.stabilization = PseudoViscousStabilization.from_option(stabilization, dofmap.n_nodes)
         numerical = [] if self.stabilization is None else [self.stabilization]
-        self.ev = _Evaluator(self.element_sets + numerical, dofmap)
+        self.periodic = periodic
+        self.ev = _Evaluator(self.element_sets + numerical, dofmap, periodic)
         self.solver = make_linear_solver(opt.linear_solver)
         self.dofmap = dofmap
         self.declared = declared_load_parameters(self.element_sets)
@@ -339,7 +374,8 @@ class _History:
         for step_index, step in enumerate(steps):
             if step_index < first:
                 continue
-            loads = _step_loads(step, state, self.dofmap, f_ext_prev, parameters_prev, self.declared)
+            loads = _step_loads(step, state, self.dofmap, f_ext_prev, parameters_prev, self.declared, self.periodic,
+                                result.deformation_gradient - np.eye(3))
             constraints = _step_constraints(step, result, self.opt)
             for constraint in constraints:
                 constraint.start_step(state)
@@ -381,8 +417,13 @@ class _History:
             for constraint in constraints:
                 constraint.start_increment()
             start = self._first_iterate(state, lam, lam_new, previous)
+            predicted = start is not state
+            if self.periodic is not None:  # the periodic offsets at lam_new, by an affine motion
+                moved = loads.displacement_gradient_at(lam_new) - loads.displacement_gradient_at(lam_new if predicted else lam)
+                if np.any(moved != 0.0):
+                    start = self.periodic.moved_affinely(start, moved)
             outcome = _solve_increment(self.ev, self.solver, start, loads, constraints, lam_new, opt)
-            outcome.predicted = start is not state
+            outcome.predicted = predicted
             self.time_linear_s += outcome.time_linear_s
             if not outcome.ok:
                 cutbacks_total += 1
@@ -399,6 +440,7 @@ class _History:
             state = outcome.state
             lam = lam_new
             rec = self._record(step, time_offset + step_index, lam, outcome, cutbacks_total, mark, t_inc, state, result)
+            result.deformation_gradient = np.eye(3) + loads.displacement_gradient_at(lam)
             mark = self._cost_mark()
             self._accept(rec, outcome, loads.load_at(lam), state, result)
             # easy: few Newton iterations per contact set (each pass restarts Newton; with
@@ -641,6 +683,8 @@ class _Increment:
 
     def _prescribed(self, state: State) -> _Prescribed:
         dofs, values = _targets(self.loads, self.constraints, self.lam, state)
+        if self.ev.periodic is not None and self.ev.slave_mask[dofs[self.loads.dirichlet_dofs.size:]].any():
+            self.ev.periodic.check_not_prescribed(dofs, "a plate (or a provisional support)")
         mask = np.zeros(self.ev.n, dtype=bool)
         mask[dofs] = True
         du = values - _current_dof_values(state, dofs)
@@ -776,7 +820,8 @@ class _Increment:
             moved[prescribed.dofs] = prescribed.du_um
             rhs -= np.where(prescribed.mask, 0.0, ev.pattern.matrix(data) @ moved)
         rhs[prescribed.dofs] = diag * prescribed.du_um
-        mod = ev.pattern.dirichlet_data(data, prescribed.mask, diag)
+        rhs[ev.slave_mask] = 0.0  # periodic slaves: empty rows of the reduced system, filled by `expand`
+        mod = ev.pattern.dirichlet_data(data, prescribed.mask | ev.slave_mask, diag)
         rtol = None
         if self.opt.linear_forcing > 0.0:
             b_norm = max(float(np.linalg.norm(rhs)), 1e-300)
@@ -788,7 +833,7 @@ class _Increment:
             raise _IncrementFailed(str(exc), res) from None
         self.time_linear_s += time.perf_counter() - t0
         du[prescribed.dofs] = prescribed.du_um
-        return du
+        return du if ev.periodic is None else ev.periodic.expand(du)
 
     def _line_search(self, state: State, du: np.ndarray, du_free: np.ndarray, slope0: float, prescribed: _Prescribed,
                      res: float, tol: float, first_iteration: bool) -> tuple[float, State, tuple | None, bool]:
@@ -820,7 +865,8 @@ class _Increment:
             raise _IncrementFailed("inadmissible state (inverted element or NaN) even after line search", res)
         if alpha < 1.0 and any(du[prescribed.dofs] != 0):
             # a partial step must not leave prescribed DOFs off their targets
-            trial = trial.updated(np.where(prescribed.mask, (1.0 - alpha) * du, 0.0))
+            rest = np.where(prescribed.mask, (1.0 - alpha) * du, 0.0)
+            trial = trial.updated(rest if ev.periodic is None else ev.periodic.expand(rest))
             cached = None
             if not ev.admissible(trial):
                 raise _IncrementFailed("inadmissible state while imposing prescribed displacements", res)

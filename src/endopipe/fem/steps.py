@@ -21,6 +21,9 @@ the previous step to the step's own value, q(lam) = q_start + lam (q_end - q_sta
   (or, for frictionless plates with `SolverOptions.contact` "penalty", a penalty spring).
 - `provisional_supports`: (dofs, plane names) pairs, DOFs held where the step starts until the
   bonded plates named tie three non-collinear nodes (`endopipe.fem.contact.ProvisionalSupport`).
+- `deformation_gradient`: the macroscopic F of the periodic constraints
+  (`endopipe.fem.periodic`), u_slave = u_master + (F - I) a, at the end of the step; a step that
+  names none ramps back to the identity.
 
 The algorithm that runs a history is `endopipe.fem.newton.solve`; it returns a `SolveResult`.
 """
@@ -55,6 +58,9 @@ class LoadStep:
     # (dofs, plane names): DOFs held until the step's bonded plates hold the body
     provisional_supports: list = field(default_factory=list)
     parameters: dict = field(default_factory=dict)  # parameter name -> value at the end of the step
+    # (3, 3) macroscopic F of the periodic constraints (endopipe.fem.periodic) at the end of the
+    # step; None: the identity (like a force the step does not name, it ramps back to it)
+    deformation_gradient: np.ndarray | None = None
     n_increments: int = 10
     max_increment: float | None = None  # fraction of the step; default 2 / n_increments
     min_increment: float = 1e-4
@@ -162,6 +168,8 @@ class SolveResult:
     # per provisional support: step, dofs, its largest |reaction| at a converged pass while it
     # held (reaction_max_pN) and the number of those passes (held_passes)
     provisional_supports: list = field(default_factory=list)
+    # the periodic constraints' macroscopic F at the last converged increment
+    deformation_gradient: np.ndarray = field(default_factory=lambda: np.eye(3))
 
     def reaction(self, dofs) -> np.ndarray:
         """Support reactions (f_int - f_ext) at `dofs` in the final state (pN)."""
