@@ -7,6 +7,9 @@ results_root: results/ci
 
 models: [suspended, adherent, flat, dome, monolayer]
 
+geometry:
+  monolayer: {boundary: free_patch}   # the 7-cell patch; the periodic cell: study monolayer_boundary
+
 mesh:
   size_factor: 2.5   # element sizes 2.5x the default
                      # (gap_elements becomes max(1, 2 / 2.5) = 1 across the slab gaps)

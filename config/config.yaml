@@ -32,6 +32,7 @@ geometry:
     cell_shape: flat
     elongation: 1.0                # aspect ratio along the flow (x), area kept
     junction: tied                 # tied: shared nodes; springs: materials.junction
+    boundary: periodic             # one cell tied to its images (the layer's interior); free_patch: the rings above, free outside
 
 materials:                         # Tables 1 and 2
   cytoplasm:

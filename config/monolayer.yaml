@@ -10,6 +10,9 @@ results_root: results/monolayer
 
 models: [flat, monolayer]
 
+geometry:
+  monolayer: {boundary: free_patch}   # the 7-cell patch (config/endothelium.yaml: the periodic cell beside it)
+
 mesh:
   size_factor: 2.0               # the isolated flat cell, at the monolayer's density
   monolayer_size_factor: 2.0     # 7 cells: 50k DOFs, about 2 min a hybrid solve on one core; the paper's 1: 200k DOFs, 22.5 min (benchmarks/RESULTS.md, section 17)

@@ -24,6 +24,7 @@ def base_cfg(request):
     cfg["mesh"]["size_factor"] = 4.0
     cfg["mesh"]["order"] = 1
     cfg["models"] = ["monolayer"]
+    cfg["geometry"]["monolayer"]["boundary"] = "free_patch"  # the periodic cell: tests/test_periodic_cell.py
     return cfg
 
 

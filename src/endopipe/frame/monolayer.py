@@ -127,6 +127,23 @@ def _translated(points_um: np.ndarray, centres_um: np.ndarray) -> np.ndarray:
     return (np.asarray(points_um, float)[None] + offsets[:, None]).reshape(-1, 3)
 
 
+def opposite_side_nodes(points_um: np.ndarray, on_side: np.ndarray, k: int, edge_um: float) -> tuple:
+    """(nodes on side k, the node on side k + 3 that each is moved to by the lattice translation
+    L_k) of one periodic cell mesh; `MonolayerError` naming both sides if they do not match node
+    for node within 1e-9 x the edge (a mesh that is not periodic)."""
+    from scipy.spatial import cKDTree
+
+    mine = np.flatnonzero(on_side[:, k])
+    theirs = np.flatnonzero(on_side[:, (k + 3) % 6])
+    dist, match = cKDTree(points_um[theirs]).query(points_um[mine] - lattice_vectors_um(edge_um)[k % 3] * (1 if k < 3 else -1))
+    if len(mine) != len(theirs) or dist.max() > _MATCH_TOL_UM * max(1.0, edge_um):
+        raise MonolayerError(
+            f"side {k} / side {(k + 3) % 6}: side {k} of a cell and side {(k + 3) % 6} of its neighbour (or image) do not "
+            f"match node for node ({len(mine)} against {len(theirs)} nodes, largest gap {dist.max():.3g} um): the cell "
+            "mesh is not periodic; mesh it with periodic_sides")
+    return mine, theirs[match]
+
+
 def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, junction: str) -> dict:
     """The monolayer mesh (NPZ arrays, as `frame.mesh.MeshData.npz_arrays` plus the cell and
     junction arrays below) from one cell's periodic mesh `unit` (arrays of
@@ -138,8 +155,6 @@ def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, ju
     `junction_normal` (from a to b), `junction_position` (along the edge, 0-1); per junction
     edge `junction_cells` (cell a, cell b), `junction_side` (side of cell a).
     """
-    from scipy.spatial import cKDTree
-
     if junction not in JUNCTION_READINGS:
         raise ValueError(f"unknown junction reading {junction!r}; choose one of {', '.join(JUNCTION_READINGS)}")
     p_unit = np.asarray(unit["points_um"], float)
@@ -160,7 +175,6 @@ def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, ju
         raise MonolayerError("a lateral triangle of the cell lies on no single side of the hexagon")
     index_of = {tuple(a): c for c, a in enumerate(axial.tolist())}
     step = [(1, 0), (0, 1), (-1, 1), (-1, 0), (0, -1), (1, -1)]  # neighbour across side k
-    inradius = 0.5 * np.sqrt(3.0) * edge_um
     d = side_normals()
     corner = hexagon_corners_um(edge_um)
     edges, pair_a, pair_b, pair_edge, pair_pos = [], [], [], [], []
@@ -173,17 +187,10 @@ def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, ju
             shared_tri[c, tri_side == k] = True
             if nb < c:
                 continue  # each edge once, from its lower cell
-            mine = np.flatnonzero(on_side[:, k])
-            theirs = np.flatnonzero(on_side[:, (k + 3) % 6])
-            dist, match = cKDTree(p_unit[theirs]).query(p_unit[mine] - np.r_[2.0 * inradius * d[k], 0.0])
-            if len(mine) != len(theirs) or dist.max() > _MATCH_TOL_UM * max(1.0, edge_um):
-                raise MonolayerError(
-                    f"side {k} of a cell and side {(k + 3) % 6} of its neighbour do not match node for node "
-                    f"({len(mine)} against {len(theirs)} nodes, largest gap {dist.max():.3g} um): the cell mesh is "
-                    "not periodic; mesh it with periodic_sides")
+            mine, image = opposite_side_nodes(p_unit, on_side, k, edge_um)
             edges.append((c, nb, k))
             pair_a.append(c * n_unit + mine)
-            pair_b.append(nb * n_unit + theirs[match])
+            pair_b.append(nb * n_unit + image)
             c0, c1 = corner[k], corner[(k + 1) % 6]
             pair_pos.append(np.clip((p_unit[mine, :2] - c0) @ (c1 - c0) / edge_um**2, 0.0, 1.0))
             pair_edge.append(np.full(len(mine), len(edges) - 1))
@@ -247,6 +254,75 @@ def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, ju
         "junction_side": np.array([k for _, _, k in edges], np.int64),
     })
     return mesh
+
+
+def lattice_vectors_um(edge_um: float, elongation: float = 1.0) -> np.ndarray:
+    """(3, 3) the lattice translations L_k = 2 r_i d_k (k = 0, 1, 2, z = 0) from a cell to its
+    neighbour across side k, mapped by the elongation (L_2 = L_1 - L_0)."""
+    inradius = 0.5 * np.sqrt(3.0) * edge_um
+    plan = 2.0 * inradius * side_normals()[:3]
+    return np.column_stack([plan, np.zeros(3)]) @ elongation_matrix(elongation).T
+
+
+def periodic_unit(unit: dict, edge_um: float, elongation: float, junction: str) -> dict:
+    """One cell that stands for the infinite layer (`geometry.monolayer.boundary: periodic`): the
+    periodic cell mesh `unit` mapped by the elongation, with the same arrays as `tile_monolayer`
+    for one cell.  Its side k (k = 0, 1, 2) is joined to its periodic image, side k + 3 of the
+    same cell moved by L_k (`lattice_vectors_um`): the three junctions of a cell of the infinite
+    layer (its other three are its neighbours').  Per node pair, `junction_node_a` is on side k
+    and `junction_node_b` is its image on side k + 3 (X_a = X_b + L_k); tied, they are tied by
+    the periodic constraints (`fem.periodic`, built by the job from `periodic_*`), springs, by
+    springs across the seam.  Added: `periodic_slave_nodes` / `periodic_master_nodes` /
+    `periodic_pair` (the side pair k of each node pair) and `periodic_lattice_um` (3, 3).
+    Raises `MonolayerError` naming the two sides if the mesh is not periodic."""
+    if junction not in JUNCTION_READINGS:
+        raise ValueError(f"unknown junction reading {junction!r}; choose one of {', '.join(JUNCTION_READINGS)}")
+    stretch = elongation_matrix(elongation)
+    p_unit = np.asarray(unit["points_um"], float)
+    points = p_unit @ stretch.T
+    tris = np.asarray(unit["surface_tris"], np.int64)
+    face = np.asarray(unit["surface_tri_face"]).astype(np.int32).copy()
+    on_side = side_of_points(p_unit, edge_um)
+    side_rows = np.flatnonzero(face == MONOLAYER_FACE_IDS["side"])
+    face[side_rows] = MONOLAYER_FACE_IDS["junction"]  # every lateral face is a junction with the image
+    lattice = lattice_vectors_um(edge_um, elongation)
+    corner = hexagon_corners_um(edge_um)
+    pairs = [opposite_side_nodes(p_unit, on_side, k, edge_um) for k in range(3)]
+    node_a = np.concatenate([mine for mine, _ in pairs])
+    node_b = np.concatenate([image for _, image in pairs])
+    pair_edge = np.concatenate([np.full(mine.size, k) for k, (mine, _) in enumerate(pairs)])
+    pos = np.concatenate([np.clip((p_unit[mine, :2] - corner[k]) @ (corner[k + 1] - corner[k]) / edge_um**2, 0.0, 1.0)
+                          for k, (mine, _) in enumerate(pairs)])
+    weight = np.zeros(len(node_a))
+    for k in range(3):
+        on_k = np.all(on_side[tris[side_rows], k], axis=1)
+        rows = pair_edge == k
+        weight[rows] = hrz_face_weights_um2(points, tris[side_rows[on_k]])[node_a[rows]]
+    normal_plan = side_normals()[:3] @ np.linalg.inv(stretch)[:2, :2]  # normals map by F^-T
+    normal_plan /= np.linalg.norm(normal_plan, axis=1)[:, None]
+    normals = np.column_stack([normal_plan, np.zeros(3)])
+    return {
+        "points_um": points,
+        "tets": np.asarray(unit["tets"], np.int64),
+        "tet_region": np.asarray(unit["tet_region"]),
+        "tet_cell": np.zeros(len(unit["tets"]), np.int32),
+        "surface_tris": tris,
+        "surface_tri_face": face,
+        "surface_tri_cell": np.zeros(len(tris), np.int32),
+        "nucleus_surface_tris": np.asarray(unit["nucleus_surface_tris"], np.int64),
+        "nucleus_tri_cell": np.zeros(len(unit["nucleus_surface_tris"]), np.int32),
+        "face_names": np.array(json.dumps({str(v): k for k, v in MONOLAYER_FACE_IDS.items()})),
+        "model": np.array("monolayer"),
+        "order": np.asarray(unit["order"]),
+        "cell_centres_um": np.zeros((1, 2)),
+        "lattice_axial": np.zeros((1, 2), np.int64),
+        "anchor_nodes": np.asarray(unit["anchor_nodes"], np.int64),
+        "junction_node_a": node_a, "junction_node_b": node_b, "junction_edge": pair_edge,
+        "junction_weight_um2": weight, "junction_normal": normals[pair_edge], "junction_position": pos,
+        "junction_cells": np.zeros((3, 2), np.int64), "junction_side": np.arange(3, dtype=np.int64),
+        "periodic_slave_nodes": node_a, "periodic_master_nodes": node_b, "periodic_pair": pair_edge,
+        "periodic_lattice_um": lattice, "boundary": np.array("periodic"),
+    }
 
 
 def tile_topology(topology: dict, centres_um: np.ndarray, elongation: float) -> dict:

@@ -17,7 +17,7 @@ import numpy as np
 from endopipe.atomic import write_text, write_with
 from endopipe.config.job_estimates import model_size_factor
 from endopipe.frame.mesh import MESH_NODE_KINDS, build_mesh, mesh_quality
-from endopipe.frame.monolayer import cell_centres_um, tile_monolayer, tile_topology
+from endopipe.frame.monolayer import cell_centres_um, periodic_unit, tile_monolayer, tile_topology
 from endopipe.frame.topology import build_topology
 from endopipe.names import REGION_IDS
 
@@ -33,12 +33,21 @@ def unit_config(cfg: dict) -> dict:
     return out
 
 
+def monolayer_centres_um(cfg: dict) -> np.ndarray:
+    """(n, 2) plan centres of the cells before the elongation: the free patch's 7 or 19, or the
+    periodic unit's one."""
+    mono = monolayer_section(cfg)
+    if mono["boundary"] == "periodic":
+        return np.zeros((1, 2))
+    return cell_centres_um(int(mono["rings"]), float(cfg["geometry"]["flat"]["edge_um"]))
+
+
 def monolayer_topology(cfg: dict) -> dict:
     """The tiled topology dict, the unit cell's under "unit"."""
     mono = monolayer_section(cfg)
     shape = mono["cell_shape"]
     unit = build_topology(shape, cfg).to_dict()
-    centres = cell_centres_um(int(mono["rings"]), float(cfg["geometry"]["flat"]["edge_um"]))
+    centres = monolayer_centres_um(cfg)
     tiled = tile_topology(unit, centres, float(mono["elongation"]))
     tiled["unit"] = unit
     tiled["paper_counts"] = unit.get("paper_counts", {})
@@ -75,8 +84,13 @@ def build_monolayer_mesh(cfg: dict, topology: dict) -> tuple[dict, dict]:
     anchors = np.full(len(xyz), -1, np.int64)
     anchors[mask] = unit_mesh.anchor_nodes
     unit_mesh.anchor_nodes = anchors
-    arrays = tile_monolayer(unit_mesh.npz_arrays(), int(mono["rings"]), float(cfg["geometry"]["flat"]["edge_um"]),
-                            float(mono["elongation"]), mono["junction"])
+    edge_um = float(cfg["geometry"]["flat"]["edge_um"])
+    if mono["boundary"] == "periodic":
+        arrays = periodic_unit(unit_mesh.npz_arrays(), edge_um, float(mono["elongation"]), mono["junction"])
+    else:
+        arrays = tile_monolayer(unit_mesh.npz_arrays(), int(mono["rings"]), edge_um, float(mono["elongation"]),
+                                mono["junction"])
+        arrays["boundary"] = np.array("free_patch")
     if len(arrays["anchor_nodes"]) != len(topology["nodes"]["coordinates_um"]):
         raise ValueError("the monolayer topology was built for another number of cells; rebuild the topology")
     arrays["junction_reading"] = np.array(mono["junction"])
@@ -84,6 +98,7 @@ def build_monolayer_mesh(cfg: dict, topology: dict) -> tuple[dict, dict]:
     quality = mesh_quality(unit_mesh, unit_cfg)
     quality["monolayer"] = {
         "cells": int(len(arrays["cell_centres_um"])), "cell_shape": mono["cell_shape"], "junction": mono["junction"],
+        "boundary": mono["boundary"],
         "elongation": float(mono["elongation"]), "nodes": int(len(arrays["points_um"])),
         "tetrahedra": int(len(arrays["tets"])), "junction_edges": int(len(arrays["junction_cells"])),
         "junction_node_pairs": int(len(arrays["junction_node_a"])),

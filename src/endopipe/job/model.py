@@ -44,6 +44,20 @@ class CellModel:
     families: dict = field(default_factory=dict)  # family name -> element set
     sections: dict = field(default_factory=dict)  # family name -> its section (endopipe.job.sections)
     element_cell: dict = field(default_factory=dict)  # monolayer: set name -> (n_elem,) cell of each element
+    # u_slave = u_master + (F - I)(X_slave - X_master), `fem.periodic.PeriodicConstraints`: the
+    # periodic cell's images (tied) and the monolayer's MT pin joints (`mt_pin_joints`); or None
+    constraints: object = None
+
+    @property
+    def is_periodic(self) -> bool:
+        """The periodic cell (either junction reading): it stands for the infinite layer."""
+        return str(self.mesh.get("boundary", "")) == "periodic"
+
+    def without_periodic_slaves(self, nodes: np.ndarray) -> np.ndarray:
+        """`nodes` less the periodic slaves (a slave moves with its master; it is never prescribed)."""
+        if self.constraints is None:
+            return np.asarray(nodes, dtype=np.int64)
+        return np.setdiff1d(nodes, self.constraints.slave_nodes)
 
     @property
     def n_cells(self) -> int:
@@ -51,8 +65,9 @@ class CellModel:
         return int(len(self.mesh["cell_centres_um"])) if "cell_centres_um" in self.mesh else 1
 
     def floating_translation_dofs(self) -> np.ndarray:
-        """Translational DOFs of the nodes that are not mesh nodes (centrosome, MT inner nodes)."""
-        nodes = np.arange(self.n_mesh_nodes, self.dofmap.n_nodes)
+        """Translational DOFs of the nodes that are not mesh nodes (centrosome, MT inner nodes), but
+        for the copies that `mt_pin_joints` ties to mesh nodes."""
+        nodes = self.without_periodic_slaves(np.arange(self.n_mesh_nodes, self.dofmap.n_nodes))
         return self.dofmap.translation_dofs(nodes).ravel()
 
     @property
@@ -120,11 +135,15 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
         topo_node = anchor.copy()
         topo_node[added] = n_mesh + np.arange(int(added.sum()))
         extra = coords[added]
+    conn_of = {fam: topo_node[np.asarray(spec["elements"], dtype=np.int64)] for fam, spec in families.items()}
     x0 = np.vstack([points, extra])
+    pins = []
+    if "MT" in families and "cell" in families["MT"]:
+        conn_of["MT"], x0, pins = mt_pin_joints(conn_of["MT"], np.asarray(families["MT"]["cell"], np.int64), x0)
     n_nodes = x0.shape[0]
     rot_nodes = np.zeros(0, dtype=np.int64)
     if "MT" in families:
-        rot_nodes = np.unique(topo_node[np.asarray(families["MT"]["elements"], dtype=np.int64)])
+        rot_nodes = np.unique(conn_of["MT"])
     dofmap = DofMap(n_nodes, rot_nodes)
     state0 = State.initial(x0, dofmap.n_rot)
 
@@ -149,26 +168,84 @@ def build_cell_model(model: str, cfg: dict, mesh: dict, topology: dict | None, v
         element_cell = {"cytoplasm": mesh["tet_cell"][region == REGION_IDS["cytoplasm"]],
                         "nucleus": mesh["tet_cell"][region == REGION_IDS["nucleus"]],
                         "membrane": np.asarray(mesh["surface_tri_cell"])}
+    tie_pairs = list(pins)
     if str(mesh.get("junction_reading", "")) == "springs":
         sets.append(junction_spring_set(mesh, dofmap, mat["junction"]))
+    elif str(mesh.get("boundary", "")) == "periodic":
+        tie_pairs += periodic_face_pairs(mesh)
+    constraints = None
+    if tie_pairs:
+        from endopipe.fem.periodic import PeriodicConstraints
+
+        constraints = PeriodicConstraints(x0, tie_pairs)
 
     # --- cytoskeleton -------------------------------------------------------------------------
     family_sets = {}
     for fam, spec in families.items():
-        conn = topo_node[np.asarray(spec["elements"], dtype=np.int64)]
+        conn = conn_of[fam]
         es = filament_element_set(fam, conn, x0, dofmap, sections[fam], cfg)
         sets.append(es)
         family_sets[fam] = es
         if "cell" in spec:
             element_cell[fam] = np.asarray(spec["cell"], dtype=np.int64)
     return CellModel(model, variant, dofmap, state0, sets, mesh, topology, topo_node, family_sets,
-                     {fam: sections[fam] for fam in families}, element_cell)
+                     {fam: sections[fam] for fam in families}, element_cell, constraints)
+
+
+def periodic_face_pairs(mesh: dict) -> list:
+    """The `fem.periodic.FacePair`s of the periodic cell's mesh arrays (`frame.monolayer.periodic_unit`):
+    side k's nodes the slaves of their images on side k + 3, a = L_k."""
+    from endopipe.fem.periodic import FacePair
+
+    pair = np.asarray(mesh["periodic_pair"], np.int64)
+    slave, master = np.asarray(mesh["periodic_slave_nodes"], np.int64), np.asarray(mesh["periodic_master_nodes"], np.int64)
+    lattice = np.asarray(mesh["periodic_lattice_um"], float)
+    return [FacePair(f"side {k} / side {k + 3}", slave[pair == k], master[pair == k], lattice[k]) for k in range(3)]
+
+
+def mt_pin_joints(conn: np.ndarray, cell: np.ndarray, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray, list]:
+    """Each cell's MTs pinned at a node they share with other cells' MTs (conn (n, 2), cell (n,)).
+
+    In the tied monolayer the FAs of three cells at a vertex are one node; with one set of
+    rotations there, their MTs would be welded together.  A cell's MT end rotates freely at its
+    FA, as in the single cell (this module's docstring), so every cell but the node's first
+    gets its own copy of the node, tied to it in translation only (`fem.periodic.FacePair` with
+    a = 0): the periodic cell's images are tied the same way (its rotations stay free).
+    Returns the new conn, x0 with the copies appended, and the ties."""
+    from endopipe.fem.periodic import FacePair
+
+    conn = conn.copy()
+    ends = np.column_stack([conn.ravel(), np.repeat(cell, 2)])
+    node_cells = np.unique(ends, axis=0)
+    first_cell = {}
+    copies = []  # (node, cell)
+    for node, c in node_cells.tolist():
+        if node in first_cell:
+            copies.append((node, c))
+        else:
+            first_cell[node] = c
+    if not copies:
+        return conn, x0, []
+    n0 = len(x0)
+    copy_of = {key: n0 + k for k, key in enumerate(copies)}
+    flat = conn.ravel()
+    owner = np.repeat(cell, 2)
+    for k, (node, c) in enumerate(zip(flat.tolist(), owner.tolist())):
+        new = copy_of.get((node, c))
+        if new is not None:
+            flat[k] = new
+    originals = np.array([node for node, _ in copies], np.int64)
+    x0 = np.vstack([x0, x0[originals]])
+    pins = [FacePair("MT pin joints at the nodes several cells' MTs share", n0 + np.arange(len(copies)), originals,
+                     np.zeros(3))]
+    return flat.reshape(conn.shape), x0, pins
 
 
 def junction_spring_set(mesh: dict, dofmap: DofMap, junction_cfg: dict):
     """The monolayer's junction springs (`geometry.monolayer.junction: springs`): one per node
     pair of the shared faces, k_n and k_t = the stiffness per area (materials.junction, Pa/um)
-    times the node's share of the face (um^2), so pN/um."""
+    times the node's share of the face (um^2), so pN/um.  Across the periodic cell's seams each
+    spring joins a node to its image, X_a - X_b the lattice vector."""
     from endopipe.fem.elements.spring import JunctionSpringSet
 
     k_n = junction_cfg["normal_stiffness_Pa_per_um"]
@@ -179,8 +256,10 @@ def junction_spring_set(mesh: dict, dofmap: DofMap, junction_cfg: dict):
     k_t = k_n if k_t is None else k_t
     conn = np.column_stack([mesh["junction_node_a"], mesh["junction_node_b"]]).astype(np.int64)
     w = np.asarray(mesh["junction_weight_um2"], float)
+    points = np.asarray(mesh["points_um"], float)
+    image = points[conn[:, 0]] - points[conn[:, 1]] if str(mesh.get("boundary", "")) == "periodic" else None
     return JunctionSpringSet("junction", conn, dofmap.solid_element_dofs(conn), float(k_n) * w, float(k_t) * w,
-                             np.asarray(mesh["junction_normal"], float))
+                             np.asarray(mesh["junction_normal"], float), image)
 
 
 def filament_element_set(family: str, conn: np.ndarray, x_ref_um: np.ndarray, dofmap: DofMap, section: dict,

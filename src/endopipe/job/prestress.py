@@ -50,12 +50,12 @@ def run_prestress(model, cfg: dict, cfg_case: dict, supports: list, options: Sol
     late = [fam for fam in LATE_FAMILIES if fam in model.families]
     if order == "together" or not late:
         return solve(model.element_sets, model.dofmap, model.state0, [prestress_step(cfg_case, supports)],
-                     options, on_increment)
+                     options, on_increment, periodic=getattr(model, "constraints", None))
     dm = model.dofmap
     held = np.concatenate([model.floating_translation_dofs(), np.arange(3 * dm.n_nodes, dm.n_dofs)])
     early_sets = [es for es in model.element_sets if es.name not in late]
     step = prestress_step(cfg_case, [*supports, Dirichlet(held)] if held.size else supports)
-    pre = solve(early_sets, dm, model.state0, [step], options, on_increment)
+    pre = solve(early_sets, dm, model.state0, [step], options, on_increment, periodic=getattr(model, "constraints", None))
 
     state = pre.state.copy()
     floating = np.arange(model.n_mesh_nodes, dm.n_nodes)

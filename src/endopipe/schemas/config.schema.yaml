@@ -162,7 +162,7 @@ properties:
         additionalProperties: false
         properties:
           rings:
-            description: Rings of neighbours round the centre cell (1) - 1 gives 7 cells, 2 gives 19.
+            description: Rings of neighbours round the centre cell of the free patch (1) - 1 gives 7 cells, 2 gives 19; the periodic cell (boundary periodic) has none.
             type: integer
             minimum: 1
             maximum: 3
@@ -185,6 +185,11 @@ properties:
             type: string
             enum: [tied, springs]
             default: tied
+          boundary:
+            description: 'What lies round the cells: periodic = one cell whose opposite lateral faces are tied by the lattice translations, u(X + a) = u(X) + (F - I) a (F the substrate stretch, the identity under pure shear flow), which stands for the interior of a confluent endothelium (endopipe.fem.periodic); free_patch = the centre cell and its rings of neighbours (rings), whose outer lateral faces are free: the border of a wound.  The junction reading joins a periodic cell to its image as it joins neighbours.'
+            type: string
+            enum: [periodic, free_patch]
+            default: periodic
 
   # ------------------------------------------------------------------ materials
   materials:

@@ -30,19 +30,21 @@ def substrate_supports(model, reading: str) -> tuple[list, np.ndarray, np.ndarra
 
     bonded: every bottom node fixed (the flat cell's support, paper Section 2.4).  fa_only: the
     focal adhesions on the bottom fixed (their nodes, kept in every variant: no_CSK too); the
-    rest of the bottom slides on the substrate without friction, held in z only (bilateral)."""
+    rest of the bottom slides on the substrate without friction, held in z only (bilateral).
+    The periodic cell's slave nodes are left to their masters (`CellModel.without_periodic_slaves`)."""
     bottom = model.face_nodes("bottom")
     if reading == "bonded":
-        return [Dirichlet(model.dofmap.translation_dofs(bottom).ravel())], bottom, bottom
+        held = model.without_periodic_slaves(bottom)
+        return [Dirichlet(model.dofmap.translation_dofs(held).ravel())], held, bottom
     if reading != "fa_only":
         raise ValueError(f"substrate: unknown reading {reading!r}; choose one of {', '.join(SUBSTRATE_READINGS)}")
     from endopipe.job import post
 
     fa = post.fa_nodes(model)
-    fa_bottom = np.intersect1d(fa, bottom)
+    fa_bottom = model.without_periodic_slaves(np.intersect1d(fa, bottom))
     if fa_bottom.size == 0:
         raise ValueError("substrate fa_only: no focal adhesion lies on the bottom face; choose substrate: bonded")
-    sliding = np.setdiff1d(bottom, fa_bottom)
+    sliding = model.without_periodic_slaves(np.setdiff1d(bottom, np.intersect1d(fa, bottom)))
     return ([Dirichlet(model.dofmap.translation_dofs(fa_bottom).ravel()), Dirichlet(3 * sliding + 2)],
             fa_bottom, bottom)
 
@@ -60,7 +62,9 @@ def run_shear_and_stretch(model, cfg, options, on_increment, case: str, wall_she
                           stretch_x: float, stretch_y: float) -> CaseOutcome:
     """Prestress with the substrate holding the bottoms, then one load step: the wall shear
     stress on every cell's apical face and the substrate stretched about the monolayer's centre
-    (u = (stretch_x X, stretch_y Y, 0) at the bonded bottom nodes), ramped together.  A single
+    (u = (stretch_x X, stretch_y Y, 0) at the bonded bottom nodes), ramped together.  The
+    periodic cell's images follow the substrate, F = diag(1 + stretch_x, 1 + stretch_y, 1): the
+    constraints' deformation gradient (tied) or the springs' seam offset (springs).  A single
     flat or dome cell (the case wall_shear) runs the same way, without the cell and junction
     tables."""
     cc = case_config(cfg, model.name, case)
@@ -92,7 +96,12 @@ def run_shear_and_stretch(model, cfg, options, on_increment, case: str, wall_she
     dirichlet = [Dirichlet(model.dofmap.translation_dofs(held).ravel(), u_end.ravel())] + supports[1:]
     forces = [NodalForce(dofs_t, forces_t)] if wall_shear_stress_Pa else []
     step = LoadStep(case, dirichlet=dirichlet, forces=forces, n_increments=int(cc["n_increments"]))
-    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre)
+    if model.is_periodic and model.constraints is not None:
+        step.deformation_gradient = np.diag([1.0 + stretch_x, 1.0 + stretch_y, 1.0])
+    elif model.is_periodic:
+        step.parameters = {"periodic_stretch_x": float(stretch_x), "periodic_stretch_y": float(stretch_y)}
+    res = solve(model.element_sets, model.dofmap, model.state0, [step], options, rec, resume=pre,
+                periodic=model.constraints)
     summary = {
         "deformation_measure": ("substrate strain stretch_x" if stretch_only else
                                 "mean x displacement of the apical faces from the prestressed state / thickness"),
@@ -169,21 +178,23 @@ def junction_forces_pN(model, result) -> np.ndarray:
     springs: the spring's force on a's node, K (u_b - u_a).  tied: at a node shared by a and b
     the force on a is a's internal nodal force there (what the node, i.e. b, must exert on a),
     and equally minus b's; their mean is taken, which also leaves out half of any external load
-    on the node from each side.  A node on a vertex line belongs to two junctions of each of its
+    on the node from each side.  The periodic cell is its own neighbour: b's force is the cell's
+    at the image node (`junction_node_b`), which the constraints tie to node a.  A node on a vertex line belongs to two junctions of each of its
     cells: each gets the cell's force in proportion to its area share there."""
     spring = next((es for es in model.element_sets if es.name == "junction"), None)
     if spring is not None:
-        return spring.forces_pN(result.state)
+        return spring.forces_pN(result.state, result.load)
     node = np.asarray(model.mesh["junction_node_a"], np.int64)
     cells = np.asarray(model.mesh["junction_cells"], np.int64)[np.asarray(model.mesh["junction_edge"], np.int64)]
     w = np.asarray(model.mesh["junction_weight_um2"], float)
+    node_b = np.asarray(model.mesh["junction_node_b"], np.int64)  # tied: node a, or (periodic) its image
     n = model.n_mesh_nodes
-    key_a, key_b = cells[:, 0] * n + node, cells[:, 1] * n + node
+    key_a, key_b = cells[:, 0] * n + node, cells[:, 1] * n + node_b
     total_w = np.bincount(np.concatenate([key_a, key_b]), weights=np.concatenate([w, w]),
                           minlength=(model.n_cells + 1) * n)
     f = _cell_internal_forces(model, result)  # (n_cells, n, 3)
     f_a = f[cells[:, 0], node] * (w / total_w[key_a])[:, None]
-    f_b = f[cells[:, 1], node] * (w / total_w[key_b])[:, None]
+    f_b = f[cells[:, 1], node_b] * (w / total_w[key_b])[:, None]
     return 0.5 * (f_a - f_b)
 
 
