@@ -58,6 +58,13 @@ studies:
     runs: [monolayer/shear/no_CSK]
     sweep: {key: geometry.monolayer.elongation, values: [1.0, 2.0]}
     quantities: [centre_cell_nucleus_max_eps1, junction_vertex_to_midedge_traction_ratio, junction_force_max_pN]
+  monolayer_boundary:
+    description: The periodic cell (the infinite layer, the reference) against the 7-cell patch's centre cell and the isolated flat cell, in shear (CI meshes).
+    runs: [monolayer/shear/hybrid, flat/wall_shear/hybrid]
+    points:
+      periodic: {geometry.monolayer.boundary: periodic}
+      patch_7: {geometry.monolayer.boundary: free_patch}
+    quantities: [centre_cell_nucleus_max_eps1, nucleus_max_eps1, junction_normal_traction_peak_Pa, centre_cell_substrate_force_x_pN, substrate_shear_force_pN]
   biaxial_strain: {enabled: false}
   biaxial_strain_coarse:         # a new name: the default's points are at size factor 2 and go to 10%
     description: Flat cell on an equibiaxially stretched substrate, 3 and 7% (CI meshes; 7% is the main tree's run).

@@ -363,6 +363,7 @@ validation:
   compression_as_stretch_study: compression_as_stretch   # the paper's compression-as-stretch claim
   modulus_insensitivity_study: biaxial_moduli            # the EURASIP 2010 modulus claim
   monolayer_elongation_study: monolayer_elongation       # regular against elongated cells (with a monolayer)
+  monolayer_boundary_study: monolayer_boundary           # the periodic cell against the patches (with a monolayer)
   equivalence_relative_tolerance: 0.15   # as the nucleus-strain targets: a difference we accept between two models is "approximately"
   modulus_relative_tolerance: 0.1        # the default relative tolerance: "hardly depends" <= it < "does depend"
   tolerances:

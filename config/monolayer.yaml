@@ -4,7 +4,8 @@
 # Its own results tree (results/monolayer): the 7-cell monolayer at monolayer_size_factor below
 # (every knockout in shear and in stretch), the isolated flat cell under the same wall shear
 # stress (the paper's own cases are off here: the default config runs them), and the monolayer's
-# seven studies at size factor 3.  Time on 2 cores: README.
+# eight studies at size factor 3 (the last, the periodic cell against the patches).  Time on 2 cores:
+# README.
 
 results_root: results/monolayer
 
@@ -87,6 +88,17 @@ studies:                         # the default studies off by name (this overlay
       stenosis: {cases.monolayer.shear_stretch.wall_shear_stress_Pa: 3.7, cases.monolayer.shear_stretch.stretch: 0.03}
       recirculation: {cases.monolayer.shear_stretch.wall_shear_stress_Pa: 0.7, cases.monolayer.shear_stretch.stretch: 0.05}
     quantities: [centre_cell_nucleus_max_eps1, junction_normal_traction_peak_Pa, junction_force_max_pN, substrate_force_x_pN]
+
+  monolayer_boundary:
+    description: The infinite layer (the periodic cell, the reference) against the centre cells of the 7- and 19-cell patches and the isolated flat cell, in shear and in stretch - how many rings a patch needs before its centre is the interior of a confluent endothelium (report table "The infinite layer").
+    runs: [monolayer/shear/hybrid, monolayer/shear/no_CSK, monolayer/biaxial/hybrid, monolayer/biaxial/no_CSK,
+           flat/wall_shear/hybrid, flat/wall_shear/no_CSK, flat/biaxial/hybrid, flat/biaxial/no_CSK]
+    overrides: {mesh.monolayer_size_factor: 3.0, mesh.size_factor: 3.0}
+    points:
+      periodic: {geometry.monolayer.boundary: periodic}
+      patch_7: {geometry.monolayer.boundary: free_patch, geometry.monolayer.rings: 1}
+      patch_19: {geometry.monolayer.boundary: free_patch, geometry.monolayer.rings: 2}
+    quantities: [centre_cell_nucleus_max_eps1, centre_cell_nucleus_eps1_p99, nucleus_max_eps1, junction_normal_traction_peak_Pa, junction_shear_traction_peak_Pa, centre_cell_substrate_force_x_pN, substrate_shear_force_pN]
 
 validation:
   required:                      # the plate and shear-force consistency rows need cases this overlay does not run

@@ -205,3 +205,27 @@ def test_periodic_springs_across_the_seam_balance_and_follow_the_stretch(base_cf
     t_tied = tied.tables["junctions"]["normal_traction_mean_Pa"].to_numpy()
     t_springs = springs.tables["junctions"]["normal_traction_mean_Pa"].to_numpy()
     np.testing.assert_allclose(t_springs, t_tied, rtol=0.05, atol=0.05 * np.abs(t_tied).max())
+
+
+# ---------------------------------------------------------------------------- the comparison
+def test_the_comparison_counts_the_rings_whose_centre_is_within_5pct_and_stays_so():
+    import pandas as pd
+
+    from endopipe.results.periodic_comparison import boundary_comparison
+
+    def rows(point, model, case, values):
+        return [{"point": point, "model": model, "case": case, "variant": "hybrid", "quantity": q, "value": v}
+                for q, v in values.items()]
+
+    q = "centre_cell_nucleus_max_eps1"
+    study = pd.DataFrame(
+        rows("periodic", "monolayer", "shear", {q: 1.00, "junction_normal_traction_peak_Pa": 10.0})
+        + rows("patch_7", "monolayer", "shear", {q: 1.04, "junction_normal_traction_peak_Pa": 13.0})
+        + rows("patch_19", "monolayer", "shear", {q: 1.06, "junction_normal_traction_peak_Pa": 10.4})
+        + rows("periodic", "flat", "wall_shear", {"nucleus_max_eps1": 3.0}))
+    table = boundary_comparison(study).set_index("quantity")
+    eps = table.loc["nucleus eps1, peak"]
+    assert eps["isolated_vs_periodic"] == pytest.approx(2.0)
+    assert eps["rings_within_5pct"] == "> 2"  # 7 cells within, 19 not: not yet settled
+    traction = table.loc["junction normal traction, peak (Pa)"]
+    assert traction["rings_within_5pct"] == "2" and np.isnan(traction["isolated"])

@@ -155,9 +155,11 @@ def test_dry_run_of_a_subset(repo):
     # that flat_shear_top_face's readings and the readings' default point share), and the
     # suspended cell of the three readings that change the cytoskeleton (mt_single_beam,
     # fa_prism_proportions, axis_along_diameter); flat_compression_faces' sliding plates (size 3)
-    # read the size-3 tree's flat frame; the monolayer elongation study's two points mesh their
-    # monolayer (a study's runs name their models, whatever the main tree's)
-    assert counts["topology"] == counts["mesh"] == 1 + 1 + 3 + 3 + 2
+    # read the size-3 tree's flat frame; the monolayer studies mesh three monolayers (a study's
+    # runs name their models, whatever the main tree's): the 7-cell patch that the elongation
+    # study's first point and the boundary study's patch_7 share, the elongated patch and the
+    # periodic cell
+    assert counts["topology"] == counts["mesh"] == 1 + 1 + 3 + 3 + 3
     shared = [b for b in solve_blocks(res.stdout) if "studies/flat_compression_faces/plates_sliding/runs" in b]
     size_3 = "results/ci/studies/mesh_convergence/size_factor_3.0"
     assert shared and all(f"input: {size_3}/meshes/flat.npz, {size_3}/topology/flat.json" in b for b in shared)

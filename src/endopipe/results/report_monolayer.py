@@ -36,6 +36,20 @@ def _showcase_run(summary: pd.DataFrame, status: pd.DataFrame) -> tuple[str, str
     return pairs[0] if pairs else None
 
 
+def infinite_layer_html(study: str, summary: pd.DataFrame) -> str:
+    """The table of the periodic cell against the patches' centre cells and the isolated cell."""
+    from endopipe.results.periodic_comparison import WITHIN, boundary_comparison
+
+    table = boundary_comparison(summary)
+    if table.empty:
+        return ""
+    return (f"<h3>The infinite layer</h3><p>Study <code>{escape_html(study)}</code>: the periodic cell (the interior "
+            "of a confluent layer) beside the centre cells of the 7- and 19-cell patches and the isolated flat cell "
+            "under the same load. <code>*_vs_periodic</code>: the relative difference; <code>rings_within_5pct</code>: "
+            f"the fewest rings whose patch centre is within {WITHIN:.0%} of the periodic cell and stays so with more "
+            "('&gt; 2': neither patch is).</p>" + table_html(table))
+
+
 def monolayer_section(cfg: dict, results: Path, out: Path, summary: pd.DataFrame, status: pd.DataFrame,
                       validation: pd.DataFrame) -> tuple[str, list[str]]:
     """The section's HTML and the pictures it could not draw ('' without a monolayer)."""
@@ -43,9 +57,15 @@ def monolayer_section(cfg: dict, results: Path, out: Path, summary: pd.DataFrame
         return "", []
     mono = cfg["geometry"]["monolayer"]
     n_cells = 1 + 3 * int(mono["rings"]) * (int(mono["rings"]) + 1)
+    if mono["boundary"] == "periodic":
+        cells = (f"One periodic {escape_html(mono['cell_shape'])} cell, its opposite lateral faces tied by the lattice "
+                 "translations (u(X + a) = u(X) + (F - I) a, F the substrate stretch): the interior of a confluent "
+                 "endothelium")
+    else:
+        cells = (f"{n_cells} {escape_html(mono['cell_shape'])} cells ({int(mono['rings'])} ring(s) round a centre "
+                 "cell, the outer faces free: the border of a wound)")
     parts = ["<h2 id='monolayer'>The monolayer</h2>",
-             f"<p>{n_cells} {escape_html(mono['cell_shape'])} cells ({int(mono['rings'])} ring(s) round a centre "
-             f"cell) on the hexagonal lattice, elongation {float(mono['elongation']):g} along the flow (x), each with "
+             f"<p>{cells} on the hexagonal lattice, elongation {float(mono['elongation']):g} along the flow (x), each with "
              f"the paper's nucleus, membrane and prestressed cytoskeleton; junctions <code>{escape_html(mono['junction'])}"
              "</code> (tied: the faces share their nodes; springs: a cohesive layer, materials.junction). The paper's "
              "focal adhesions sit at the hexagon's corners, so in a tied monolayer three cells' focal adhesions share "
@@ -61,6 +81,10 @@ def monolayer_section(cfg: dict, results: Path, out: Path, summary: pd.DataFrame
         return "".join(parts), []
     table = runs.pivot_table(index=["case", "variant"], columns="quantity", values="value", aggfunc="first")
     parts.append(table_html(table.reindex(columns=[q for q in RUN_QUANTITIES if q in table.columns]).reset_index()))
+    study = cfg["validation"].get("monolayer_boundary_study") or ""
+    study_csv = results / "studies" / study / "study_summary.csv"
+    if study and study_csv.exists():
+        parts.append(infinite_layer_html(study, pd.read_csv(study_csv)))
     warnings: list[str] = []
     shown = _showcase_run(summary, status)
     if shown is None:

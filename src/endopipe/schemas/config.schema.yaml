@@ -1107,6 +1107,10 @@ properties:
         description: 'The study that runs the monolayer''s shear at elongations 1 and 2 (its first point the reference), for the paper''s "the differences cannot be pronounced" between regular and elongated cells (Section 2.4; row monolayer_elongation_not_pronounced); "" = none.'
         type: string
         default: monolayer_elongation
+      monolayer_boundary_study:
+        description: 'The study whose points periodic (first, the reference), patch_7 and patch_19 set geometry.monolayer.boundary (and rings), with the monolayer''s shear and biaxial runs and the flat cell''s wall_shear and biaxial: the report''s table of the infinite layer against the 7- and 19-cell patches and the isolated cell (endopipe.results.periodic_comparison); "" = none.'
+        type: string
+        default: monolayer_boundary
       equivalence_relative_tolerance:
         description: 'Largest |compression - stretch| / |stretch| of the nucleus strains (peak eps1 and eps3) for which flat compression counts as "an approximate equivalent of biaxial tension" (1).'
         type: number
