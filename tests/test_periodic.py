@@ -136,6 +136,38 @@ def _top_tri6(x, conn10, z_top):
     return np.concatenate(faces)
 
 
+def test_periodic_constraints_compose_with_a_plate_and_supports():
+    """Block periodic in x and y under F = diag(1.05, 0.98, .), its bottom held in z, pressed by a
+    frictionless plate from Z = 1.5 to 1.2 (the plate's candidates: the top's masters): the
+    homogeneous F = diag(1.05, 0.98, 0.8), the plate force P33 x the reference area."""
+    from endopipe.fem.contact import RigidPlane, plane_force
+    from endopipe.fem.materials import NeoHookean
+    from test_solid import K_PA
+
+    x, conn = block("tet10")
+    es, dm = make_set(x, conn)
+    pc = PeriodicConstraints(x, block_pairs(x, axes=(0, 1)))
+    masters = np.setdiff1d(np.arange(len(x)), pc.slave_nodes)
+    bottom = np.intersect1d(_at(x, 2, 0.0), masters)
+    top = np.intersect1d(_at(x, 2, LENGTHS[2]), masters)
+    origin = np.flatnonzero(np.all(np.isclose(x, 0.0), axis=1))
+    macro = np.diag([1.05, 0.98, 1.0])
+    plate = RigidPlane("plate", top, axis=2, side=-1, start_um=1.6, end_um=1.2)
+    step = LoadStep("press", dirichlet=[Dirichlet(3 * bottom + 2, 0.0), Dirichlet(3 * origin[:, None] + np.arange(2), 0.0)],
+                    contacts=[plate], deformation_gradient=macro, n_increments=4)
+    result = solve([es], dm, State.initial(x, 0), [step], SolverOptions(linear_solver="superlu", rtol=1e-11),
+                   periodic=pc)
+    f_exact = np.diag([1.05, 0.98, 1.2 / LENGTHS[2]])
+    np.testing.assert_allclose(result.state.u_um, x @ (f_exact - np.eye(3)).T, atol=1e-9)
+    p33 = NeoHookean(G_PA, K_PA).first_piola(f_exact[None])[0, 2, 2]
+    assert plane_force(result, plate)[2] == pytest.approx(p33 * LENGTHS[0] * LENGTHS[1], rel=1e-8)
+    # a plate that would hold a slave node is refused, naming the face pair
+    all_top = _at(x, 2, LENGTHS[2])
+    step.contacts = [RigidPlane("plate", all_top, axis=2, side=-1, start_um=1.6, end_um=1.2)]
+    with pytest.raises(ValueError, match=r"a plate.*periodic slaves.*face pair"):
+        solve([es], dm, State.initial(x, 0), [step], SolverOptions(linear_solver="superlu"), periodic=pc)
+
+
 # ---------------------------------------------------------------------------- tangent
 def test_the_constrained_tangent_is_the_derivative_of_the_constrained_residual():
     """T^T K T against central differences of T^T R(T u_r + g), with a spring across the seam."""

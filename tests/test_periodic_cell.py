@@ -77,6 +77,17 @@ def test_the_periodic_cell_pairs_each_side_with_its_opposite_one_lattice_vector_
     assert MONOLAYER_FACE_IDS["side"] not in set(mesh["surface_tri_face"].tolist())
 
 
+@pytest.mark.parametrize("shape, elongation", [("dome", 1.0), ("flat", 2.0)])
+def test_the_dome_and_the_elongated_cell_are_periodic_too(base_cfg, shape, elongation):
+    cfg, mesh, topo = frame(base_cfg, boundary="periodic", cell_shape=shape, elongation=elongation)
+    x = mesh["points_um"]
+    lattice = lattice_vectors_um(EDGE, elongation)
+    gap = x[mesh["periodic_slave_nodes"]] - x[mesh["periodic_master_nodes"]] - lattice[mesh["periodic_pair"]]
+    assert np.abs(gap).max() < 1e-9
+    model = _model(cfg, mesh, topo, "hybrid")
+    assert model.constraints.slave_nodes.size > 30
+
+
 def test_lateral_fas_come_in_whole_periodic_classes(base_cfg, periodic_frame):
     """The flat cell's FAs at the hexagon's corners lie on the lateral faces.  The six corners
     fall into two periodic classes of three.  Each class is one point of the infinite layer,
