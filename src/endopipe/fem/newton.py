@@ -13,7 +13,8 @@ loads, or the internal force scale of a self-equilibrated prestress), and either
 or the work of the correction |du . R| <= etol times the increment's largest (a buckled
 microtubule's nearly neutral modes move a lot under vanishing forces).
 Dirichlet conditions are imposed on the full matrix by zeroing rows/columns (the pattern never
-changes).  On divergence, an inadmissible state (inverted element, NaN) or a failed linear
+changes).  Periodic constraints (`endopipe.fem.periodic`) are eliminated: the slaves' entries
+are assembled into their masters' and their rows kept as identity rows.  On divergence, an inadmissible state (inverted element, NaN) or a failed linear
 solve the increment is cut back (halved); after easy increments it grows.  A history that
 cannot be completed raises `SolverError` naming the step, the load fraction and the last
 residual, with the last converged state attached; nothing is returned that looks complete.
