@@ -1,6 +1,6 @@
 """Benchmark: what a monolayer solve costs against its cells and its mesh density.
 
-For each (rings, size factor) a subprocess meshes the monolayer (`mesh.monolayer_size_factor`),
+For each (rings, size factor) a subprocess meshes the monolayer (the free patch) (`mesh.monolayer_size_factor`),
 then runs one whole job, `monolayer/<case>/<variant>` (default shear, hybrid), as the workflow
 does (`endopipe.job.run.run_job`, no state series).  It prints the DOFs, the mesh time, the
 job's wall time, Newton iterations, increments, factorisations, the linear-solve time per
@@ -33,7 +33,8 @@ def worker(rings: int, size_factor: float, case: str, variant: str) -> dict:
     from endopipe.job.run import run_job
 
     cfg = load_config(ROOT / "config" / "config.yaml", {
-        "models": ["monolayer"], "geometry.monolayer.rings": rings, "mesh.monolayer_size_factor": size_factor,
+        "models": ["monolayer"], "geometry.monolayer.boundary": "free_patch", "geometry.monolayer.rings": rings,
+        "mesh.monolayer_size_factor": size_factor,
         "output.state_series": False})
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
