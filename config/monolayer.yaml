@@ -1,7 +1,7 @@
 # Overlay: the endothelium, a monolayer of the paper's cells joined by junctions (report section
 # "The monolayer"; docs/monolayer.md).  One file over the default config:
 #   snakemake -j2 --configfile config/monolayer.yaml
-# Its own results tree (results/monolayer): the 7-cell monolayer at monolayer_size_factor below
+# Its own results tree (results/monolayer): the 7-cell monolayer at the paper's density
 # (every knockout in shear and in stretch), the isolated flat cell under the same wall shear
 # stress (the paper's own cases are off here: the default config runs them), and the monolayer's
 # eight studies at size factor 3 (the last, the periodic cell against the patches).  Time on 2 cores:
@@ -12,11 +12,11 @@ results_root: results/monolayer
 models: [flat, monolayer]
 
 geometry:
-  monolayer: {boundary: free_patch}   # the 7-cell patch (config/endothelium.yaml: the periodic cell beside it)
+  monolayer: {boundary: free_patch}   # the 7-cell patch; the periodic cell beside it: study monolayer_boundary
 
 mesh:
-  size_factor: 2.0               # the isolated flat cell, at the monolayer's density
-  monolayer_size_factor: 2.0     # 7 cells: 50k DOFs, about 2 min a hybrid solve on one core; the paper's 1: 200k DOFs, 22.5 min (benchmarks/RESULTS.md, section 17)
+  size_factor: 1.0               # the isolated flat cell, at the monolayer's density (the default's)
+  monolayer_size_factor: 1.0     # the paper's density: 7 cells, 200k DOFs, 3.2 GB; the hybrid shear 22.5 min on one core, the finest under 30 min (benchmarks/RESULTS.md, section 17; the hybrid stretch took 31.6 min on a shared machine); size factor 2: 50k DOFs, 2 min
 
 cases:
   flat:
