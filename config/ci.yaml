@@ -64,7 +64,7 @@ studies:
     points:
       periodic: {geometry.monolayer.boundary: periodic}
       patch_7: {geometry.monolayer.boundary: free_patch}
-    quantities: [centre_cell_nucleus_max_eps1, nucleus_max_eps1, junction_normal_traction_peak_Pa, centre_cell_substrate_force_x_pN, substrate_shear_force_pN]
+    quantities: [centre_cell_nucleus_max_eps1, nucleus_max_eps1, centre_cell_junction_normal_traction_peak_Pa, centre_cell_substrate_force_x_pN, substrate_shear_force_pN]
   biaxial_strain: {enabled: false}
   biaxial_strain_coarse:         # a new name: the default's points are at size factor 2 and go to 10%
     description: Flat cell on an equibiaxially stretched substrate, 3 and 7% (CI meshes; 7% is the main tree's run).

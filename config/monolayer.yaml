@@ -98,7 +98,7 @@ studies:                         # the default studies off by name (this overlay
       periodic: {geometry.monolayer.boundary: periodic}
       patch_7: {geometry.monolayer.boundary: free_patch, geometry.monolayer.rings: 1}
       patch_19: {geometry.monolayer.boundary: free_patch, geometry.monolayer.rings: 2}
-    quantities: [centre_cell_nucleus_max_eps1, centre_cell_nucleus_eps1_p99, nucleus_max_eps1, junction_normal_traction_peak_Pa, junction_shear_traction_peak_Pa, centre_cell_substrate_force_x_pN, substrate_shear_force_pN]
+    quantities: [centre_cell_nucleus_max_eps1, centre_cell_nucleus_eps1_p99, nucleus_max_eps1, centre_cell_junction_normal_traction_peak_Pa, centre_cell_junction_shear_traction_peak_Pa, centre_cell_substrate_force_x_pN, substrate_shear_force_pN]
 
 validation:
   required:                      # the plate and shear-force consistency rows need cases this overlay does not run

@@ -230,13 +230,13 @@ def test_the_comparison_counts_the_rings_whose_centre_is_within_5pct_and_stays_s
 
     q = "centre_cell_nucleus_max_eps1"
     study = pd.DataFrame(
-        rows("periodic", "monolayer", "shear", {q: 1.00, "junction_normal_traction_peak_Pa": 10.0})
-        + rows("patch_7", "monolayer", "shear", {q: 1.04, "junction_normal_traction_peak_Pa": 13.0})
-        + rows("patch_19", "monolayer", "shear", {q: 1.06, "junction_normal_traction_peak_Pa": 10.4})
+        rows("periodic", "monolayer", "shear", {q: 1.00, "centre_cell_junction_normal_traction_peak_Pa": 10.0})
+        + rows("patch_7", "monolayer", "shear", {q: 1.04, "centre_cell_junction_normal_traction_peak_Pa": 13.0})
+        + rows("patch_19", "monolayer", "shear", {q: 1.06, "centre_cell_junction_normal_traction_peak_Pa": 10.4})
         + rows("periodic", "flat", "wall_shear", {"nucleus_max_eps1": 3.0}))
     table = boundary_comparison(study).set_index("quantity")
     eps = table.loc["nucleus eps1, peak"]
     assert eps["isolated_vs_periodic"] == pytest.approx(2.0)
     assert eps["rings_within_5pct"] == "> 2"  # 7 cells within, 19 not: not yet settled
-    traction = table.loc["junction normal traction, peak (Pa)"]
+    traction = table.loc["centre cell's junctions: normal traction, peak (Pa)"]
     assert traction["rings_within_5pct"] == "2" and np.isnan(traction["isolated"])

@@ -24,8 +24,10 @@ QUANTITIES = (
     ("centre_cell_cytoplasm_max_shear_strain", "cytoplasm_max_shear_strain", "cytoplasm |gamma_xz|, peak",
      ("shear", "biaxial")),
     ("centre_cell_substrate_force_x_pN", "substrate_shear_force_pN", "x force on the substrate (pN)", ("shear",)),
-    ("junction_normal_traction_peak_Pa", None, "junction normal traction, peak (Pa)", ("shear", "biaxial")),
-    ("junction_shear_traction_peak_Pa", None, "junction shear traction, peak (Pa)", ("shear", "biaxial")),
+    ("centre_cell_junction_normal_traction_peak_Pa", None, "centre cell's junctions: normal traction, peak (Pa)",
+     ("shear", "biaxial")),
+    ("centre_cell_junction_shear_traction_peak_Pa", None, "centre cell's junctions: shear traction, peak (Pa)",
+     ("shear", "biaxial")),
 )
 
 

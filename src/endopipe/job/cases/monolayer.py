@@ -265,6 +265,9 @@ def junction_quantities(q, model, cfg, outcome, last):
         q.put("junction_force_max_pN", table["force_magnitude_pN"].max(), "pN")
         ratio = table["vertex_traction_mean_Pa"] / table["midedge_traction_mean_Pa"]
         q.put("junction_vertex_to_midedge_traction_ratio", float(np.median(ratio)), "1")
+        centre = table[table["centre_cell_edge"]]  # the periodic cell's three: all of them
+        q.put("centre_cell_junction_normal_traction_peak_Pa", centre["normal_traction_peak_Pa"].max(), "Pa")
+        q.put("centre_cell_junction_shear_traction_peak_Pa", centre["shear_traction_peak_Pa"].max(), "Pa")
     cells = outcome.tables["cells"]
     centre = cells[cells["cell"] == 0].iloc[0]
     for key in ("nucleus_max_eps1", "nucleus_min_eps3", "nucleus_eps1_p99", "nucleus_eps3_p01",
@@ -292,6 +295,9 @@ MONOLAYER_QUANTITIES = (
     *(Quantity(f"centre_cell_{k}", "1", f"the centre cell's {k}") for k in
       ("nucleus_max_eps1", "nucleus_min_eps3", "nucleus_eps1_p99", "nucleus_eps3_p01", "cytoplasm_max_shear_strain")),
     Quantity("centre_cell_substrate_force_x_pN", "pN", "x force the centre cell's bottom nodes carry"),
+    Quantity("centre_cell_junction_normal_traction_peak_Pa", "Pa",
+             "largest |normal traction| at a node of the centre cell's junctions"),
+    Quantity("centre_cell_junction_shear_traction_peak_Pa", "Pa", "largest shear traction at a node of the centre cell's junctions"),
 )
 
 
