@@ -16,7 +16,7 @@ geometry:
 
 mesh:
   size_factor: 1.0               # the isolated flat cell, at the monolayer's density (the default's)
-  monolayer_size_factor: 1.0     # the paper's density: 7 cells, 200k DOFs, 3.2 GB; the hybrid shear 22.5 min on one core, the finest under 30 min (benchmarks/RESULTS.md, section 17; the hybrid stretch took 31.6 min on a shared machine); size factor 2: 50k DOFs, 2 min
+  monolayer_size_factor: 1.0     # the paper's density: 7 cells, 200k DOFs, 3.2 GB; the hybrid shear 22.5 min and the hybrid stretch 25.2 min on one core, the finest under 30 min (benchmarks/RESULTS.md, section 17); size factor 2: 50k DOFs, 2 min
 
 cases:
   flat:
