@@ -375,8 +375,8 @@ class _History:
         for step_index, step in enumerate(steps):
             if step_index < first:
                 continue
-            loads = _step_loads(step, state, self.dofmap, f_ext_prev, parameters_prev, self.declared, self.periodic,
-                                result.deformation_gradient - np.eye(3))
+            loads = _step_loads(step, state, self.dofmap, f_ext_prev, parameters_prev, self.declared,
+                                self.periodic, result.deformation_gradient - np.eye(3))
             constraints = _step_constraints(step, result, self.opt)
             for constraint in constraints:
                 constraint.start_step(state)
@@ -420,7 +420,8 @@ class _History:
             start = self._first_iterate(state, lam, lam_new, previous)
             predicted = start is not state
             if self.periodic is not None:  # the periodic offsets at lam_new, by an affine motion
-                moved = loads.displacement_gradient_at(lam_new) - loads.displacement_gradient_at(lam_new if predicted else lam)
+                reached = lam_new if predicted else lam  # the secant predictor is at lam_new already
+                moved = loads.displacement_gradient_at(lam_new) - loads.displacement_gradient_at(reached)
                 if np.any(moved != 0.0):
                     start = self.periodic.moved_affinely(start, moved)
             outcome = _solve_increment(self.ev, self.solver, start, loads, constraints, lam_new, opt)

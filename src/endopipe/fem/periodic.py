@@ -66,8 +66,8 @@ def pair_face_nodes(x0_um: np.ndarray, slave_face_nodes, master_face_nodes, latt
     worst = int(np.argmax(distance))
     if distance[worst] > tol_um:
         raise PeriodicMeshError(
-            f"face pair {name!r}: node {int(slave[worst])} at {np.round(x0[slave[worst]], 6).tolist()} um has no node of "
-            f"the opposite face at X - a (a = {np.round(a, 6).tolist()} um; nearest {distance[worst]:.3g} um away, "
+            f"face pair {name!r}: node {int(slave[worst])} at {np.round(x0[slave[worst]], 6).tolist()} um has no "
+            f"node of the opposite face at X - a (a = {np.round(a, 6).tolist()} um; nearest {distance[worst]:.3g} um away, "
             f"tolerance {tol_um:g} um): the mesh is not periodic under this lattice vector")
     if np.unique(nearest).size != nearest.size:
         raise PeriodicMeshError(f"face pair {name!r}: two slave nodes share one master node")

@@ -135,7 +135,8 @@ def opposite_side_nodes(points_um: np.ndarray, on_side: np.ndarray, k: int, edge
 
     mine = np.flatnonzero(on_side[:, k])
     theirs = np.flatnonzero(on_side[:, (k + 3) % 6])
-    dist, match = cKDTree(points_um[theirs]).query(points_um[mine] - lattice_vectors_um(edge_um)[k % 3] * (1 if k < 3 else -1))
+    translation = lattice_vectors_um(edge_um)[k % 3] * (1.0 if k < 3 else -1.0)  # L_{k+3} = -L_k
+    dist, match = cKDTree(points_um[theirs]).query(points_um[mine] - translation)
     if len(mine) != len(theirs) or dist.max() > _MATCH_TOL_UM * max(1.0, edge_um):
         raise MonolayerError(
             f"side {k} / side {(k + 3) % 6}: side {k} of a cell and side {(k + 3) % 6} of its neighbour (or image) do not "

@@ -53,8 +53,9 @@ class CellModel:
         """The periodic cell (either junction reading): it stands for the infinite layer."""
         return str(self.mesh.get("boundary", "")) == "periodic"
 
-    def without_periodic_slaves(self, nodes: np.ndarray) -> np.ndarray:
-        """`nodes` less the periodic slaves (a slave moves with its master; it is never prescribed)."""
+    def without_constraint_slaves(self, nodes: np.ndarray) -> np.ndarray:
+        """`nodes` less the constraints' slaves (the periodic images, the MT pin copies): a slave
+        moves with its master and is never prescribed."""
         if self.constraints is None:
             return np.asarray(nodes, dtype=np.int64)
         return np.setdiff1d(nodes, self.constraints.slave_nodes)
@@ -67,7 +68,7 @@ class CellModel:
     def floating_translation_dofs(self) -> np.ndarray:
         """Translational DOFs of the nodes that are not mesh nodes (centrosome, MT inner nodes), but
         for the copies that `mt_pin_joints` ties to mesh nodes."""
-        nodes = self.without_periodic_slaves(np.arange(self.n_mesh_nodes, self.dofmap.n_nodes))
+        nodes = self.without_constraint_slaves(np.arange(self.n_mesh_nodes, self.dofmap.n_nodes))
         return self.dofmap.translation_dofs(nodes).ravel()
 
     @property

@@ -31,20 +31,20 @@ def substrate_supports(model, reading: str) -> tuple[list, np.ndarray, np.ndarra
     bonded: every bottom node fixed (the flat cell's support, paper Section 2.4).  fa_only: the
     focal adhesions on the bottom fixed (their nodes, kept in every variant: no_CSK too); the
     rest of the bottom slides on the substrate without friction, held in z only (bilateral).
-    The periodic cell's slave nodes are left to their masters (`CellModel.without_periodic_slaves`)."""
+    The constraints' slave nodes are left to their masters (`CellModel.without_constraint_slaves`)."""
     bottom = model.face_nodes("bottom")
     if reading == "bonded":
-        held = model.without_periodic_slaves(bottom)
+        held = model.without_constraint_slaves(bottom)
         return [Dirichlet(model.dofmap.translation_dofs(held).ravel())], held, bottom
     if reading != "fa_only":
         raise ValueError(f"substrate: unknown reading {reading!r}; choose one of {', '.join(SUBSTRATE_READINGS)}")
     from endopipe.job import post
 
     fa = post.fa_nodes(model)
-    fa_bottom = model.without_periodic_slaves(np.intersect1d(fa, bottom))
+    fa_bottom = model.without_constraint_slaves(np.intersect1d(fa, bottom))
     if fa_bottom.size == 0:
         raise ValueError("substrate fa_only: no focal adhesion lies on the bottom face; choose substrate: bonded")
-    sliding = model.without_periodic_slaves(np.setdiff1d(bottom, np.intersect1d(fa, bottom)))
+    sliding = model.without_constraint_slaves(np.setdiff1d(bottom, np.intersect1d(fa, bottom)))
     return ([Dirichlet(model.dofmap.translation_dofs(fa_bottom).ravel()), Dirichlet(3 * sliding + 2)],
             fa_bottom, bottom)
 
@@ -179,8 +179,9 @@ def junction_forces_pN(model, result) -> np.ndarray:
     the force on a is a's internal nodal force there (what the node, i.e. b, must exert on a),
     and equally minus b's; their mean is taken, which also leaves out half of any external load
     on the node from each side.  The periodic cell is its own neighbour: b's force is the cell's
-    at the image node (`junction_node_b`), which the constraints tie to node a.  A node on a vertex line belongs to two junctions of each of its
-    cells: each gets the cell's force in proportion to its area share there."""
+    at the image node (`junction_node_b`), which the constraints tie to node a.  A node on a
+    vertex line belongs to two junctions of each of its cells: each gets the cell's force in
+    proportion to its area share there."""
     spring = next((es for es in model.element_sets if es.name == "junction"), None)
     if spring is not None:
         return spring.forces_pN(result.state, result.load)
@@ -297,7 +298,8 @@ MONOLAYER_QUANTITIES = (
     Quantity("centre_cell_substrate_force_x_pN", "pN", "x force the centre cell's bottom nodes carry"),
     Quantity("centre_cell_junction_normal_traction_peak_Pa", "Pa",
              "largest |normal traction| at a node of the centre cell's junctions"),
-    Quantity("centre_cell_junction_shear_traction_peak_Pa", "Pa", "largest shear traction at a node of the centre cell's junctions"),
+    Quantity("centre_cell_junction_shear_traction_peak_Pa", "Pa",
+             "largest shear traction at a node of the centre cell's junctions"),
 )
 
 
