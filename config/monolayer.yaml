@@ -90,8 +90,9 @@ studies:                         # the default studies off by name (this overlay
     quantities: [centre_cell_nucleus_max_eps1, junction_normal_traction_peak_Pa, junction_force_max_pN, substrate_force_x_pN]
 
   monolayer_boundary:
-    description: The infinite layer (the periodic cell, the reference) against the centre cells of the 7- and 19-cell patches and the isolated flat cell, in shear and in stretch - how many rings a patch needs before its centre is the interior of a confluent endothelium (report table "The infinite layer").
+    description: The infinite layer (the periodic cell, the reference) against the centre cells of the 7- and 19-cell patches and the isolated flat cell, in shear, in stretch and in both - how many rings a patch needs before its centre is the interior of a confluent endothelium (report table "The infinite layer").
     runs: [monolayer/shear/hybrid, monolayer/shear/no_CSK, monolayer/biaxial/hybrid, monolayer/biaxial/no_CSK,
+           monolayer/shear_stretch/hybrid, monolayer/shear_stretch/no_CSK,
            flat/wall_shear/hybrid, flat/wall_shear/no_CSK, flat/biaxial/hybrid, flat/biaxial/no_CSK]
     overrides: {mesh.monolayer_size_factor: 3.0, mesh.size_factor: 3.0}
     points:

@@ -1,7 +1,8 @@
 """The infinite layer against finite ones: the periodic cell beside the centre cells of the
 7- and 19-cell patches and the isolated cell, from the study `validation.monolayer_boundary_study`
 (its points: `periodic`, the reference, then `patch_7`, `patch_19`; its runs: the monolayer's
-shear and biaxial cases and the flat cell's wall_shear and biaxial).
+shear, biaxial and shear_stretch cases and the flat cell's wall_shear and biaxial, the
+isolated cell's counterparts of the first two).
 
 For each case, variant and quantity the table gives the four values, each patch's difference
 from the periodic cell, and the fewest rings whose centre cell is within `WITHIN` of it: how
@@ -14,20 +15,22 @@ import pandas as pd
 
 WITHIN = 0.05  # the issue's "within 5%"
 PATCHES = {"patch_7": 1, "patch_19": 2}  # study point -> rings
-#: (monolayer case, the isolated cell's case of the same load)
-CASES = (("shear", "wall_shear"), ("biaxial", "biaxial"))
+#: (monolayer case, the isolated cell's case of the same load, or None: the flat cell has none)
+CASES = (("shear", "wall_shear"), ("biaxial", "biaxial"), ("shear_stretch", None))
+EVERY_CASE = tuple(case for case, _ in CASES)
 #: (the monolayer's quantity, the isolated cell's, what it is, the cases it is compared in); the
 #: centre cell's substrate force under an equibiaxial stretch is zero by symmetry, so not there
 QUANTITIES = (
-    ("centre_cell_nucleus_max_eps1", "nucleus_max_eps1", "nucleus eps1, peak", ("shear", "biaxial")),
-    ("centre_cell_nucleus_eps1_p99", "nucleus_eps1_p99", "nucleus eps1, 99th percentile", ("shear", "biaxial")),
+    ("centre_cell_nucleus_max_eps1", "nucleus_max_eps1", "nucleus eps1, peak", EVERY_CASE),
+    ("centre_cell_nucleus_eps1_p99", "nucleus_eps1_p99", "nucleus eps1, 99th percentile", EVERY_CASE),
     ("centre_cell_cytoplasm_max_shear_strain", "cytoplasm_max_shear_strain", "cytoplasm |gamma_xz|, peak",
-     ("shear", "biaxial")),
-    ("centre_cell_substrate_force_x_pN", "substrate_shear_force_pN", "x force on the substrate (pN)", ("shear",)),
+     EVERY_CASE),
+    ("centre_cell_substrate_force_x_pN", "substrate_shear_force_pN", "x force on the substrate (pN)",
+     ("shear", "shear_stretch")),
     ("centre_cell_junction_normal_traction_peak_Pa", None, "centre cell's junctions: normal traction, peak (Pa)",
-     ("shear", "biaxial")),
+     EVERY_CASE),
     ("centre_cell_junction_shear_traction_peak_Pa", None, "centre cell's junctions: shear traction, peak (Pa)",
-     ("shear", "biaxial")),
+     EVERY_CASE),
 )
 
 
@@ -52,7 +55,7 @@ def boundary_comparison(study: pd.DataFrame) -> pd.DataFrame:
                 for point in PATCHES:
                     row[point] = value(point, "monolayer", case, variant, quantity)
                 row["isolated"] = (value("periodic", "flat", single_case, variant, single_quantity)
-                                   if single_quantity else np.nan)
+                                   if single_quantity and single_case else np.nan)
                 for point in (*PATCHES, "isolated"):
                     row[f"{point}_vs_periodic"] = _relative(row[point], periodic)
                 row["rings_within_5pct"] = rings_within(row)
