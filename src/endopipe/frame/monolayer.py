@@ -127,6 +127,21 @@ def _translated(points_um: np.ndarray, centres_um: np.ndarray) -> np.ndarray:
     return (np.asarray(points_um, float)[None] + offsets[:, None]).reshape(-1, 3)
 
 
+def position_along_side(points_um: np.ndarray, k: int, edge_um: float) -> np.ndarray:
+    """(n,) where the regular cell's points on side k lie along it: 0 at corner k, 1 at corner
+    k + 1 (the three-cell vertices)."""
+    corner = hexagon_corners_um(edge_um)
+    c0, c1 = corner[k], corner[(k + 1) % 6]
+    return np.clip((np.asarray(points_um)[:, :2] - c0) @ (c1 - c0) / edge_um**2, 0.0, 1.0)
+
+
+def elongated_side_normals(sides, elongation: float) -> np.ndarray:
+    """(n, 3) unit normals of the sides `sides` after the elongation map E (normals map by E^-T)."""
+    plan = side_normals()[list(sides)] @ np.linalg.inv(elongation_matrix(elongation))[:2, :2]
+    plan /= np.linalg.norm(plan, axis=1)[:, None]
+    return np.column_stack([plan, np.zeros(len(plan))])
+
+
 def opposite_side_nodes(points_um: np.ndarray, on_side: np.ndarray, k: int, edge_um: float) -> tuple:
     """(nodes on side k, the node on side k + 3 that each is moved to by the lattice translation
     L_k) of one periodic cell mesh; `MonolayerError` naming both sides if they do not match node
@@ -176,8 +191,6 @@ def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, ju
         raise MonolayerError("a lateral triangle of the cell lies on no single side of the hexagon")
     index_of = {tuple(a): c for c, a in enumerate(axial.tolist())}
     step = [(1, 0), (0, 1), (-1, 1), (-1, 0), (0, -1), (1, -1)]  # neighbour across side k
-    d = side_normals()
-    corner = hexagon_corners_um(edge_um)
     edges, pair_a, pair_b, pair_edge, pair_pos = [], [], [], [], []
     shared_tri = np.zeros((n_cells, len(side_rows)), dtype=bool)
     for c, (i, j) in enumerate(axial.tolist()):
@@ -192,8 +205,7 @@ def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, ju
             edges.append((c, nb, k))
             pair_a.append(c * n_unit + mine)
             pair_b.append(nb * n_unit + image)
-            c0, c1 = corner[k], corner[(k + 1) % 6]
-            pair_pos.append(np.clip((p_unit[mine, :2] - c0) @ (c1 - c0) / edge_um**2, 0.0, 1.0))
+            pair_pos.append(position_along_side(p_unit[mine], k, edge_um))
             pair_edge.append(np.full(len(mine), len(edges) - 1))
     # rings >= 1: every cell has a neighbour, so there are edges
     pair_a, pair_b, pair_edge, pair_pos = (np.concatenate(x) for x in (pair_a, pair_b, pair_edge, pair_pos))
@@ -245,9 +257,7 @@ def tile_monolayer(unit: dict, rings: int, edge_um: float, elongation: float, ju
         tri = surface_tris[c * len(face_unit) + side_rows[tri_side == k]]
         rows = pair_edge == e
         weight[rows] = hrz_face_weights_um2(points, tri)[node_a[rows]]
-    normal_plan = np.array([d[k] for (_, _, k) in edges]) @ np.linalg.inv(stretch)[:2, :2]  # normals map by F^-T
-    normal_plan /= np.linalg.norm(normal_plan, axis=1)[:, None]
-    normals = np.column_stack([normal_plan, np.zeros(len(edges))])
+    normals = elongated_side_normals([k for (_, _, k) in edges], elongation)
     mesh.update({
         "junction_node_a": node_a, "junction_node_b": node_b, "junction_edge": pair_edge,
         "junction_weight_um2": weight, "junction_normal": normals[pair_edge], "junction_position": pair_pos,
@@ -287,21 +297,17 @@ def periodic_unit(unit: dict, edge_um: float, elongation: float, junction: str) 
     side_rows = np.flatnonzero(face == MONOLAYER_FACE_IDS["side"])
     face[side_rows] = MONOLAYER_FACE_IDS["junction"]  # every lateral face is a junction with the image
     lattice = lattice_vectors_um(edge_um, elongation)
-    corner = hexagon_corners_um(edge_um)
     pairs = [opposite_side_nodes(p_unit, on_side, k, edge_um) for k in range(3)]
     node_a = np.concatenate([mine for mine, _ in pairs])
     node_b = np.concatenate([image for _, image in pairs])
     pair_edge = np.concatenate([np.full(mine.size, k) for k, (mine, _) in enumerate(pairs)])
-    pos = np.concatenate([np.clip((p_unit[mine, :2] - corner[k]) @ (corner[k + 1] - corner[k]) / edge_um**2, 0.0, 1.0)
-                          for k, (mine, _) in enumerate(pairs)])
+    pos = np.concatenate([position_along_side(p_unit[mine], k, edge_um) for k, (mine, _) in enumerate(pairs)])
     weight = np.zeros(len(node_a))
     for k in range(3):
         on_k = np.all(on_side[tris[side_rows], k], axis=1)
         rows = pair_edge == k
         weight[rows] = hrz_face_weights_um2(points, tris[side_rows[on_k]])[node_a[rows]]
-    normal_plan = side_normals()[:3] @ np.linalg.inv(stretch)[:2, :2]  # normals map by F^-T
-    normal_plan /= np.linalg.norm(normal_plan, axis=1)[:, None]
-    normals = np.column_stack([normal_plan, np.zeros(3)])
+    normals = elongated_side_normals(range(3), elongation)
     return {
         "points_um": points,
         "tets": np.asarray(unit["tets"], np.int64),
