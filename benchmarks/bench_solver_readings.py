@@ -4,8 +4,9 @@ Runs the chosen (model, case, variant) jobs of a config (default: the CI config'
 per value of one `solver` key (default: `contact_releases_per_increment`, 0 and 1), one after the other
 in this process, and prints per job the increments, Newton iterations (and per increment),
 active-set passes, contact-set changes inside Newton, cut-backs, wall time and, against the
-first value, the largest relative difference of the main step's force curve and of the summary
-quantities (and which quantity), and the plates' final pulling force.  The frames (topology and
+first value, the largest relative difference of the main step's force curve, of the summary
+quantities and of those the paper gives a number for (and which quantity), and the plates'
+final pulling force.  The frames (topology and
 mesh) are built once per model.
 
     python benchmarks/bench_solver_readings.py                      # CI config, 6 jobs
@@ -14,6 +15,7 @@ mesh) are built once per model.
     python benchmarks/bench_solver_readings.py --set contact_pass_rtol=1e-3   # releases 0, 1 with loose passes
     python benchmarks/bench_solver_readings.py --config config/config.yaml --jobs suspended/compression/hybrid
     python benchmarks/bench_solver_readings.py --key linear_solver --values pardiso pardiso-single --concurrent
+    python benchmarks/bench_solver_readings.py --key settings --values - easy_iterations=6,correction_estimate=true
 
 With `--concurrent` the values of a job run at the same time, one process each (one per core
 for two values), so that their wall times see the same load of a shared machine.
@@ -66,7 +68,7 @@ def run(job: str, cfg: dict, work: Path, key: str, value) -> dict:
     model, case, variant = job.split("/")
     topo, mesh = frame(model, cfg, work)
     cfg = json.loads(json.dumps(cfg))
-    cfg["solver"][key] = value
+    cfg["solver"].update(dict(_settings(value)) if key == SETTINGS else {key: value})
     cfg["output"]["state_series"] = False
     out = work / "runs" / f"{key}={value}" / job
     t0 = time.perf_counter()
@@ -81,6 +83,14 @@ def run(job: str, cfg: dict, work: Path, key: str, value) -> dict:
             "quantities": {k: v["value"] for k, v in summary["quantities"].items()
                            if isinstance(v["value"], float)},
             "curve": curve}
+
+
+SETTINGS = "settings"  # --key settings: each value is a set of solver keys, KEY=VALUE,KEY=VALUE ("-": none)
+
+
+def _settings(text: str) -> list[tuple[str, object]]:
+    """[(key, value)] of a --key settings value, "easy_iterations=6,correction_estimate=true"."""
+    return [] if text == "-" else [(k, _value(v)) for k, _, v in (part.partition("=") for part in text.split(","))]
 
 
 def _value(text: str):
@@ -108,6 +118,15 @@ def curve_difference(a: pd.DataFrame, b: pd.DataFrame) -> float:
 
 # cost, ~ the increment size, or (the plates' pulling force, printed in pN) an error of the contact
 SKIP = ("newton_iterations", "increments", "stabilization_force_max_pN", "plate_pulling_force_pN")
+# the paper's numbers of each (model, case): the quantities the reproduction check compares
+PAPER_QUANTITIES = pd.read_csv(ROOT / "src" / "endopipe" / "data" / "paper_targets.csv").groupby(
+    ["model", "case"])["quantity"].apply(set).to_dict()
+
+
+def largest_difference(ref: dict, quantities: dict, names) -> tuple[float, str]:
+    """Largest |q - q_ref| / |q_ref| over the quantities `names` both runs have, and its name."""
+    return max(((abs(v - ref[k]) / max(abs(ref[k]), 1e-9), k) for k, v in quantities.items()
+                if k in ref and k in names and np.isfinite(v) and np.isfinite(ref[k])), default=(0.0, "-"))
 
 
 def main(argv=None):
@@ -122,14 +141,19 @@ def main(argv=None):
                     help="run the values of a job at the same time, one process each")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
-    for key in [args.key] + [text.partition("=")[0] for text in args.set]:
+    keys = [text.partition("=")[0] for text in args.set]
+    if args.key == SETTINGS:
+        keys += [k for text in args.values for k, _ in _settings(text)]
+    else:
+        keys.append(args.key)
+    for key in keys:
         if key not in cfg["solver"]:
             ap.error(f"{key!r} is not a key of the config's solver section; choose one of "
                      f"{', '.join(sorted(cfg['solver']))}")
     for text in args.set:
         key, _, value = text.partition("=")
         cfg["solver"][key] = _value(value)
-    values = [_value(v) for v in args.values]
+    values = list(args.values) if args.key == SETTINGS else [_value(v) for v in args.values]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         totals = {v: [0, 0, 0] for v in values}  # iterations, increments, failed jobs
@@ -152,9 +176,11 @@ def main(argv=None):
                 c = r["cost"]
                 totals[p][0] += r["iterations"]
                 totals[p][1] += c["increments"]
-                q_diff, q_name = max(((abs(v - ref["quantities"][k]) / max(abs(ref["quantities"][k]), 1e-9), k)
-                                      for k, v in r["quantities"].items() if k in ref["quantities"] and k not in SKIP
-                                      and np.isfinite(v) and np.isfinite(ref["quantities"][k])), default=(0.0, "-"))
+                q_diff, q_name = largest_difference(ref["quantities"], r["quantities"],
+                                                    set(r["quantities"]) - set(SKIP))
+                model, case, _ = job.split("/")
+                p_diff, p_name = largest_difference(ref["quantities"], r["quantities"],
+                                                    PAPER_QUANTITIES.get((model, case), set()) | {"reaction_force_at_max"})
                 pull = r["quantities"].get("plate_pulling_force_pN")
                 print(f"{job:32s} {args.key}={p!s:12s} increments {c['increments']:3d}  iterations {r['iterations']:4d} "
                       f"({r['iterations'] / c['increments']:5.2f} per increment)  passes {c['active_set_passes']:3d}  "
@@ -163,7 +189,8 @@ def main(argv=None):
                       f"wall {r['wall_s']:6.1f} s (assembly {c['assembly_s']:.1f} s, "
                       f"linear solves {c['linear_solve_s']:.1f} s)  force curve vs {values[0]} "
                       f"{curve_difference(ref['curve'], r['curve']):.1e}  largest quantity difference {q_diff:.1e} "
-                      f"({q_name})" + ("" if pull is None else f"  plate pulling force {pull:.1f} pN"), flush=True)
+                      f"({q_name}), of the paper's quantities {p_diff:.1e} ({p_name})"
+                      + ("" if pull is None else f"  plate pulling force {pull:.1f} pN"), flush=True)
         for p, (it, inc, failed) in totals.items():
             print(f"RESULT {args.key}={p}: {it} Newton iterations in {inc} increments, {it / max(inc, 1):.2f} per "
                   "increment (goal <= 3)" + (f"; {failed} job(s) FAILED, not counted" if failed else ""))

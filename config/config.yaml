@@ -217,7 +217,7 @@ cases:
 
 solver:
   linear_solver: pardiso-single    # single-precision factorisation refined to double: pardiso's iterates, 1.5-1.9x faster (docs/solver.md)
-  linear_forcing: 0.0              # inexact Newton: directions solved only to this relative residual; 0 = full accuracy
+  linear_forcing: 0.1              # inexact Newton: directions solved only to this relative residual; 0 = full accuracy
   correction_estimate: false       # true: converged when the next correction, estimated on the last factor, meets increment_rtol
   residual_rtol: 1.0e-6
   increment_rtol: 1.0e-6
@@ -225,6 +225,11 @@ solver:
   sphere_tilt_stabilization_pN_per_um: 1.0  # the same on the sphere's top pole (x, y) between plates/pipettes
   truss_slack_smoothing_strain: 1.0e-4   # rounds the tension-only kink; force error <= EA delta / 2
   max_iterations: 25
+  easy_iterations: 4                    # increment control: at most this many Newton iterations per contact set grows the next increment
+  hard_iterations: 0                    # at least this many shrinks it (0: off); must exceed easy_iterations
+  increment_growth: 1.5                 # the factor of that growth (and shrinking)
+  max_increment_factor: 2.0             # the largest increment: this x 1 / n_increments
+  grow_after_bonding: true              # false: an increment in which nodes bonded to a plate never grows the next
   contact_releases_per_increment: 1      # 0: nodes stay stuck to frictionless plates, pulling (~1% of the force mid-range)
   contact_pass_rtol: 1.0e-6             # = residual_rtol: off; 1e-3 = loose passes while the contact set changes
   contact: active_set                   # penalty, augmented_lagrangian: frictionless plates push back with a spring

@@ -151,6 +151,12 @@ CATALOGUE = [
         "cases.flat.biaxial.stretch_x", "-1", "must be > -1 (a stretch of -100% or less folds the substrate"),
     Bad("out_of_range", "dome-biaxial-stretch-too-large", at("cases.dome.biaxial.stretch_y", 0.8),
         "cases.dome.biaxial.stretch_y", "0.8", "must be <= 0.5"),
+    Bad("out_of_range", "hard-iterations-not-above-easy", at("solver.hard_iterations", 3), "solver.hard_iterations",
+        "3", "must be 0 (off) or larger than solver.easy_iterations = 4"),
+    Bad("out_of_range", "increment-growth-below-one", at("solver.increment_growth", 0.5), "solver.increment_growth",
+        "0.5", "must be >= 1"),
+    Bad("out_of_range", "max-increment-factor-below-one", at("solver.max_increment_factor", 0.5),
+        "solver.max_increment_factor", "0.5", "must be >= 1"),
 
     # ---------------------------------------------------------------- geometric nonsense
     Bad("geometry", "suspended-nucleus-as-large-as-cell", at("geometry.suspended.nucleus_diameter_um", 7.4),

@@ -365,6 +365,83 @@ def test_secant_predictor_saves_iterations_and_lands_on_the_same_equilibria():
     assert its["secant"] < its["none"], its
 
 
+def _increment_sizes(**options):
+    """The load fractions of the hardening chain (asymmetric, 3-4 Newton iterations an
+    increment) stretched to its end in a step of nominally 8 increments, and its result."""
+    springs, dm, st = grounded_chain(2, k=10.0, cubic=0.5)
+    stiffer = Springs([[3, 6]], 10.0, 0.5, name="stiffer")
+    step = LoadStep("stretch", dirichlet=[Dirichlet([0, 1, 2], 0.0), Dirichlet([6], 2.0)], n_increments=8)
+    res = solve([springs, stiffer], dm, st, [step], SolverOptions(linear_solver="superlu", **options))
+    return [r["load_fraction"] for r in res.increments], res
+
+
+def test_easy_increments_grow_up_to_max_increment_factor_over_n():
+    """Every increment easy (easy_iterations 100): each grows by `growth` until it reaches
+    max_increment_factor / n_increments, then stays there; the equilibrium is the closed form's."""
+    d1 = stiffer_chain_stretch_um(0.5)[0]
+    lams, res = _increment_sizes(easy_iterations=100, growth=2.0, max_increment_factor=4.0)
+    assert lams == pytest.approx([0.125, 0.375, 0.875, 1.0])  # 1/8, 2/8, 4/8 (the cap), the rest
+    assert res.state.u_um[1, 0] == pytest.approx(d1, rel=1e-8)
+    lams, _ = _increment_sizes(easy_iterations=100, growth=2.0)  # the default cap, 2 / n
+    assert lams == pytest.approx([0.125, 0.375, 0.625, 0.875, 1.0])
+    lams, _ = _increment_sizes(easy_iterations=1, growth=2.0, max_increment_factor=4.0)  # none easy: fixed
+    assert lams == pytest.approx(np.arange(1, 9) / 8)
+
+
+def test_hard_increments_shrink_the_next_before_a_cut_back():
+    """Every increment hard (easy_iterations 1, hard_iterations 2): each is 1 / growth of the
+    one before, with no cut-back, and the equilibrium is the same."""
+    d1 = stiffer_chain_stretch_um(0.5)[0]
+    lams, res = _increment_sizes(easy_iterations=1, hard_iterations=2, growth=2.0, max_iterations=25)
+    sizes = np.diff([0.0] + lams)
+    assert sizes[:4] == pytest.approx([0.125, 0.0625, 0.03125, 0.015625])
+    assert all(r["cutbacks_before"] == 0 for r in res.increments)
+    assert res.state.u_um[1, 0] == pytest.approx(d1, rel=1e-8)
+
+
+def _plate_over_four_nodes(mode, grow_after_bonding):
+    """Four nodes on ground springs at heights 1.0, 0.9, 0.8 and 0.7 um under a plate (`mode`)
+    coming down from 1.05 to 0.5 um in nominally 11 increments, every increment easy (linear
+    springs, easy_iterations 100): (increment sizes, their records, the result)."""
+    x0 = np.array([[0.0, 0.0, 0.0]] + [[float(i), 0.0, 1.1 - 0.1 * i] for i in range(1, 5)])
+    springs = Springs([[d, 3 * i + d] for i in range(1, 5) for d in range(3)], 4.0)
+    plate = RigidPlane("plate", [1, 2, 3, 4], axis=2, side=-1, start_um=1.05, end_um=0.5, mode=mode)
+    step = LoadStep("down", dirichlet=[Dirichlet([0, 1, 2], 0.0)], contacts=[plate], n_increments=11)
+    opt = SolverOptions(linear_solver="superlu", easy_iterations=100, growth=2.0, max_increment_factor=8.0,
+                        grow_after_bonding=grow_after_bonding)
+    res = solve([springs], DofMap(5, []), State.initial(x0, 0), [step], opt)
+    return np.diff([0.0] + [r["load_fraction"] for r in res.increments]), res.increments, res
+
+
+@pytest.mark.parametrize("mode", ["bonded", "frictionless"])
+def test_an_increment_in_which_nodes_bonded_does_not_grow_the_next_unless_allowed(mode):
+    """grow_after_bonding False: an increment in which a node was tied to a bonded plate keeps
+    the next increment's size, one without grows it; a frictionless plate's contacts do not
+    count. True (the default): every easy increment grows the next. Every node ends on the
+    plate at 0.5 um either way."""
+    for allowed in (True, False):
+        sizes, records, res = _plate_over_four_nodes(mode, allowed)
+        assert res.state.x_um[1:, 2] == pytest.approx(0.5, abs=1e-12)
+        assert sum(r["bonded_joins"] for r in records) == (4 if mode == "bonded" else 0)
+        joined = [k for k, r in enumerate(records[:-1]) if r["active_contacts"]["plate"] > (
+            records[k - 1]["active_contacts"]["plate"] if k else 0)]
+        assert joined, "no increment saw a node join the plate"
+        if allowed or mode == "frictionless":
+            assert any(sizes[k + 1] > sizes[k] for k in joined)
+        else:
+            assert all(sizes[k + 1] == pytest.approx(sizes[k]) for k in joined if k + 1 < len(sizes) - 1)
+            quiet = [k for k, r in enumerate(records[:-2]) if r["bonded_joins"] == 0]
+            assert any(sizes[k + 1] > sizes[k] for k in quiet)
+
+
+@pytest.mark.parametrize("options, match", [({"hard_iterations": 4}, "hard_iterations \\(4\\) must be 0"),
+                                            ({"growth": 0.5}, "growth and max_increment_factor must be >= 1"),
+                                            ({"max_increment_factor": 0.5}, "must be >= 1, not 1.5 and 0.5")])
+def test_an_increment_control_that_contradicts_itself_is_refused(options, match):
+    with pytest.raises(ValueError, match=match):
+        SolverOptions(**options)
+
+
 def test_an_unknown_predictor_is_refused():
     with pytest.raises(ValueError, match="predictor must be one of none, secant"):
         SolverOptions(predictor="linear")

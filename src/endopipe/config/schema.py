@@ -224,6 +224,11 @@ def _semantic_problems(cfg: dict, bad_paths: set[str], study_problems=None) -> l
                 f"({semi:g}, geometry.flat.nucleus_horizontal_axis_um / 2) and < the hexagon's inradius "
                 f"({inradius:g}, sqrt(3)/2 x geometry.flat.edge_um) so the raised region covers the nucleus "
                 "and stays inside the cell")
+    if ok("solver") and cfg["solver"]["hard_iterations"] and (
+            cfg["solver"]["hard_iterations"] <= cfg["solver"]["easy_iterations"]):
+        problems.append(
+            f"solver.hard_iterations: {cfg['solver']['hard_iterations']} -- must be 0 (off) or larger than "
+            f"solver.easy_iterations = {cfg['solver']['easy_iterations']} (an increment cannot be easy and hard at once)")
     if ok("studies") and cfg.get("studies") and study_problems is not None:
         problems += study_problems(cfg)
     if ok("validation"):

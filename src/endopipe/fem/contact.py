@@ -130,6 +130,12 @@ class PlaneContacts:
         for name, saved in self._backup.items():
             self.active_sets[name] = saved
 
+    def bonded_joins(self) -> int:
+        """Nodes tied to a bonded plate since the increment started (a bonded node is never
+        released, so the growth of those active sets)."""
+        return sum(len(self.active_sets[p.name]) - len(self._backup[p.name])
+                   for p in self.planes if p.mode == "bonded")
+
     def prescribed(self, lam: float, state, taken: set) -> tuple[np.ndarray, np.ndarray]:
         """The active nodes' DOFs the plates prescribe at lam and their displacements (um): the
         `axis` displacement follows the plate; a bonded node's others stay where it was tied."""

@@ -66,11 +66,30 @@ class IncrementOutcome:
     residual_history_pN: list = field(default_factory=list)
     passes: int = 0  # active-set passes
     updates_in_newton: int = 0  # contact-set changes made inside Newton (SolverOptions.contact_update "in_newton")
+    bonded_joins: int = 0  # nodes tied to a bonded plate in this increment
     residual_vector: np.ndarray | None = None  # f_int - f_ext at `state`
     f_ext: np.ndarray | None = None
     constrained_dofs: np.ndarray | None = None
     predicted: bool = False  # the first iterate was the secant predictor (SolverOptions.predictor)
     contact_penetration_max_um: float = 0.0  # deepest penetration of a penalty plate (SolverOptions.contact)
+
+
+def _next_increment(dlam: float, outcome: IncrementOutcome, opt: SolverOptions, dlam_max: float,
+                    dlam_min: float) -> float:
+    """The size of the increment after a converged one of size `dlam`, from its Newton
+    iterations per contact set (each active-set pass restarts Newton; with contact_update
+    "in_newton" a set changed inside Newton counts as a pass would): grown by opt.growth if
+    at most opt.easy_iterations, up to `dlam_max`; shrunk by 1 / opt.growth if at least
+    opt.hard_iterations (when set), down to `dlam_min`; else kept.  With opt.grow_after_bonding
+    False, an increment in which nodes were tied to a bonded plate is never easy: where a node
+    is tied depends on the increments (a bonded contact is history-dependent), so a spreading
+    bonded zone keeps its increments."""
+    per_set = outcome.iterations / max(1, outcome.passes + outcome.updates_in_newton)
+    if per_set <= opt.easy_iterations and (opt.grow_after_bonding or not outcome.bonded_joins):
+        return min(dlam * opt.growth, dlam_max)
+    if opt.hard_iterations and per_set >= opt.hard_iterations:
+        return max(dlam / opt.growth, dlam_min)
+    return dlam
 
 
 class _IncrementFailed(Exception):
@@ -403,7 +422,7 @@ class _History:
         opt = self.opt
         lam = 0.0
         dlam = 1.0 / max(1, step.n_increments)
-        dlam_max = step.max_increment or min(1.0, 2.0 / max(1, step.n_increments))
+        dlam_max = step.max_increment or min(1.0, opt.max_increment_factor / max(1, step.n_increments))
         cutbacks_total = 0
         mark = self._cost_mark()
         previous = None  # (state, lam) where the step's last converged increment started
@@ -445,10 +464,7 @@ class _History:
             result.deformation_gradient = np.eye(3) + loads.displacement_gradient_at(lam)
             mark = self._cost_mark()
             self._accept(rec, outcome, loads.load_at(lam), state, result)
-            # easy: few Newton iterations per contact set (each pass restarts Newton; with
-            # contact_update "in_newton" a set changed inside Newton counts as a pass would)
-            if outcome.iterations <= opt.easy_iterations * (outcome.passes + outcome.updates_in_newton):
-                dlam = min(dlam * opt.growth, dlam_max)
+            dlam = _next_increment(dlam, outcome, opt, dlam_max, step.min_increment)
             if self.on_checkpoint is not None:
                 start_state, f_ext_prev, parameters_prev, offset = self._step_start
                 self.on_checkpoint(Checkpoint(step_index, lam, dlam, cutbacks_total, previous, start_state, f_ext_prev,
@@ -476,6 +492,7 @@ class _History:
             "time": step_index + lam,
             "iterations": outcome.iterations, "residual_history_pN": outcome.residual_history_pN,
             "active_set_passes": outcome.passes, "contact_updates_in_newton": outcome.updates_in_newton,
+            "bonded_joins": outcome.bonded_joins,
             "cutbacks": cutbacks_total,
             "predicted": outcome.predicted,  # Newton started from the secant predictor
             "contact_penetration_max_um": outcome.contact_penetration_max_um,  # penalty plates
@@ -619,6 +636,8 @@ class _Increment:
                 return IncrementOutcome(ok=True, time_linear_s=self.time_linear_s, residual_pN=self.history[-1],
                                         state=state, iterations=self.iterations, residual_history_pN=self.history,
                                         passes=pass_no + 1, updates_in_newton=self.updates_in_newton,
+                                        bonded_joins=sum(c.bonded_joins() for c in self.constraints
+                                                         if hasattr(c, "bonded_joins")),
                                         residual_vector=r, f_ext=self.f_ext,
                                         constrained_dofs=np.concatenate([prescribed.dofs, *touching]),
                                         contact_penetration_max_um=max(

@@ -62,7 +62,7 @@ class LoadStep:
     # step; None: the identity (like a force the step does not name, it ramps back to it)
     deformation_gradient: np.ndarray | None = None
     n_increments: int = 10
-    max_increment: float | None = None  # fraction of the step; default 2 / n_increments
+    max_increment: float | None = None  # fraction of the step; default SolverOptions.max_increment_factor / n_increments
     min_increment: float = 1e-4
 
 
@@ -81,8 +81,17 @@ class SolverOptions:
     max_iterations: int = 25
     max_line_search: int = 5
     line_search_slope: float = 0.8  # accept if |du . R(trial)| <= this x |du . R(current)|
-    easy_iterations: int = 4  # converged in at most this many -> grow the increment
+    # increment control (endopipe.fem.newton._History._run_step), on the Newton iterations per
+    # contact set of the last converged increment: at most easy_iterations, the next increment
+    # grows by `growth`; at least hard_iterations (0: off), it shrinks by 1 / growth, before a
+    # cut-back is needed; never above max_increment_factor / n_increments of a step that sets
+    # no max_increment; with grow_after_bonding False, an increment in which nodes were tied to
+    # a bonded plate is never easy (where a node is tied depends on the increments)
+    easy_iterations: int = 4
+    hard_iterations: int = 0
     growth: float = 1.5
+    max_increment_factor: float = 2.0
+    grow_after_bonding: bool = True
     max_active_set_passes: int = 30
     # frictionless plates: "active_set", a penetrating node's axis displacement is prescribed
     # (endopipe.fem.contact.PlaneContacts); "penalty", it is pushed back by a spring k =
@@ -144,6 +153,12 @@ class SolverOptions:
                              f"not {self.contact_update_on_cycle!r}")
         if not 0.0 <= self.linear_forcing < 1.0:
             raise ValueError(f"SolverOptions.linear_forcing must be >= 0 and < 1, not {self.linear_forcing!r}")
+        if self.growth < 1.0 or self.max_increment_factor < 1.0:
+            raise ValueError(f"SolverOptions.growth and max_increment_factor must be >= 1, not {self.growth!r} "
+                             f"and {self.max_increment_factor!r}")
+        if self.hard_iterations and self.hard_iterations <= self.easy_iterations:
+            raise ValueError(f"SolverOptions.hard_iterations ({self.hard_iterations}) must be 0 (off) or larger "
+                             f"than easy_iterations ({self.easy_iterations})")
         if self.predictor not in PREDICTORS:
             raise ValueError(f"SolverOptions.predictor must be one of {', '.join(PREDICTORS)}, not {self.predictor!r}")
 

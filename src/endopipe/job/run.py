@@ -38,6 +38,9 @@ def solver_options(cfg: dict, log, model=None) -> SolverOptions:
     its floating MT-network nodes (solver.mt_stabilization_pN_per_um), as every job runs."""
     s = cfg["solver"]
     options = SolverOptions(rtol=s["residual_rtol"], utol=s["increment_rtol"], max_iterations=s["max_iterations"],
+                            easy_iterations=s["easy_iterations"], hard_iterations=s["hard_iterations"],
+                            growth=s["increment_growth"], max_increment_factor=s["max_increment_factor"],
+                            grow_after_bonding=s["grow_after_bonding"],
                             linear_solver=s["linear_solver"], log=log,
                             contact_releases_per_increment=s["contact_releases_per_increment"],
                             contact_pass_rtol=s["contact_pass_rtol"], contact_update=s["contact_update"],

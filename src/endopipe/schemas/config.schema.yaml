@@ -719,11 +719,11 @@ properties:
         - superlu
         default: pardiso-single
       linear_forcing:
-        description: 'Inexact Newton (Dembo, Eisenstat and Steihaug 1982). 0 (the default): every Newton direction is solved to the linear solver''s full accuracy (1e-12 of the right-hand side for pardiso-single). eta > 0: only to ||K du + R|| <= eta ||b||, but never more accurately than a tenth of the Newton tolerance needs and never less than 0.1 ||b||; pardiso-single then stops its refinement there, pardiso-single-reuse and pardiso-krylov their GMRES, the direct solvers ignore it. Newton''s residual test is unchanged, so a run converges to the same tolerance (benchmarks/RESULTS.md, section 14).'
+        description: 'Inexact Newton (Dembo, Eisenstat and Steihaug 1982). 0: every Newton direction is solved to the linear solver''s full accuracy (1e-12 of the right-hand side for pardiso-single). eta > 0 (0.1, the default): only to ||K du + R|| <= eta ||b||, but never more accurately than a tenth of the Newton tolerance needs and never less than 0.1 ||b||; pardiso-single then stops its refinement there, pardiso-single-reuse and pardiso-krylov their GMRES, the direct solvers ignore it. Newton''s residual test is unchanged, so a run converges to the same tolerance; at 0.1 the paper-density cells take the same Newton iterations (the tension 239 instead of 243), their linear solves 10-15% shorter, and the paper''s quantities equal to 4e-8 (benchmarks/RESULTS.md, sections 14 and 19).'
         type: number
         minimum: 0
         maximum: 0.5
-        default: 0.0
+        default: 0.1
       correction_estimate:
         description: 'An iterate whose residual meets residual_rtol but whose last correction was larger than increment_rtol allows. false (the default): Newton takes one more iteration. true: it is converged if the next correction, estimated with the last factorisation (one triangular solve, no new factorisation: the simplified Newton correction), meets increment_rtol. Only with pardiso-single and pardiso-single-reuse (the others never estimate); the converged states move within the tolerances (benchmarks/RESULTS.md, section 14).'
         type: boolean
@@ -764,6 +764,34 @@ properties:
         default: 25
         minimum: 1
         maximum: 1000
+      easy_iterations:
+        description: 'Increment control: an increment that converged in at most this many Newton iterations per contact set (each active-set pass and each contact change inside Newton starts a new set) makes the next one increment_growth times larger, up to max_increment_factor / n_increments (4, the default; the Newton floor of the cell models is 4-5, so at their default the increments rarely grow: benchmarks/RESULTS.md, section 19).'
+        type: integer
+        default: 4
+        minimum: 1
+        maximum: 1000
+      hard_iterations:
+        description: 'Increment control: an increment that took at least this many Newton iterations per contact set makes the next one 1 / increment_growth times smaller, before a cut-back is needed; must exceed easy_iterations. 0 (the default) = off.'
+        type: integer
+        default: 0
+        minimum: 0
+        maximum: 1000
+      increment_growth:
+        description: 'Increment control: the factor an increment grows by after an easy one (and shrinks by after a hard one: easy_iterations, hard_iterations) (1.5, the default; 1 = fixed increments but for cut-backs).'
+        type: number
+        default: 1.5
+        minimum: 1
+        maximum: 10
+      grow_after_bonding:
+        description: 'Increment control: whether an increment in which nodes were tied to a bonded plate may grow the next one (true, the default). false: where a node is tied depends on the increments (a bonded contact is history-dependent), so a bonded zone that spreads (the suspended cell between bonded plates, the pipettes while they bond) keeps its increments; frictionless plates are not affected (benchmarks/RESULTS.md, section 19).'
+        type: boolean
+        default: true
+      max_increment_factor:
+        description: 'Increment control: the largest increment of a load step, this many times its nominal 1 / n_increments (2, the default), so that at most n_increments / max_increment_factor increments make the step when every one is easy.'
+        type: number
+        default: 2.0
+        minimum: 1
+        maximum: 100
       contact_releases_per_increment:
         description: 'How often a node that joined a rigid plate''s active set in an increment may be released again in it (1, the default). 0 never: then an intermediate Newton iterate that pushes a node through the plate leaves it stuck with a small pulling force (up to ~1% of the plate force mid-range on the continuum sphere; 0.03% at 50%; 16-81 pN on the CI spheres). With 1 no node pulls and the plate forces agree with felupe''s to 1e-4; with contact_update in_newton it costs 9% more iterations than 0 with passes on the CI contact jobs (benchmarks/RESULTS.md, section 7).'
         type: integer
