@@ -396,14 +396,17 @@ def main(argv=None):
                          "felupe's (multiplier x the candidates' mean normal diagonal stiffness)")
     ap.add_argument("--endopipe-predictor", default="none", choices=PREDICTORS,
                     help="endopipe's first iterate of an increment (SolverOptions.predictor)")
-    ap.add_argument("--endopipe-linear-forcing", type=float, default=0.0,
-                    help="endopipe's inexact Newton (SolverOptions.linear_forcing)")
+    ap.add_argument("--endopipe-linear-forcing", type=float, default=None,
+                    help="endopipe's inexact Newton (SolverOptions.linear_forcing); default: the config's "
+                         "solver.linear_forcing")
     ap.add_argument("--fixed-increments", type=int, metavar="N",
                     help="endopipe in N equal increments, none grown (felupe then gets the same load fractions)")
     args = ap.parse_args(argv)
     import felupe
 
     cfg = load_config(args.config)
+    if args.endopipe_linear_forcing is None:
+        args.endopipe_linear_forcing = float(cfg["solver"]["linear_forcing"])
     mesh, dm, st, _, steps, planes, support_nodes, t_mesh = sphere_compression_problem(cfg, args.size_factor, 2)
     if args.fixed_increments:
         steps[0].n_increments = args.fixed_increments

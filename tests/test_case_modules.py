@@ -47,7 +47,8 @@ def test_the_toy_case_registers_with_its_keys_and_checks(toy_case):
     assert cases_by_model()["flat"] == ("compression", "shear", "biaxial", "wall_shear", "uniaxial_stretch")
     assert "uniaxial_stretch" in case_names() and "uniaxial_stretch" in main_load_steps()
     keys = load_schema()["properties"]["cases"]["properties"]["flat"]["properties"]["uniaxial_stretch"]["properties"]
-    assert list(keys) == ["enabled", "variants", "prestress_increments", "n_increments", "stretch"]
+    assert list(keys) == ["enabled", "variants", "prestress_increments", "n_increments", "solver", "stretch"]
+    assert "default" not in keys["solver"]["properties"]["linear_forcing"]  # a case changes only what it names
     assert keys["variants"]["default"] == ["no_CSK"] and keys["n_increments"]["default"] == 4
     cfg = load_config(REPO / "config" / "ci.yaml")
     assert cfg["cases"]["flat"]["uniaxial_stretch"]["stretch"] == 0.05

@@ -212,6 +212,21 @@ def test_adherent_compression_balances_the_base(tmp_path_factory):
     assert force > 0 and float(out.result.residual[3 * base + 2].sum()) == pytest.approx(force, rel=1e-6)
 
 
+def test_a_cases_own_solver_settings_reach_its_jobs_alone(coarse_sphere):
+    """cases.<model>.<case>.solver is merged over the solver section for that case's jobs: a
+    section no increment can converge with (one Newton iteration) fails the compression unless
+    the compression's own settings lift it; the tension's own settings do not."""
+    cfg, d = coarse_sphere
+    bad = json.loads(json.dumps(cfg))
+    bad["solver"]["max_iterations"] = 1
+    bad["cases"]["suspended"]["tension"]["solver"] = {"max_iterations": 30}
+    with pytest.raises(SolverError):
+        run_job("suspended", "compression", "no_CSK", bad, d / "m.npz", d / "t.json", d / "run_other_case")
+    bad["cases"]["suspended"]["compression"]["solver"] = {"max_iterations": 30}
+    summary = run_job("suspended", "compression", "no_CSK", bad, d / "m.npz", d / "t.json", d / "run_own_case")
+    assert summary["quantities"]["max_deformation"]["value"] == pytest.approx(0.2)
+
+
 def test_status_carries_the_cost_profile(coarse_sphere):
     """status.json and run_status.csv: increments, iterations, passes, cut-backs, factorisations
     and the seconds in each part, consistent with the curve and the wall time."""

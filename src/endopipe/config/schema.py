@@ -55,7 +55,7 @@ def _schema_of(case_modules: tuple) -> dict:
     text = resources.files("endopipe").joinpath(SCHEMA_RESOURCE).read_text(encoding="utf-8")
     schema = yaml.safe_load(text)
     cases = schema["properties"]["cases"]
-    cases["properties"] = cases_schema(cases["properties"])
+    cases["properties"] = cases_schema(cases["properties"], schema["properties"]["solver"]["properties"])
     return schema
 
 
@@ -224,11 +224,14 @@ def _semantic_problems(cfg: dict, bad_paths: set[str], study_problems=None) -> l
                 f"({semi:g}, geometry.flat.nucleus_horizontal_axis_um / 2) and < the hexagon's inradius "
                 f"({inradius:g}, sqrt(3)/2 x geometry.flat.edge_um) so the raised region covers the nucleus "
                 "and stays inside the cell")
-    if ok("solver") and cfg["solver"]["hard_iterations"] and (
-            cfg["solver"]["hard_iterations"] <= cfg["solver"]["easy_iterations"]):
-        problems.append(
-            f"solver.hard_iterations: {cfg['solver']['hard_iterations']} -- must be 0 (off) or larger than "
-            f"solver.easy_iterations = {cfg['solver']['easy_iterations']} (an increment cannot be easy and hard at once)")
+    if ok("solver"):
+        problems += _increment_control_problems(cfg["solver"], "solver")
+        for model, cases in (cfg.get("cases") or {}).items():
+            for case, section in (cases or {}).items():
+                if isinstance(section, dict) and section.get("solver") and ok(f"cases.{model}.{case}.solver"):
+                    own = f"cases.{model}.{case}.solver"
+                    problems += _increment_control_problems({**cfg["solver"], **section["solver"]}, own,
+                                                            set(section["solver"]))
     if ok("studies") and cfg.get("studies") and study_problems is not None:
         problems += study_problems(cfg)
     if ok("validation"):
@@ -256,6 +259,21 @@ def _semantic_problems(cfg: dict, bad_paths: set[str], study_problems=None) -> l
 
 
 MODULUS_POINTS = ("default", "moduli_x0.5", "moduli_x2", "nucleus_ratio_x0.5", "nucleus_ratio_x2")
+
+
+def _increment_control_problems(solver: dict, prefix: str, own_keys=None) -> list[str]:
+    """hard_iterations must be 0 (off) or exceed easy_iterations, in `solver` (the section at
+    `prefix`; for a case's own settings `own_keys` are the keys it gives, the rest the solver
+    section's)."""
+    hard, easy = solver["hard_iterations"], solver["easy_iterations"]
+    if not hard or hard > easy:
+        return []
+
+    def where(key):
+        return f"{prefix}.{key}" if own_keys is None or key in own_keys else f"solver.{key}"
+
+    return [f"{where('hard_iterations')}: {hard} -- must be 0 (off) or larger than {where('easy_iterations')} = "
+            f"{easy} (an increment cannot be easy and hard at once)"]
 
 
 def _claim_study_problems(cfg: dict) -> list[str]:

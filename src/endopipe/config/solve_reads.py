@@ -3,7 +3,9 @@
 A solve of (model, case, variant) reads the materials of the continuum, the membrane and the
 cortex and of the filament families its variant keeps (`endopipe.names.REMOVED_FAMILIES`: no_AF
 reads no actin material, no_CSK none of the filaments), its own model's load cases, and the
-mesh, topology and solver sections.  Its geometry reaches it through its frame's files.
+mesh, topology and solver sections.  Its geometry reaches it through its frame's files.  A case
+may carry its own solver settings (`cases.<model>.<case>.solver`), merged over the solver section
+for its jobs alone (`with_case_solver`).
 """
 from __future__ import annotations
 
@@ -20,3 +22,14 @@ def solve_reads(cfg: dict, model: str, case: str, variant: str) -> dict:
     return {"materials": {k: v for k, v in cfg["materials"].items() if k not in removed},
             "cases": {model: cfg["cases"][model]},
             **{k: cfg[k] for k in ("mesh", "topology", "solver")}}
+
+
+def case_solver(cfg: dict, model: str, case: str) -> dict:
+    """The solver settings a job of model/case runs with: cfg["solver"], with the case's own
+    `cases.<model>.<case>.solver` keys over it."""
+    return {**cfg["solver"], **(cfg["cases"][model][case].get("solver") or {})}
+
+
+def with_case_solver(cfg: dict, model: str, case: str) -> dict:
+    """`cfg` (a shallow copy) whose solver section is `case_solver`'s, for every part of one job."""
+    return {**cfg, "solver": case_solver(cfg, model, case)}

@@ -24,6 +24,7 @@ import pandas as pd
 
 from endopipe import __version__
 from endopipe.atomic import write_csv, write_text
+from endopipe.config.solve_reads import with_case_solver
 from endopipe.job.cases import run_case, run_inputs
 from endopipe.job.checkpoint import RunCheckpoint, checkpointing, fingerprint
 from endopipe.job.model import build_cell_model, load_mesh, load_topology
@@ -94,6 +95,7 @@ def run_job(model_name: str, case: str, variant: str, cfg: dict, mesh_npz, topol
     (1, 2, ... over the job), `step`, `load_fraction`, `iterations` and `elapsed_s` (wall time
     since the job started).
     """
+    cfg = with_case_solver(cfg, model_name, case)  # the case's own solver keys, for every part of the job
     out = _fresh_output_dir(out_dir)
     log_file = open(out / "solver.log", "w", buffering=1)
     t0 = time.perf_counter()

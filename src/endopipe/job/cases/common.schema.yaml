@@ -26,3 +26,7 @@ n_increments:
   default: 20
   minimum: 1
   maximum: 10000
+solver:
+  description: 'Solver settings for this case alone, merged over the top-level `solver` section (its keys, none required; e.g. {correction_estimate: true}); {} (default) = the solver section as it is. Every part of the job reads the merged settings: its prestress, its load steps, its model (truss_slack_smoothing_strain).'
+  type: object
+  default: {}

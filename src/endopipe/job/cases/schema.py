@@ -3,8 +3,9 @@ modules.
 
 Each case module's `<module>.schema.yaml` (`LoadCase.schema_file`) gives, per model it applies
 to, the case's description and its own keys; `common.schema.yaml` gives the keys every case has
-(enabled, variants, prestress_increments, n_increments), and a fragment may change any of their
-fields (e.g. the shear's `variants` default [hybrid]).  So each default is written once, in the
+(enabled, variants, prestress_increments, n_increments, solver), and a fragment may change any of
+their fields (e.g. the shear's `variants` default [hybrid]).  A case's `solver` takes the keys of
+the top-level `solver` section, without their defaults (an empty one changes nothing).  So each default is written once, in the
 file next to the code that reads it.  `endopipe.config.schema` inserts the result into the config
 schema under `cases`.
 """
@@ -43,8 +44,14 @@ def fragment_path(model: str, case: str) -> Path:
     return module_file.with_name(spec.schema_file)
 
 
-def case_schema(model: str, case: str) -> dict:
-    """The JSON Schema of `cases.<model>.<case>`: the common keys, merged with the fragment's."""
+def _without_defaults(properties: dict) -> dict:
+    """`properties` (a schema's) with every `default` removed, so that a key left out stays out."""
+    return {key: {k: v for k, v in field.items() if k != "default"} for key, field in properties.items()}
+
+
+def case_schema(model: str, case: str, solver_properties: dict | None = None) -> dict:
+    """The JSON Schema of `cases.<model>.<case>`: the common keys, merged with the fragment's;
+    `solver_properties` (the top-level solver section's) become the keys of the case's `solver`."""
     path = fragment_path(model, case)
     fragment = _read(path)
     if model not in fragment:
@@ -54,17 +61,20 @@ def case_schema(model: str, case: str) -> dict:
     common = _read(COMMON_SCHEMA)
     merged = {key: {**field, **(props.get(key) or {})} for key, field in common.items()}
     merged.update({key: field for key, field in props.items() if key not in common})
+    if solver_properties is not None:
+        merged["solver"] = {**merged["solver"], "additionalProperties": False,
+                            "properties": _without_defaults(solver_properties)}
     return {"description": own["description"], "type": "object", "additionalProperties": False,
             "properties": merged}
 
 
-def cases_schema(models_schema: dict) -> dict:
+def cases_schema(models_schema: dict, solver_properties: dict | None = None) -> dict:
     """`models_schema` (the config schema's `cases.properties`: one object per model, with its
-    description) with every registered case's schema filled in."""
+    description) with every registered case's schema filled in (`case_schema`)."""
     out = {}
     for model, names in cases_by_model().items():
         entry = dict(models_schema.get(model) or {"description": f"{model} cell.", "type": "object",
                                                    "additionalProperties": False})
-        entry["properties"] = {**(entry.get("properties") or {}), **{c: case_schema(model, c) for c in names}}
+        entry["properties"] = {**(entry.get("properties") or {}), **{c: case_schema(model, c, solver_properties) for c in names}}
         out[model] = entry
     return out
