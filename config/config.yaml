@@ -119,6 +119,7 @@ cases:
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 20
+      solver: {}                  # this case's own solver keys over the solver section (cases.<model>.<case>.solver)
       compression: 0.5             # plate travel / diameter
       pole_support: free           # or pinned: the top pole held in x, y (README, "Supports of the suspended compression")
       plate_contact: bonded        # the cell adheres to the microplates; or frictionless, held (the paper's prescribed flattening)
@@ -127,6 +128,7 @@ cases:
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 20
+      solver: {}
       bond_compression: 0.2        # "compressing the cell by approximately 20%"
       bond_increments: 8
       pullback_step: 0.05          # pull back in steps of 5% of D until the force turns tensile
@@ -139,6 +141,7 @@ cases:
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 20
+      solver: {}
       compression: 0.5
   flat:
     compression:
@@ -146,6 +149,7 @@ cases:
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 20
+      solver: {}
       compression: 0.5
       plates: bonded_bottom        # prescribed faces, bottom bonded; or sliding, contact (config/README.md)
       compression_from_biaxial: false  # true: compress to 1 - 1/((1+stretch_x)(1+stretch_y)) of cases.flat.biaxial (study compression_as_stretch)
@@ -154,6 +158,7 @@ cases:
       variants: [hybrid]
       prestress_increments: 4
       n_increments: 20
+      solver: {}
       top_displacement_fraction: 0.15
       top_face: x_increment        # x from the prestressed state, y and z free; or rigid_increment, x_total (config/README.md)
     biaxial:                       # bottom bonded to a substrate stretched in plane (the paper's discussion), top free
@@ -161,6 +166,7 @@ cases:
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 5
+      solver: {}
       stretch_x: 0.07              # 7% (Meza et al. 2019, healthy coronary artery)
       stretch_y: 0.07
     wall_shear:                    # off: the isolated cell under the monolayer's wall shear stress (config/monolayer.yaml)
@@ -168,6 +174,7 @@ cases:
       variants: [hybrid, no_CSK]
       prestress_increments: 4
       n_increments: 5
+      solver: {}
       wall_shear_stress_Pa: 1.0
       substrate: bonded
   dome:
@@ -176,11 +183,13 @@ cases:
       variants: [hybrid]
       prestress_increments: 4
       n_increments: 20
+      solver: {}
     biaxial:
       enabled: true
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 5
+      solver: {}
       stretch_x: 0.07
       stretch_y: 0.07
     wall_shear:                    # off: the isolated cell under the monolayer's wall shear stress (config/monolayer.yaml)
@@ -188,6 +197,7 @@ cases:
       variants: [hybrid, no_CSK]
       prestress_increments: 4
       n_increments: 5
+      solver: {}
       wall_shear_stress_Pa: 1.0
       substrate: bonded
   monolayer:                       # geometry.monolayer; Meza et al. 2019's healthy coronary pair: 1 Pa, 7%
@@ -196,6 +206,7 @@ cases:
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 5
+      solver: {}
       wall_shear_stress_Pa: 1.0
       substrate: bonded            # fa_only: the bottom FAs fixed, the rest sliding (held in z)
     biaxial:                       # the substrate stretched about the centre cell
@@ -203,6 +214,7 @@ cases:
       variants: [hybrid, no_AF, no_MT, no_IF, no_CSK]
       prestress_increments: 4
       n_increments: 5
+      solver: {}
       stretch_x: 0.07
       stretch_y: 0.07
       substrate: bonded
@@ -211,6 +223,7 @@ cases:
       variants: [hybrid, no_CSK]
       prestress_increments: 4
       n_increments: 5
+      solver: {}
       wall_shear_stress_Pa: 1.0
       stretch: 0.07
       substrate: bonded

@@ -11,11 +11,14 @@ from endopipe.config import (ConfigError, apply_overrides, load_config, load_sch
                              validate_config)
 
 
-def _walk(schema, path=""):
-    """Yield (path, subschema) for every object and leaf of the schema."""
-    yield path, schema
+def _walk(schema, path="", overrides=None):
+    """Yield (path, subschema, the section it overrides or None) for every object and leaf of the
+    schema; below an object marked x-overrides (a case's own solver settings) its leaves take
+    their defaults from that section."""
+    yield path, schema, overrides
+    overrides = schema.get("x-overrides", overrides)
     for key, sub in schema.get("properties", {}).items():
-        yield from _walk(sub, f"{path}.{key}" if path else key)
+        yield from _walk(sub, f"{path}.{key}" if path else key, overrides)
 
 
 def test_schema_is_valid_draft_2020_12():
@@ -25,14 +28,19 @@ def test_schema_is_valid_draft_2020_12():
 
 
 def test_every_object_closed_every_leaf_documented_with_default_and_bounds():
-    for path, sub in _walk(load_schema()):
+    schema = load_schema()
+    for path, sub, overrides in _walk(schema):
         if sub.get("type") == "object":
             if "x-free-mapping" in sub:  # study overrides: dotted keys, checked against the schema's leaves
                 continue
             assert sub.get("additionalProperties") is False, f"{path or 'top'} must forbid unknown keys"
             continue
         assert sub.get("description"), f"{path}: no description"
-        assert "default" in sub, f"{path}: no default"
+        if overrides:  # a key left out is the section's: no default of its own, the section's leaf has one
+            assert "default" not in sub, f"{path}: a default would override {overrides} in every case"
+            assert "default" in schema["properties"][overrides]["properties"][path.rsplit(".", 1)[1]], path
+        else:
+            assert "default" in sub, f"{path}: no default"
         if sub.get("type") in ("number", "integer"):
             assert "enum" in sub or ({"minimum", "exclusiveMinimum"} & set(sub)), f"{path}: no lower bound"
 

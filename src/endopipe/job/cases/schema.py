@@ -62,7 +62,7 @@ def case_schema(model: str, case: str, solver_properties: dict | None = None) ->
     merged = {key: {**field, **(props.get(key) or {})} for key, field in common.items()}
     merged.update({key: field for key, field in props.items() if key not in common})
     if solver_properties is not None:
-        merged["solver"] = {**merged["solver"], "additionalProperties": False,
+        merged["solver"] = {**merged["solver"], "additionalProperties": False, "x-overrides": "solver",
                             "properties": _without_defaults(solver_properties)}
     return {"description": own["description"], "type": "object", "additionalProperties": False,
             "properties": merged}
