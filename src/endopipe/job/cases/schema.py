@@ -4,10 +4,10 @@ modules.
 Each case module's `<module>.schema.yaml` (`LoadCase.schema_file`) gives, per model it applies
 to, the case's description and its own keys; `common.schema.yaml` gives the keys every case has
 (enabled, variants, prestress_increments, n_increments, solver), and a fragment may change any of
-their fields (e.g. the shear's `variants` default [hybrid]).  A case's `solver` takes the keys of
-the top-level `solver` section, without their defaults (an empty one changes nothing).  So each default is written once, in the
-file next to the code that reads it.  `endopipe.config.schema` inserts the result into the config
-schema under `cases`.
+their fields (e.g. the shear's `variants` default [hybrid]).  So each default is written once, in
+the file next to the code that reads it.  A case's `solver` takes the keys of the top-level
+`solver` section, without their defaults (an empty one changes nothing).
+`endopipe.config.schema` inserts the result into the config schema under `cases`.
 """
 from __future__ import annotations
 
@@ -75,6 +75,7 @@ def cases_schema(models_schema: dict, solver_properties: dict | None = None) -> 
     for model, names in cases_by_model().items():
         entry = dict(models_schema.get(model) or {"description": f"{model} cell.", "type": "object",
                                                    "additionalProperties": False})
-        entry["properties"] = {**(entry.get("properties") or {}), **{c: case_schema(model, c, solver_properties) for c in names}}
+        own = {c: case_schema(model, c, solver_properties) for c in names}
+        entry["properties"] = {**(entry.get("properties") or {}), **own}
         out[model] = entry
     return out
