@@ -18,6 +18,8 @@ from importlib import resources
 
 import yaml
 
+from endopipe.config.solve_reads import case_solver
+
 
 SCHEMA_RESOURCE = "schemas/config.schema.yaml"
 
@@ -229,9 +231,8 @@ def _semantic_problems(cfg: dict, bad_paths: set[str], study_problems=None) -> l
         for model, cases in (cfg.get("cases") or {}).items():
             for case, section in (cases or {}).items():
                 if isinstance(section, dict) and section.get("solver") and ok(f"cases.{model}.{case}.solver"):
-                    own = f"cases.{model}.{case}.solver"
-                    problems += _increment_control_problems({**cfg["solver"], **section["solver"]}, own,
-                                                            set(section["solver"]))
+                    problems += _increment_control_problems(case_solver(cfg, model, case),
+                                                            f"cases.{model}.{case}.solver", set(section["solver"]))
     if ok("studies") and cfg.get("studies") and study_problems is not None:
         problems += study_problems(cfg)
     if ok("validation"):
