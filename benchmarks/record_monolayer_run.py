@@ -2,9 +2,10 @@
 docs/monolayer.md quote (tests/test_monolayer_run.py checks them against it).
 
 Given the overlay's results tree (results/monolayer) and the run's wall time, copies the
-monolayer rows of summary.csv and validation.csv, run_status.csv, and each study's
-study_summary.csv, and writes run.json: the command, the commit, the wall time, the runs (main
-and study, in all and failed) and every solve's wall time.
+monolayer rows of summary.csv and validation.csv, run_status.csv, each study's
+study_summary.csv and the report's monolayer pictures (report/figures/monolayer_*.png), and
+writes run.json: the command, the commit, the wall time, the runs (main and study, in all and
+failed) and every solve's wall time.
 
     python benchmarks/record_monolayer_run.py --tree results/monolayer \
         --command "snakemake -j2 --configfile config/monolayer.yaml" --wall-time-s 3600 --run-commit <sha>
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -41,6 +43,8 @@ def main(argv=None) -> int:
         for point in sorted(study.parent.glob("*/run_status.csv")):
             status.append(pd.read_csv(point).assign(tree=f"{name}/{point.parent.name}"))
     runs = pd.concat(status, ignore_index=True)
+    for picture in sorted((args.tree / "report" / "figures").glob("monolayer_*.png")):
+        shutil.copyfile(picture, OUT / picture.name)
     runs.to_csv(OUT / "run_status.csv", index=False)
     commit = args.run_commit or subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                                                text=True).stdout.strip()
