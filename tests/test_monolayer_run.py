@@ -3,6 +3,7 @@ benchmarks/record_monolayer_run.py copied to docs/monolayer_run/."""
 from __future__ import annotations
 
 import json
+import re
 
 import pandas as pd
 import pytest
@@ -42,3 +43,15 @@ def test_the_findings_quoted_are_the_runs(repo):
         assert f"{ratio:.3g}" in doc
     elongation = float(rows.at["monolayer_elongation_not_pronounced", "ours"])
     assert f"{elongation:.1%}" in doc
+
+
+def test_the_pictures_shown_are_the_runs(repo):
+    """Every picture docs/monolayer.md shows from the record is there, as the record script copied
+    it from the run's report (a PNG of that name, not a hand-made file elsewhere)."""
+    doc = (repo / "docs" / "monolayer.md").read_text()
+    shown = re.findall(r"\]\((monolayer_run/[^)]+\.png)\)", doc)
+    assert shown, "docs/monolayer.md shows no picture of the recorded run"
+    for name in shown:
+        picture = repo / "docs" / name
+        assert picture.name.startswith("monolayer_"), name
+        assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
