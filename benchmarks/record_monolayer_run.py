@@ -36,6 +36,8 @@ def main(argv=None) -> int:
     summary.to_csv(OUT / "summary.csv", index=False)
     validation = pd.read_csv(args.tree / "validation.csv", keep_default_na=False)
     validation[validation["id"].str.startswith("monolayer_")].to_csv(OUT / "validation.csv", index=False)
+    for picture in sorted((args.tree / "report" / "figures").glob("monolayer_*.png")):
+        shutil.copyfile(picture, OUT / picture.name)
     status = [pd.read_csv(args.tree / "run_status.csv").assign(tree="main")]
     for study in sorted((args.tree / "studies").glob("*/study_summary.csv")):
         name = study.parent.name
@@ -43,8 +45,6 @@ def main(argv=None) -> int:
         for point in sorted(study.parent.glob("*/run_status.csv")):
             status.append(pd.read_csv(point).assign(tree=f"{name}/{point.parent.name}"))
     runs = pd.concat(status, ignore_index=True)
-    for picture in sorted((args.tree / "report" / "figures").glob("monolayer_*.png")):
-        shutil.copyfile(picture, OUT / picture.name)
     runs.to_csv(OUT / "run_status.csv", index=False)
     commit = args.run_commit or subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                                                text=True).stdout.strip()
